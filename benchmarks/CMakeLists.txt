@@ -29,9 +29,12 @@ endforeach()
 target_compile_definitions(pathsafe_bench_support PUBLIC
   PATHSAFE_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 
-# allocation_counter.cpp replaces operator new and malloc: it belongs to this executable only.
+# The allocation counter replaces operator new and malloc, so it is an OBJECT library that only
+# pathsafe-bench links (pathsafe-microbench counts nothing and keeps the system allocator).
+include("${PROJECT_SOURCE_DIR}/support/allocation/allocation_counter.cmake")
 add_executable(pathsafe-bench pathsafe_bench.cpp measure.cpp sweeps.cpp targets.cpp report.cpp allocation_counter.cpp)
-target_link_libraries(pathsafe-bench PRIVATE pathsafe_bench_support CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(pathsafe-bench PRIVATE pathsafe_bench_support pathsafe_allocation_counter
+                                             CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 add_executable(pathsafe-microbench microbench.cpp)
 target_link_libraries(pathsafe-microbench PRIVATE pathsafe_bench_support benchmark::benchmark)

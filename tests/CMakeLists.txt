@@ -14,6 +14,9 @@ if(PATHSAFE_TEST_SOURCES AND TARGET pathsafe::core)
   add_executable(pathsafe_tests ${PATHSAFE_TEST_SOURCES} ${PATHSAFE_TEST_SUPPORT_SOURCES})
   target_include_directories(pathsafe_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   target_link_libraries(pathsafe_tests PRIVATE pathsafe::core GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json)
+  # The shared allocation counter replaces operator new in this program (allocation_test.cpp).
+  include("${PROJECT_SOURCE_DIR}/support/allocation/allocation_counter.cmake")
+  target_link_libraries(pathsafe_tests PRIVATE pathsafe_allocation_counter)
 
   # Every backend that exists is linked, so a typed test can run over all of them.
   get_property(pathsafe_extra_targets GLOBAL PROPERTY PATHSAFE_EXPORT_TARGETS)

@@ -1,24 +1,24 @@
 // No heap allocation on the per-cycle path (STYLE §1, §7; SPEC §3).
 //
-// Every global operator new/delete (plain, array, sized, aligned, nothrow) is replaced by a
-// counting version; on glibc, malloc/calloc/realloc/free are interposed as well, because
-// Eigen allocates through std::malloc, not operator new. Both count only while the calling
-// thread has set `t_counting`, so the rest of the test program is unaffected. A build with a
-// sanitizer or with -DPATHSAFE_TEST_NO_MALLOC_HOOK keeps the operator new counting only.
+// Counted with the project's one allocation counter, support/allocation/counter.hpp (linked
+// into this program as the OBJECT library pathsafe_allocation_counter): every global operator
+// new / delete and, on glibc without a sanitizer, malloc / calloc / realloc too, because Eigen
+// allocates through std::malloc, not operator new. The first tests check the counter itself,
+// so that a counter that always said 0 could not make the cycle tests pass.
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <new>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "allocation/counter.hpp"
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/cycle.hpp"
 #include "pathsafe/exact_criterion.hpp"
@@ -30,174 +30,52 @@
 #include "support/randomizer.hpp"
 #include "support/robots.hpp"
 
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
-#define PATHSAFE_TEST_SANITIZED 1
-#endif
-#endif
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define PATHSAFE_TEST_SANITIZED 1
-#endif
-#if defined(__GLIBC__) && !defined(PATHSAFE_TEST_SANITIZED) && !defined(PATHSAFE_TEST_NO_MALLOC_HOOK)
-#define PATHSAFE_TEST_MALLOC_HOOK 1
-#endif
-
-namespace {
-
-std::atomic<long> g_new_calls{0};     // operator new (every form)
-std::atomic<long> g_delete_calls{0};  // operator delete (every form), non-null pointers
-std::atomic<long> g_malloc_calls{0};  // malloc / calloc / realloc (glibc hook)
-thread_local bool t_counting = false;  // constant-initialised: reading it never allocates
-
-void count(std::atomic<long>& counter) {
-  if (t_counting) counter.fetch_add(1, std::memory_order_relaxed);
-}
-
-void* allocate(std::size_t size) {
-  count(g_new_calls);
-  void* p = std::malloc(size == 0 ? 1 : size);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-
-void* allocate_aligned(std::size_t size, std::align_val_t alignment) {
-  count(g_new_calls);
-  std::size_t a = static_cast<std::size_t>(alignment);
-  if (a < sizeof(void*)) a = sizeof(void*);
-  void* p = nullptr;
-  if (posix_memalign(&p, a, size == 0 ? 1 : size) != 0) throw std::bad_alloc();
-  return p;
-}
-
-void release(void* p) noexcept {
-  if (p == nullptr) return;
-  count(g_delete_calls);
-  std::free(p);
-}
-
-struct Counted {
-  long news, deletes, mallocs;
-  long total() const { return news + deletes + mallocs; }
-};
-
-// Counts the allocations made by `body` on this thread.
-template <class F>
-Counted count_allocations(F&& body) {
-  const long n0 = g_new_calls.load(), d0 = g_delete_calls.load(), m0 = g_malloc_calls.load();
-  t_counting = true;
-  body();
-  t_counting = false;
-  return {g_new_calls.load() - n0, g_delete_calls.load() - d0, g_malloc_calls.load() - m0};
-}
-
-}  // namespace
-
-void* operator new(std::size_t size) { return allocate(size); }
-void* operator new[](std::size_t size) { return allocate(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  try {
-    return allocate(size);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
-  try {
-    return allocate(size);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new(std::size_t size, std::align_val_t alignment) { return allocate_aligned(size, alignment); }
-void* operator new[](std::size_t size, std::align_val_t alignment) { return allocate_aligned(size, alignment); }
-void* operator new(std::size_t size, std::align_val_t alignment, const std::nothrow_t&) noexcept {
-  try {
-    return allocate_aligned(size, alignment);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t size, std::align_val_t alignment, const std::nothrow_t&) noexcept {
-  try {
-    return allocate_aligned(size, alignment);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void operator delete(void* p) noexcept { release(p); }
-void operator delete[](void* p) noexcept { release(p); }
-void operator delete(void* p, std::size_t) noexcept { release(p); }
-void operator delete[](void* p, std::size_t) noexcept { release(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { release(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { release(p); }
-void operator delete(void* p, std::align_val_t) noexcept { release(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { release(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { release(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { release(p); }
-void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { release(p); }
-void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { release(p); }
-
-#ifdef PATHSAFE_TEST_MALLOC_HOOK
-// glibc exports its allocator under these names too; interposing malloc in the executable
-// and forwarding to them is the documented way to wrap it (glibc manual, "Replacing malloc").
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* p, std::size_t size);
-void __libc_free(void* p);
-
-void* malloc(std::size_t size) noexcept {
-  count(g_malloc_calls);
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t n, std::size_t size) noexcept {
-  count(g_malloc_calls);
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, std::size_t size) noexcept {
-  count(g_malloc_calls);
-  return __libc_realloc(p, size);
-}
-void free(void* p) noexcept { __libc_free(p); }
-}
-#endif
-
 namespace pathsafe {
 namespace {
 
 // --- the counter itself -----------------------------------------------------------------
 
 TEST(Allocation, CounterSeesAllocations) {
-  const Counted vector = count_allocations([] {
-    std::vector<int> v(100, 1);
-    v.push_back(2);
+  const allocation::Counts one = allocation::count([] {
+    // volatile: otherwise the compiler may elide a new / delete pair ([expr.new]), and does
+    // since the replacement lives in another translation unit.
+    int* volatile p = new int(7);
+    delete p;
   });
-  EXPECT_GE(vector.news, 1) << "operator new was not counted: the allocation tests would pass vacuously";
-  EXPECT_GE(vector.deletes, 1);
+  EXPECT_EQ(one.news, 1) << "operator new was not counted: the allocation tests would pass vacuously";
+  EXPECT_EQ(one.deletes, 1);
+  EXPECT_EQ(one.mallocs, 0) << "one new counted twice (operator new and its malloc)";
 
-  const Counted aligned = count_allocations([] {
+  const allocation::Counts vector = allocation::count([] {
+    std::vector<int> v(100, 1);
+    v.push_back(2);  // grows: a second allocation, the first one freed
+  });
+  EXPECT_GE(vector.news, 2);
+  EXPECT_GE(vector.deletes, 2);
+
+  const allocation::Counts aligned = allocation::count([] {
     struct alignas(64) Wide {
       double x[8];
     };
-    auto* w = new Wide[3];
+    Wide* volatile w = new Wide[3];
     delete[] w;
-    auto* n = new (std::nothrow) int(3);
+    int* volatile n = new (std::nothrow) int(3);
     delete n;
   });
   EXPECT_EQ(aligned.news, 2);
   EXPECT_EQ(aligned.deletes, 2);
 
-#ifdef PATHSAFE_TEST_MALLOC_HOOK
-  const Counted eigen = count_allocations([] {
-    Eigen::MatrixXd big = Eigen::MatrixXd::Random(20, 20);
-    EXPECT_GT(big.norm(), 0.0);
-  });
-  EXPECT_GE(eigen.mallocs, 1) << "Eigen's std::malloc was not counted";
-#else
-  std::printf("[ info ] malloc hook off (sanitizer or PATHSAFE_TEST_NO_MALLOC_HOOK): Eigen's std::malloc not counted\n");
-#endif
+  if (allocation::counts_malloc()) {
+    const allocation::Counts eigen = allocation::count([] {
+      Eigen::MatrixXd big = Eigen::MatrixXd::Random(20, 20);
+      EXPECT_GT(big.norm(), 0.0);
+    });
+    EXPECT_GE(eigen.mallocs, 1) << "Eigen's std::malloc was not counted";
+  } else {
+    std::printf("[ info ] malloc hook off (sanitizer or PATHSAFE_ALLOCATION_NO_MALLOC_HOOK): Eigen's std::malloc not counted\n");
+  }
 
-  const Counted none = count_allocations([] {
+  const allocation::Counts none = allocation::count([] {
     JointVector q = JointVector::Zero(6);  // fixed maximum size: no heap
     q[2] = 1.0;
     EXPECT_EQ(q.sum(), 1.0);
@@ -205,15 +83,38 @@ TEST(Allocation, CounterSeesAllocations) {
   EXPECT_EQ(none.total(), 0);
 }
 
+TEST(Allocation, CounterNestsAndCountsOnlyItsThread) {
+  const allocation::ScopedCounter outer;
+  const allocation::Counts inner = allocation::count([] {
+    int* volatile p = new int(1);
+    delete p;
+  });
+  allocation::Counts other;
+  std::thread worker([&other] {
+    other = allocation::count([] {
+      for (int k = 0; k < 10; ++k) {
+        int* volatile p = new int(k);
+        delete p;
+      }
+    });
+  });
+  worker.join();
+  const allocation::Counts mine = outer.counts();
+  EXPECT_EQ(inner.news, 1);
+  EXPECT_EQ(other.news, 10);
+  EXPECT_GE(mine.news, inner.news);  // the inner region is part of the outer one
+  EXPECT_LT(mine.news, 10) << "another thread's allocations were counted here";
+}
+
 TEST(Allocation, ConstructingTheCycleAllocates) {
   // Also a control: the workspace is sized in the constructor, and the counter sees it.
   ClosedFormSolver solver;
   CycleOptions options;
-  const Counted c = count_allocations([&] {
+  const allocation::Counts c = allocation::count([&] {
     SafetyCycle cycle(test::irb140_table1(), options, solver);
     EXPECT_GT(cycle.rows().capacity(), 0);
   });
-  EXPECT_GT(c.news + c.mallocs, 0);
+  EXPECT_GT(c.allocations(), 0);
 }
 
 // --- the cycle ----------------------------------------------------------------------------
@@ -316,7 +217,7 @@ void expect_no_allocation_in_cycle(Solver& solver, const CycleCase& cc, int step
     cycle.update(in, out);
   }
   int stops = 0, scaled = 0, full = 0;
-  const Counted c = count_allocations([&] {
+  const allocation::Counts c = allocation::count([&] {
     for (int step = 0; step < steps; ++step) {
       for (int j = 0; j < 6; ++j) {
         in.q[j] = q0[j] + 0.2 * std::sin(0.003 * step + j);
@@ -385,7 +286,7 @@ TEST(Allocation, AssembleRowsAndExactCriterionAllocateNothing) {
   JointVector q = test::fig3_q();
   const JointVector qdot = test::fig3_qdot();
   double sink = 0.0;
-  const Counted c = count_allocations([&] {
+  const allocation::Counts c = allocation::count([&] {
     for (int step = 0; step < 200; ++step) {
       q[0] = 0.3 + 0.001 * step;
       move(scene, step);
