@@ -23,6 +23,7 @@
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/cycle.hpp"
 #include "pathsafe/exact_criterion.hpp"
+#include "pathsafe/io.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/solvers/closed_form.hpp"
 #include "pathsafe/solvers/ipopt.hpp"
@@ -706,6 +707,113 @@ TEST_F(IpoptTest, StatsCountIpoptCalls) {
   run(ipopt, in, Formulation::Exact);
   EXPECT_GE(ipopt.last_stats().ipopt_calls, 0);
   EXPECT_LE(ipopt.last_stats().max_row_excess, 0.0);
+}
+
+// --- regressions (tests/data/regression/) ----------------------------------------------------
+
+/// One cycle of `f` with the ipopt backend at a committed scenario.
+CycleOutput ipopt_cycle_at(const Scenario& sc, Formulation f, CapsuleRule rule, const Task* task) {
+  IpoptSolver ipopt;
+  CycleOptions options;
+  options.formulation = f;
+  options.capsule_rule = rule;
+  options.t_react = sc.t_react;
+  options.t_comm = sc.t_comm;
+  options.max_obstacles = static_cast<int>(sc.obstacles.size());
+  SafetyCycle cycle(sc.robot, options, ipopt);
+  CycleInput in;
+  in.q = sc.q;
+  in.qdot_nom = sc.qdot;
+  in.obstacles = sc.obstacles.data();
+  in.obstacle_count = static_cast<int>(sc.obstacles.size());
+  in.task = task;
+  CycleOutput out;
+  cycle.update(in, out);
+  return out;
+}
+
+TEST(IpoptRegression, Eq11WithMoreTaskRowsThanVariablesIsDecidedNotFailed) {
+  // tests/data/regression/ipopt_eq11_overdetermined_pose.json: a 6-D pose task on a 4-joint
+  // chain gives 6 equalities in x = [δ; q̇] ∈ R⁵, which Ipopt refuses ("not enough degrees of
+  // freedom"). x' = J q̇_nom there, so [−x' J] has rank 4, and the equality presolve
+  //   - proves the rows inconsistent with the scenario's K ε (Infeasible, as GLPK, native and
+  //     NLopt say);
+  //   - with K ε = 0 (x_des = the current TCP pose) passes 4 independent rows to Ipopt, whose
+  //     answer is then q̇ = δ q̇_nom: eq14's δ (closed form);
+  //   - with K ε = 0 and x' moved off the range of J finds that the rows fix x = 0 (rank 5):
+  //     Optimal, δ = 0, evaluated without Ipopt.
+  const Scenario sc =
+      load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/ipopt_eq11_overdetermined_pose.json");
+  ASSERT_TRUE(sc.task.has_value());
+  ASSERT_EQ(sc.robot.dof(), 4);
+  ASSERT_EQ(sc.task->size(), 6);
+  Task at_pose = *sc.task;
+  Kinematics kin;
+  forward_kinematics(sc.robot, sc.q, kin);
+  DesiredPose here;
+  here.position = kin.tcp();
+  here.orientation = Eigen::Quaterniond(kin.tcp_rotation);
+  at_pose.x_des = here;
+  Task off_range = at_pose;
+  off_range.xdot[0] += 0.1;  // [m/s]; a generic x' is outside the 4-D range of J
+  for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
+    SCOPED_TRACE(rule == CapsuleRule::Nearest ? "nearest" : "sound");
+    const CycleOutput inconsistent = ipopt_cycle_at(sc, Formulation::Eq11, rule, &*sc.task);
+    EXPECT_EQ(inconsistent.status, Status::Infeasible) << inconsistent.reason;
+    EXPECT_EQ(inconsistent.delta, 0.0);
+
+    ClosedFormSolver closed_form;
+    CycleOptions options;
+    options.formulation = Formulation::Eq14;
+    options.capsule_rule = rule;
+    options.t_react = sc.t_react;
+    options.t_comm = sc.t_comm;
+    options.max_obstacles = static_cast<int>(sc.obstacles.size());
+    SafetyCycle eq14(sc.robot, options, closed_form);
+    CycleInput in;
+    in.q = sc.q;
+    in.qdot_nom = sc.qdot;
+    in.obstacles = sc.obstacles.data();
+    in.obstacle_count = static_cast<int>(sc.obstacles.size());
+    CycleOutput ref;
+    eq14.update(in, ref);
+    ASSERT_EQ(ref.status, Status::Optimal);
+    const CycleOutput reduced = ipopt_cycle_at(sc, Formulation::Eq11, rule, &at_pose);
+    EXPECT_EQ(reduced.status, Status::Optimal) << reduced.reason;
+    EXPECT_NEAR(reduced.delta, ref.delta, 1e-9);
+
+    const CycleOutput fixed = ipopt_cycle_at(sc, Formulation::Eq11, rule, &off_range);
+    EXPECT_EQ(fixed.status, Status::Optimal) << fixed.reason;
+    EXPECT_NEAR(fixed.delta, 0.0, 1e-12);
+    EXPECT_LE(fixed.qdot.norm(), 1e-12);
+  }
+}
+
+TEST(IpoptRegression, ExactAtAContactKinkIsOptimalNotFailed) {
+  // data/reference/scenarios/irb140_contact_forearm.json: a point obstacle on the forearm,
+  // where φ → 0 at the edge D → 0 of the pair's domain (a kink): Ipopt ends at its iteration
+  // limit beside the minimum, and `exact` used to be Failed. Every evaluated φ bounds the
+  // pair's δ from above and φ ≥ 0, so a final point with φ ≤ 1e-10 is an answer: Optimal,
+  // δ ≈ 0 (committed reference, native: 4.4e-12).
+  const Scenario sc =
+      load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/data/reference/scenarios/irb140_contact_forearm.json");
+  for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
+    const CycleOutput out = ipopt_cycle_at(sc, Formulation::Exact, rule, nullptr);
+    EXPECT_EQ(out.status, Status::Optimal) << out.reason;
+    EXPECT_GE(out.delta, 0.0);
+    EXPECT_LE(out.delta, 1e-9);
+  }
+}
+
+TEST(IpoptRegression, ExactAtContactIsOptimalNotInfeasible) {
+  // tests/data/regression/exact_contact_rounding.json: a point obstacle touching a link end
+  // (distance − ρ = −1.4e-17 m, rounding). δ = 0 satisfies eq. (2) there, so `exact` is
+  // Optimal with δ ≈ 0 (solve_exact: 1.5e-14), not a penetration.
+  const Scenario sc =
+      load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/exact_contact_rounding.json");
+  const CycleOutput out = ipopt_cycle_at(sc, Formulation::Exact, CapsuleRule::Nearest, nullptr);
+  EXPECT_EQ(out.status, Status::Optimal) << out.reason;
+  EXPECT_NEAR(out.delta, 0.0, 1e-9);
 }
 
 }  // namespace

@@ -857,5 +857,36 @@ TEST(NloptTiming, DISABLED_MicrosecondsPerSolve) {
   }
 }
 
+TEST(Nlopt, ExactAtContactAgreesWithSolveExact) {
+  // tests/data/regression/exact_contact_rounding.json: a point obstacle touching a link end;
+  // the segment distance minus ρ computes as −1.4e-17 m (rounding), which the penetration test
+  // used to read as a penetration (Infeasible). δ = 0 satisfies eq. (2) at contact.
+  const Scenario sc =
+      load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/exact_contact_rounding.json");
+  Kinematics kin;
+  forward_kinematics(sc.robot, sc.q, kin);
+  PointVelocities v{};
+  point_velocities(kin, sc.qdot, v);
+  const BrakingTimes tb = braking_times(sc.robot, sc.t_react, sc.t_comm);
+  const ExactDelta ref = solve_exact(kin, v, tb, sc.obstacles.data(), static_cast<int>(sc.obstacles.size()));
+  ASSERT_EQ(ref.status, Status::Optimal);
+  CycleOptions options;
+  options.formulation = Formulation::Exact;
+  options.t_react = sc.t_react;
+  options.t_comm = sc.t_comm;
+  options.max_obstacles = static_cast<int>(sc.obstacles.size());
+  NloptSolver solver;
+  SafetyCycle cycle(sc.robot, options, solver);
+  CycleInput in;
+  in.q = sc.q;
+  in.qdot_nom = sc.qdot;
+  in.obstacles = sc.obstacles.data();
+  in.obstacle_count = static_cast<int>(sc.obstacles.size());
+  CycleOutput out;
+  cycle.update(in, out);
+  EXPECT_EQ(out.status, Status::Optimal) << out.reason;
+  EXPECT_NEAR(out.delta, ref.delta, 1e-9);
+}
+
 }  // namespace
 }  // namespace pathsafe

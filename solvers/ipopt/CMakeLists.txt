@@ -3,6 +3,7 @@
 pathsafe_add_library(NAME pathsafe_ipopt EXPORT_NAME ipopt
   SOURCES
     src/ipopt_solver.cpp
+    src/equality_presolve.cpp
     src/lp_tnlp.cpp
     src/pair_tnlp.cpp
   PUBLIC_DEPS pathsafe::core

@@ -8,16 +8,19 @@
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 
+#include "equality_presolve.hpp"
 #include "lp_tnlp.hpp"
 #include "pair_tnlp.hpp"
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/dense_program.hpp"
 #include "pathsafe/exact_criterion.hpp"
+#include "pathsafe/tolerances.hpp"
 
 namespace pathsafe {
 
 namespace {
 
+using ipopt_detail::EqualityPresolve;
 using ipopt_detail::LpTnlp;
 using ipopt_detail::PairFunction;
 using ipopt_detail::PairTnlp;
@@ -67,6 +70,7 @@ constexpr int kCheckSamples = 64;       // as the cycle's re-check
 constexpr double kExactMarginAccept = 1e-9;  // [m] the cycle accepts 1e-7
 constexpr int kCheckRounds = 3;
 constexpr double kBoundSnap = 1e-6;     // Ipopt's s or u this close to a bound is also tried on it
+constexpr double kNegligibleDelta = 1e-10;  // a pair's δ known to within this needs no converged solve
 
 const char* failure_reason(Ipopt::ApplicationReturnStatus status) noexcept {
   switch (status) {
@@ -85,6 +89,13 @@ const char* failure_reason(Ipopt::ApplicationReturnStatus status) noexcept {
     case Ipopt::Feasible_Point_Found: return "ipopt: feasible point found (square problem)";
     default: return "ipopt: solver error";
   }
+}
+
+// Rounding [m] of a link–obstacle distance: kMotionRoundoff ε (1 m + ‖c‖ + ‖r‖), as the motion
+// term D of solve_exact and of the NLopt backend (tolerances.hpp).
+double contact_roundoff(const Vector3& r_a, const Vector3& r_b, const Obstacle& ob) noexcept {
+  return kMotionRoundoff * std::numeric_limits<double>::epsilon() *
+         (1.0 + ob.c0.norm() + (ob.c1 - ob.c0).norm() + r_a.norm() + (r_b - r_a).norm());
 }
 
 bool converged(Ipopt::ApplicationReturnStatus status) noexcept {
@@ -138,6 +149,7 @@ struct IpoptSolver::Impl {
   Ipopt::SmartPtr<PairTnlp> pair[2];
   bool ready = false;
   DenseProgram program;
+  EqualityPresolve equality;
   int capacity_rows = -1, capacity_dof = -1, capacity_points = -1;
   Eigen::VectorXd x_start, x;
   PointVelocities v_check{};
@@ -148,6 +160,8 @@ struct IpoptSolver::Impl {
   Ipopt::ApplicationReturnStatus run(IpoptSession& session);
 
   void solve_lp(const Problem& problem, Solution& out);
+  void solve_determined(double tolerance, Solution& out);
+  void accept(Solution& out);  // checks x (rows, task equality) and writes the answer
   void solve_exact(const Problem& problem, Solution& out);
   bool polish_one_variable(double& delta) const noexcept;
   double max_row_excess(const Eigen::VectorXd& xv, int* argmax) const noexcept;
@@ -169,6 +183,7 @@ bool IpoptSolver::Impl::create_applications() {
 void IpoptSolver::Impl::reserve(int rows, int dof, int points) {
   rows = std::max(rows, 0);
   program.reserve(rows, dof, points);
+  equality.reserve(6, 1 + dof);
   lp->reserve(rows, 1 + dof);
   x_start.setZero(1 + dof);
   x.setZero(1 + dof);
@@ -312,7 +327,33 @@ void IpoptSolver::Impl::solve_lp(const Problem& problem, Solution& out) {
   // Fixed initial point (cold start): δ = 1/2, q̇ = 0 inside its bounds.
   x_start.head(nx).setZero();
   x_start[0] = 0.5;
-  lp->set_program(program, x_start);
+  // eq11: the task equality reduced to independent rows first (equality_presolve.hpp), since
+  // Ipopt takes no more independent equalities than variables.
+  int equalities = 0;
+  if (program.equalities() > 0) {
+    // The residual the final check accepts for any δ ∈ [0, 1]: τ (1 + ‖x'‖ + ‖K ε‖).
+    const double tolerance =
+        kEqualityTolerance * (1.0 + program.A_eq().col(0).norm() + program.b_eq().norm());
+    switch (equality.run(program, tolerance)) {
+      case EqualityPresolve::Outcome::Inconsistent:
+        out.status = Status::Infeasible;
+        out.reason = "the task equality J qdot = delta x' + K eps has no solution with qdot within its limits "
+                     "(residual bound from the SVD of [-x' J] above the equality tolerance)";
+        return;
+      case EqualityPresolve::Outcome::Undecided:
+        out.status = Status::Failed;
+        out.reason = "ipopt: the task equality looks inconsistent, but without speed limits nothing bounds "
+                     "qdot to prove it";
+        return;
+      case EqualityPresolve::Outcome::Determined:
+        solve_determined(tolerance, out);
+        return;
+      case EqualityPresolve::Outcome::Reduced:
+        equalities = equality.rows;
+        break;
+    }
+  }
+  lp->set_program(program, x_start, equality.A, equality.b, equalities);
   if (lp->trivially_infeasible()) {
     out.status = Status::Infeasible;
     out.reason = "a row with no coefficient has a negative right-hand side (infeasible)";
@@ -343,6 +384,45 @@ void IpoptSolver::Impl::solve_lp(const Problem& problem, Solution& out) {
   } else {
     x[0] = std::clamp(x[0], 0.0, 1.0);
   }
+  accept(out);
+}
+
+// The task equality fixes x = x* (no degree of freedom left): x* is the only candidate, and
+// every x whose equality residual is within `tolerance` lies within
+//   Δ = (tolerance + ‖A_eq x* − b_eq‖) / σ_min
+// of it. A bound missed by more than Δ, or a row whose excess stays above the accepted one
+// over that ball (excess(x*) − L_k Δ, L_k = ‖A_k‖ + w_k ‖P_e‖ its Lipschitz constant), proves
+// that no acceptable x exists; otherwise x* (moved into its bounds) is checked like any answer.
+void IpoptSolver::Impl::solve_determined(double tolerance, Solution& out) {
+  const int nx = program.variables();
+  x.head(nx) = equality.x_unique.head(nx);
+  const double residual = (program.A_eq() * x.head(nx) - program.b_eq()).norm();
+  const double radius = (tolerance + residual) / equality.sigma_min;
+  const auto lo = program.lower(), hi = program.upper();
+  for (int j = 0; j < nx; ++j) {
+    if (x[j] < lo[j] - radius || x[j] > hi[j] + radius) {
+      out.status = Status::Infeasible;
+      out.reason = j == 0 ? "the task equality fixes delta outside [0, 1] (J has no free direction left)"
+                          : "the task equality fixes a joint speed beyond its limit (J has no free direction left)";
+      return;
+    }
+  }
+  const auto A = program.A();
+  for (int k = 0; k < program.rows(); ++k) {
+    const double w = program.cone_weight(k);
+    const double lipschitz = A.row(k).norm() + (w > 0.0 ? w * program.P(program.cone_point(k)).norm() : 0.0);
+    if (program.row_excess(k, x.head(nx)) - lipschitz * radius > kAcceptRowExcess) {
+      out.status = Status::Infeasible;
+      out.reason = "the task equality fixes qdot, and that qdot violates a safety row at every delta it allows";
+      return;
+    }
+  }
+  for (int j = 0; j < nx; ++j) x[j] = std::clamp(x[j], lo[j], hi[j]);
+  accept(out);
+}
+
+void IpoptSolver::Impl::accept(Solution& out) {
+  const int nx = program.variables();
   const Eigen::VectorXd xv = x.head(nx);
   int binding = -1;
   const double excess = max_row_excess(xv, &binding);
@@ -376,9 +456,11 @@ double IpoptSolver::Impl::minimise_pair(const PairFunction& f, double s0, double
   // A step that shrinks to nothing is how Ipopt ends at a minimum on D → 0 (contact); the
   // point it returns is still a real point of the pair, and the answer is checked anyway.
   ok = converged(status) || status == Ipopt::Search_Direction_Becomes_Too_Small;
-  if (!ok) stats.last_return = static_cast<int>(status);
   double best = kInf;
-  if (!pair[k]->finalized()) return best;
+  if (!pair[k]->finalized()) {
+    if (!ok) stats.last_return = static_cast<int>(status);
+    return best;
+  }
   const double s = std::clamp(pair[k]->s(), 0.0, 1.0), u = std::clamp(pair[k]->u(), 0.0, 1.0);
   const auto consider = [&](double ss, double uu) {
     double phi = 0.0;
@@ -389,6 +471,11 @@ double IpoptSolver::Impl::minimise_pair(const PairFunction& f, double s0, double
   const double s_snap = s < kBoundSnap ? 0.0 : (s > 1.0 - kBoundSnap ? 1.0 : s);
   const double u_snap = u < kBoundSnap ? 0.0 : (u > 1.0 - kBoundSnap ? 1.0 : u);
   if (s_snap != s || u_snap != u) consider(s_snap, u_snap);
+  // At contact the minimum φ = 0 sits on the edge D → 0 of the domain, where φ has a kink:
+  // Ipopt can run to its iteration limit right beside it. φ ≥ 0 (no penetration), so a
+  // point with φ ≤ kNegligibleDelta bounds this pair's δ to [0, φ]: good enough an answer.
+  if (!ok && best <= kNegligibleDelta) ok = true;
+  if (!ok) stats.last_return = static_cast<int>(status);
   return best;
 }
 
@@ -398,10 +485,13 @@ void IpoptSolver::Impl::solve_exact(const Problem& problem, Solution& out) {
   const BrakingTimes& tb = *problem.braking_times;
   const int links = kin.link_count();
 
-  // Penetration (N < 0 somewhere): eq. (2) fails at δ = 0 already.
+  // Penetration (N < 0 somewhere): eq. (2) fails at δ = 0 already. The clearance carries the
+  // rounding of c − r: a link touching the obstacle (f = 0) computes as ≈ −1e-17 m, and there
+  // δ = 0 satisfies eq. (2) (0 ≥ 0), so only a clearance below that rounding is penetration.
   for (int i = 1; i <= links; ++i)
     for (int o = 0; o < problem.obstacle_count; ++o)
-      if (link_obstacle_geometry(kin.point[i - 1], kin.point[i], problem.obstacles[o]).clearance < 0.0) {
+      if (link_obstacle_geometry(kin.point[i - 1], kin.point[i], problem.obstacles[o]).clearance <
+          -contact_roundoff(kin.point[i - 1], kin.point[i], problem.obstacles[o])) {
         out.status = Status::Infeasible;
         out.reason = "an obstacle penetrates a link: eq. (2) fails at delta = 0";
         return;

@@ -25,10 +25,13 @@ void LpTnlp::reserve(int max_rows, int max_nx) {
   hess_.setZero(max_nx, max_nx);
 }
 
-void LpTnlp::set_program(const DenseProgram& program, const Eigen::VectorXd& x_start) {
+void LpTnlp::set_program(const DenseProgram& program, const Eigen::VectorXd& x_start, const Eigen::MatrixXd& A_eq,
+                         const Eigen::VectorXd& b_eq, int eq) {
   program_ = &program;
   nx_ = program.variables();
-  eq_ = program.equalities();
+  A_eq_ = &A_eq;
+  b_eq_ = &b_eq;
+  eq_ = eq;
   if (a_.rows() < program.rows() || a_.cols() < nx_)
     reserve(std::max(program.rows(), static_cast<int>(a_.rows())), std::max(nx_, static_cast<int>(a_.cols())));
   rows_ = 0;
@@ -102,8 +105,7 @@ bool LpTnlp::get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* 
     g_l[i] = -kNoBound;
     g_u[i] = c_[i];
   }
-  const auto b_eq = program_->b_eq();
-  for (int i = 0; i < eq_; ++i) g_l[rows_ + i] = g_u[rows_ + i] = b_eq[i];
+  for (int i = 0; i < eq_; ++i) g_l[rows_ + i] = g_u[rows_ + i] = (*b_eq_)[i];
   return true;
 }
 
@@ -141,8 +143,8 @@ bool LpTnlp::eval_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index m
     }
     g[i] = value;
   }
-  const auto A_eq = program_->A_eq();
-  for (int i = 0; i < eq_; ++i) g[rows_ + i] = A_eq.row(i).dot(xv);
+  const Eigen::MatrixXd& A_eq = *A_eq_;
+  for (int i = 0; i < eq_; ++i) g[rows_ + i] = A_eq.row(i).head(nx_).dot(xv);
   return true;
 }
 
@@ -171,7 +173,7 @@ bool LpTnlp::eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Ind
     }
     idx += nx_;
   }
-  const auto A_eq = program_->A_eq();
+  const Eigen::MatrixXd& A_eq = *A_eq_;
   for (int i = 0; i < eq_; ++i) {
     for (int j = 0; j < nx_; ++j) values[idx + j] = A_eq(i, j);
     idx += nx_;

@@ -41,8 +41,11 @@ class LpTnlp final : public Ipopt::TNLP {
   /// Storage for up to `max_rows` rows of a program with `max_nx` variables.
   void reserve(int max_rows, int max_nx);
 
-  /// Presolves the program (which must outlive the solve) and takes the initial point.
-  void set_program(const DenseProgram& program, const Eigen::VectorXd& x_start);
+  /// Presolves the program's rows (the program must outlive the solve) and takes the initial
+  /// point. The task equality is passed as its `eq` independent rows A_eq x = b_eq (the top rows
+  /// of the given matrices, which must outlive the solve too; see equality_presolve.hpp).
+  void set_program(const DenseProgram& program, const Eigen::VectorXd& x_start, const Eigen::MatrixXd& A_eq,
+                   const Eigen::VectorXd& b_eq, int eq);
 
   /// A row reduced to 0 ≤ c with c < 0: no x satisfies the program (SPEC §2).
   bool trivially_infeasible() const noexcept { return trivially_infeasible_; }
@@ -79,6 +82,8 @@ class LpTnlp final : public Ipopt::TNLP {
   Eigen::Vector3d cone_vector(int i, const Ipopt::Number* x) const noexcept;
 
   const DenseProgram* program_ = nullptr;
+  const Eigen::MatrixXd* A_eq_ = nullptr;  // independent equality rows (top eq_ rows)
+  const Eigen::VectorXd* b_eq_ = nullptr;
   int nx_ = 0, rows_ = 0, eq_ = 0, smoothed_rows_ = 0;
   bool trivially_infeasible_ = false;
   Eigen::MatrixXd a_;            // kept rows' linear coefficients (max_rows × max_nx)

@@ -99,9 +99,13 @@ void NloptSolver::Impl::solve_exact(const Problem& pb, Solution& out) {
         return;
       }
 
-      // Penetration: eq. (2) fails at δ = 0 already (as solve_exact: Infeasible).
+      // Penetration: eq. (2) fails at δ = 0 already (as solve_exact: Infeasible). The distance
+      // carries the rounding of c − r (as D does, see Pair::nd): a link touching the obstacle
+      // (f = 0) computes as d − ρ ≈ −1e-17 m, and there δ = 0 satisfies eq. (2) (0 ≥ 0).
       const SegmentSegment ss = closest_points_segments(kin.point[i - 1], kin.point[i], ob.c0, ob.c1);
-      if (ss.distance < p.rho) {
+      const double distance_roundoff = kMotionRoundoff * std::numeric_limits<double>::epsilon() *
+                                       (1.0 + p.c0.norm() + p.e.norm() + p.r_a.norm() + p.dr.norm());
+      if (ss.distance < p.rho - distance_roundoff) {
         stop(out, n, Status::Infeasible, "an obstacle penetrates a link: eq. (2) fails at delta = 0");
         return;
       }

@@ -12,6 +12,13 @@
 //     without K ε) is w_k ‖P_e‖ δ for δ ≥ 0 and is folded into the linear coefficient;
 //     coefficients |a| ≤ 1e-12 are 0 (SPEC §2); rows left empty are dropped (or, with a
 //     negative right-hand side, make the problem Infeasible).
+//   - Equality presolve (eq11; equality_presolve.hpp): Ipopt takes no more independent
+//     equalities than variables, and a 6-D pose task on fewer than 5 joints has more. The SVD
+//     of A_eq = [−x' J] keeps its independent rows; a dependent part b_eq cannot meet is
+//     `Infeasible` only when a residual bound proves that no x of the box meets it within the
+//     equality tolerance (otherwise `Failed`); rows that fix x leave Ipopt out: the unique x
+//     is checked like any answer, and is `Infeasible` only when a bound or row fails by more
+//     than the equality tolerance can move x.
 //   - Any other norm term is smoothed as w_k (√(‖y‖² + ε_k²) − ε_k), y = P_e x + p_e, which
 //     never exceeds w_k ‖y‖ and falls short of it by at most w_k ε_k = 1e-10 m², and which
 //     keeps δ = 0, q̇ = 0 feasible at contact. Exact Hessian.
@@ -33,7 +40,9 @@
 //   is then checked with exact_criterion_margin (64 samples + golden section, as the cycle
 //   does); a margin below −1e-9 m restarts Ipopt from the worst point found (up to 3 times),
 //   and a check still failing after that is `Failed`. A capsule that penetrates a link
-//   (N < 0 somewhere, i.e. negative clearance) is `Infeasible`, as in solve_exact.
+//   (N < 0 somewhere, i.e. negative clearance) is `Infeasible`, as in solve_exact; a clearance
+//   within its rounding (kMotionRoundoff ε (1 m + ‖c‖ + ‖r‖)) of 0 is contact, where δ = 0
+//   satisfies eq. (2).
 //
 // Statuses: Ipopt's Solve_Succeeded and Solved_To_Acceptable_Level are `Optimal` only when the
 // answer passes this backend's re-check (rows ≤ 5e-9 m², task equality ≤ 1e-8 relative);

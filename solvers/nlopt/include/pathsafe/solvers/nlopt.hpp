@@ -23,7 +23,8 @@
 // exact_criterion.hpp), by BOBYQA (NLOPT_LN_BOBYQA, derivative-free, bound-constrained)
 // from the best local minima of a 33 × 9 grid (33 × 1 for points and spheres); pairs that
 // provably cannot bind (N > D everywhere by a distance bound) are skipped. A link that
-// penetrates an obstacle → Infeasible, as solve_exact.
+// penetrates an obstacle → Infeasible, as solve_exact; a distance within its rounding
+// (kMotionRoundoff ε (1 m + ‖c‖ + ‖r‖)) of ρ is contact, where δ = 0 satisfies eq. (2).
 //
 // Statuses: an iteration limit, an NLopt error or exception (except roundoff_limited, whose
 // point is checked like any other), or a non-finite input gives Failed; on every status but
