@@ -29,6 +29,8 @@
 
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/cycle.hpp"
+#include "pathsafe/dense_program.hpp"
+#include "pathsafe/io.hpp"
 #include "pathsafe/eq12.hpp"
 #include "pathsafe/eq14.hpp"
 #include "pathsafe/kinematics.hpp"
@@ -504,6 +506,92 @@ TEST(GlpkSimplex, Eq11SoundEqualsEq12SoundForSquareJacobianWithoutSpeedLimits) {
   }
 }
 
+// The IRB 140's tool point lies on joint 6's axis, so in a position task J's column 6 and every
+// chain point's velocity through q̇_6 are zero; computed, they are ~1e-17. DenseProgram stores
+// them as exactly 0 (kCoefficientRoundoff), else a simplex pivots on them (‖q̇‖ ~ 1e17 rad/s).
+TEST(DenseProgram, Eq11StoresRoundingSizedCoefficientsAsZero) {
+  const int count = test::test_count(200);
+  Scene scene(irb140(false));
+  DenseProgram dp;
+  dp.reserve(scene.capacity(), 6, scene.robot.point_count());
+  int rounding_seen = 0;
+  for (int k = 0; k < count; ++k) {
+    test::Randomizer r("DenseProgram.RoundingColumns", static_cast<std::uint64_t>(k));
+    randomize(scene, r, 3, 0.02, 0.3, 0.01);
+    scene.update(CapsuleRule::Sound, true);
+    const std::string where = r.context() + "\n" + scene.print();
+    ASSERT_EQ(dp.build(scene.problem(Formulation::Eq11)), Status::Optimal) << where;
+    ASSERT_LE(scene.J.col(5).cwiseAbs().maxCoeff(), 1e-14) << "column 6 is not rounding here\n" << where;
+    rounding_seen += scene.J.col(5).cwiseAbs().maxCoeff() > 0.0;
+    EXPECT_TRUE(dp.A_eq().col(6).isZero(0.0)) << where;
+    for (int e = 0; e < scene.robot.point_count(); ++e) EXPECT_TRUE(dp.P(e).col(6).isZero(0.0)) << "point " << e << where;
+    for (int row = 0; row < dp.rows(); ++row) EXPECT_EQ(dp.A()(row, 6), 0.0) << "row " << row << where;
+    // Entries with motion behind them stay: joints 1–5 move the tool point.
+    for (int j = 1; j <= 5; ++j) EXPECT_GT(dp.A_eq().col(j).cwiseAbs().maxCoeff(), 1e-6) << "joint " << j << where;
+  }
+  EXPECT_GT(rounding_seen, 0) << "no state had a nonzero rounding entry: the test checks nothing";
+}
+
+// verifiable(): an answer is checkable only while the rounding of its evaluation stays within
+// the tolerance; q̇ ~ 1e17 rad/s (what GLPK returned before the zeroing) is not.
+TEST(DenseProgram, AnswersTooLargeToCheckAreNotVerifiable) {
+  Scene scene(irb140(false));
+  scene.q = test::joints_deg({20, -20, 40, 10, 30, 0});
+  scene.qdot_nom = test::fig3_qdot();
+  scene.obstacles = {Obstacle::point(Vector3(0.4, 0.3, 0.5)), Obstacle::capsule(Vector3(0.5, 0.2, 0.0), Vector3(0.5, 0.2, 0.6), 0.1)};
+  scene.update(CapsuleRule::Sound);
+  DenseProgram dp;
+  dp.reserve(scene.capacity(), 6, scene.robot.point_count());
+  ASSERT_EQ(dp.build(scene.problem(Formulation::Eq11)), Status::Optimal);
+  Eigen::VectorXd x(7);
+  x[0] = 0.5;
+  x.tail(6) = 0.5 * scene.qdot_nom;
+  EXPECT_TRUE(dp.verifiable(x, kGlpkSimplexTolerance, 1e-9));
+  x[3] = 1e4;  // large, still checkable: 1e-13 · ‖x‖₁ · s_k ≪ 1e-9 m²
+  EXPECT_TRUE(dp.verifiable(x, kGlpkSimplexTolerance, 1e-9));
+  x[6] = 5e17;
+  EXPECT_FALSE(dp.verifiable(x, kGlpkSimplexTolerance, 1e-9));
+  x[6] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(dp.verifiable(x, kGlpkSimplexTolerance, 1e-9));
+}
+
+Scenario regression_scenario(const char* name) {
+  return load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/" + name);
+}
+
+CycleOutput run_cycle(const Scenario& sc, Formulation f, CapsuleRule rule, Solver& solver) {
+  CycleOptions options;
+  options.formulation = f;
+  options.capsule_rule = rule;
+  options.max_obstacles = static_cast<int>(sc.obstacles.size());
+  SafetyCycle cycle(sc.robot, options, solver);
+  CycleInput in;
+  in.q = sc.q;
+  in.qdot_nom = sc.qdot;
+  in.obstacles = sc.obstacles.data();
+  in.obstacle_count = static_cast<int>(sc.obstacles.size());
+  in.task = &*sc.task;
+  CycleOutput out;
+  cycle.update(in, out);
+  return out;
+}
+
+TEST(GlpkSimplex, Eq11RoundingColumnGivesTheLpVerdict) {
+  // tests/data/regression/glpk_eq11_rounding_column.json (crossval case 221): IRB 140, position
+  // task; under `sound` the rows cannot be met. Native, NLopt and Ipopt say infeasible; GLPK used to
+  // return `optimal` δ = 0.118 with q̇_6 = 5.2e17 rad/s through J's rounding-sized column 6.
+  const Scenario sc = regression_scenario("glpk_eq11_rounding_column.json");
+  ASSERT_TRUE(sc.task.has_value());
+  GlpkSimplexSolver glpk;
+  const CycleOutput sound = run_cycle(sc, Formulation::Eq11, CapsuleRule::Sound, glpk);
+  EXPECT_EQ(sound.status, Status::Infeasible) << sound.reason;
+  EXPECT_TRUE(sound.qdot.isZero(0.0));
+  // Under `nearest` the LP is feasible, and the answer carries no rounding-driven q̇.
+  const CycleOutput nearest = run_cycle(sc, Formulation::Eq11, CapsuleRule::Nearest, glpk);
+  ASSERT_EQ(nearest.status, Status::Optimal) << nearest.reason;
+  EXPECT_LE(nearest.qdot.cwiseAbs().maxCoeff(), 1e3);
+}
+
 TEST(GlpkSimplex, Eq11AtASingularJacobianStillAnswersSafely) {
   // eq11 needs no inverse: at the wrist singularity it is an LP with dependent equalities.
   Scene scene(irb140(true));
@@ -774,6 +862,30 @@ TEST(GlpkSimplex, ChangingTheFormulationRebuildsAndStaysCorrect) {
 }
 
 // --- glpk-interior ----------------------------------------------------------------------
+
+TEST(GlpkInterior, Eq11ProjectionKeepsTheSpeedLimits) {
+  // tests/data/regression/glpk_interior_eq11_speed_limit.json (crossval case 370): a 6-joint
+  // chain, position task, with speed limits; the optimum has q̇_5 on its limit. The least-norm
+  // correction of the interior point's q̇ used to push it past the limit (here by 2.2e-9 rad/s;
+  // by more than 1e-9 in the cross-validation's assembly of the same state).
+  const Scenario sc = regression_scenario("glpk_interior_eq11_speed_limit.json");
+  ASSERT_TRUE(sc.task.has_value());
+  GlpkSimplexSolver simplex;
+  GlpkInteriorSolver interior;
+  const CycleOutput ref = run_cycle(sc, Formulation::Eq11, CapsuleRule::Nearest, simplex);
+  const CycleOutput out = run_cycle(sc, Formulation::Eq11, CapsuleRule::Nearest, interior);
+  ASSERT_EQ(ref.status, Status::Optimal) << ref.reason;
+  ASSERT_EQ(out.status, Status::Optimal) << out.reason;
+  EXPECT_NEAR(out.delta, ref.delta, 1e-5);  // the interior point's δ tolerance (crossval)
+  int on_limit = 0;
+  for (int j = 0; j < sc.robot.dof(); ++j) {
+    const double limit = *sc.robot.joints[static_cast<size_t>(j)].qdot_max;
+    // A joint the correction pushed past its limit is put back on it: to rounding, not to 1e-9.
+    EXPECT_LE(std::abs(out.qdot[j]), limit * (1.0 + 1e-14)) << "joint " << j + 1;
+    on_limit += std::abs(std::abs(ref.qdot[j]) - limit) <= 1e-9;
+  }
+  EXPECT_GE(on_limit, 1) << "no joint on its limit at the optimum: the state tests nothing";
+}
 
 TEST(GlpkInterior, AgreesWithSimplexWithinItsTolerance) {
   const int count = test::test_count(120);

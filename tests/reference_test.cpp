@@ -133,11 +133,9 @@ struct KnownDeviation {
   const char* formulation;
   const char* what;
 };
-constexpr KnownDeviation kKnownDeviations[] = {
-    {"ipopt", "irb140_contact_forearm", "exact",
-     "ipopt's pair solves hit the iteration limit at contact: failed (a stop) instead of optimal delta ~ 0"},
-    {"nlopt", "irb140_contact_forearm", "eq11", "nlopt: failed (a stop) instead of optimal delta = 0 at contact"},
-};
+// None open. Fixed: ipopt `exact` on irb140_contact_forearm (pair solves at the contact kink
+// hit the iteration limit), nlopt eq11 there (SLSQP at contact).
+constexpr std::array<KnownDeviation, 0> kKnownDeviations{};
 
 const KnownDeviation* known_deviation(const std::string& backend, const std::string& scenario,
                                       const std::string& formulation) {

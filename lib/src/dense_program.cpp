@@ -1,15 +1,32 @@
 #include "pathsafe/dense_program.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "pathsafe/eq12.hpp"
+#include "pathsafe/tolerances.hpp"
 
 namespace pathsafe {
+
+namespace {
+
+/// Stores entries of `m` at or below kCoefficientRoundoff · scale as exactly 0.
+template <class Derived>
+void zero_roundoff(Eigen::MatrixBase<Derived>&& m, double scale) noexcept {
+  const double floor = kCoefficientRoundoff * scale;
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i)
+      if (std::abs(m(i, j)) <= floor) m(i, j) = 0.0;
+}
+
+}  // namespace
 
 void DenseProgram::reserve(int max_rows, int dof, int points) {
   const int nx = 1 + dof;
   A_.setZero(max_rows, nx);
   b_.setZero(max_rows);
+  row_scale_.setZero(max_rows);
   cone_w_.setZero(max_rows);
   cone_pt_.setZero(max_rows);
   Aeq_.setZero(6, nx);
@@ -66,11 +83,18 @@ Status DenseProgram::build(const Problem& pb) noexcept {
         point_jacobian(kin, k, kin.point[k], Jp_);
         P_.block(3 * k, 0, 3, 1).setZero();
         P_.block(3 * k, 1, 3, n_) = Jp_;
+        zero_roundoff(P_.block(3 * k, 1, 3, n_), Jp_.cwiseAbs().maxCoeff());
         p_.segment<3>(3 * k).setZero();
       }
       eq_ = static_cast<int>(pb.J->rows());
       Aeq_.block(0, 0, eq_, 1) = -*pb.xdot;
       Aeq_.block(0, 1, eq_, n_) = *pb.J;
+      eq_scale_ = pb.J->cwiseAbs().maxCoeff();
+      zero_roundoff(Aeq_.block(0, 1, eq_, n_), eq_scale_);
+      // x' too: x' = J q̇_nom carries the same rounding (a planar chain's z row: ~1e-18, which an
+      // interior point reads as −1e-18 δ = 0, i.e. δ = 0).
+      zero_roundoff(Aeq_.block(0, 0, eq_, 1), pb.xdot->cwiseAbs().maxCoeff());
+      eq_scale_ = std::max(eq_scale_, pb.xdot->cwiseAbs().maxCoeff());
       beq_.head(eq_) = *pb.feedback;
       break;
     }
@@ -94,6 +118,12 @@ Status DenseProgram::build(const Problem& pb) noexcept {
     const int a = row.link - 1, b = row.link;
     A_.row(k).head(nx_) = row.braking_time * (row.g_a.transpose() * P(a) + row.g_b.transpose() * P(b));
     b_[k] = row.f - row.braking_time * (row.g_a.dot(p(a)) + row.g_b.dot(p(b)));
+    // s_k: t_b (‖g_a‖ ‖P_a‖ + ‖g_b‖ ‖P_b‖) (max-norms), the size of the products summed.
+    const double g_a = row.g_a.cwiseAbs().maxCoeff(), g_b = row.g_b.cwiseAbs().maxCoeff();
+    double scale = g_a * P(a).cwiseAbs().maxCoeff() + g_b * P(b).cwiseAbs().maxCoeff();
+    if (row.has_cone()) scale += row.cone_weight * P(row.cone_on_b ? b : a).cwiseAbs().maxCoeff();
+    row_scale_[k] = 3.0 * row.braking_time * scale;
+    if (pb.formulation == Formulation::Eq11) zero_roundoff(A_.row(k).segment(1, n_), row_scale_[k]);
     cone_w_[k] = row.cone_weight;
     cone_pt_[k] = row.cone_on_b ? b : a;
     cones_ = cones_ || row.has_cone();
@@ -105,6 +135,28 @@ double DenseProgram::row_excess(int k, const Eigen::Ref<const Vector>& x) const 
   double lhs = A_.row(k).head(nx_).dot(x);
   if (cone_w_[k] > 0.0) lhs += cone_w_[k] * (P(cone_pt_[k]) * x + p(cone_pt_[k])).norm();
   return lhs - b_[k];
+}
+
+bool DenseProgram::inert(int j) const noexcept {
+  if (!A().col(j).isZero(0.0) || (eq_ > 0 && !A_eq().col(j).isZero(0.0))) return false;
+  for (int e = 0; e < points_; ++e)
+    if (!P(e).col(j).isZero(0.0)) return false;
+  return true;
+}
+
+bool DenseProgram::verifiable(const Eigen::Ref<const Vector>& x, double row_tolerance,
+                              double equality_tolerance) const noexcept {
+  const double size = x.head(nx_).lpNorm<1>();
+  if (!std::isfinite(size)) return false;
+  for (int k = 0; k < rows_; ++k)
+    if (!(kCoefficientRoundoff * (row_scale_[k] * size + std::abs(b_[k])) <= row_tolerance)) return false;
+  if (eq_ > 0) {
+    const double target = (b_eq() - A_eq().col(0) * x[0]).norm();
+    if (!(kCoefficientRoundoff * (eq_scale_ * size + b_eq().lpNorm<Eigen::Infinity>()) <=
+          equality_tolerance * (1.0 + target)))
+      return false;
+  }
+  return true;
 }
 
 void DenseProgram::joint_velocity(const Eigen::Ref<const Vector>& x, JointVector& qdot) const noexcept {

@@ -10,7 +10,12 @@
 //   eq11: x = [δ; q̇],   Q = [0 I],   q0 = 0,  A_eq = [−x'  J],  b_eq = K ε
 // A_k = t_b (g_aᵀ P_a + g_bᵀ P_b), b_k = f_k − t_b (g_aᵀ p_a + g_bᵀ p_b), where
 // P_k = J_{P_k} Q and p_k = J_{P_k} q0 for every chain point k. This is what the LP backends
-// (GLPK, Ipopt, NLopt, native) read; storage is reserved once, builds allocate nothing.
+// (GLPK, Ipopt, NLopt) read; storage is reserved once, builds allocate nothing.
+//
+// In eq11's J, x' and point Jacobians, an entry within
+// kCoefficientRoundoff of the size of the terms it was computed from is rounding, not motion
+// (a wrist joint's column in a position task whose tool point lies on its axis is ~1e-17), and
+// is stored as exactly 0: a simplex would otherwise pivot on it and return q̇ ~ 1e17 rad/s.
 
 #include <Eigen/Core>
 
@@ -53,8 +58,18 @@ class DenseProgram {
 
   /// Left-hand side of row k minus b_k at x (≤ 0 when the row holds) [m²].
   double row_excess(int k, const Eigen::Ref<const Vector>& x) const noexcept;
+  /// Whether variable j enters no row, no equality and no point velocity (all its stored
+  /// coefficients are 0, e.g. a joint whose motion is rounding-sized only): it can be fixed at 0.
+  bool inert(int j) const noexcept;
   /// q̇ = Q x + q0.
   void joint_velocity(const Eigen::Ref<const Vector>& x, JointVector& qdot) const noexcept;
+
+  /// Whether an answer x can be checked at all in double precision: the error bound
+  /// kCoefficientRoundoff (s_k ‖x‖₁ + |b_k|) of every row's evaluation (s_k: the size of the
+  /// terms row k was computed from, which also bounds what the zeroed entries could add) is
+  /// within `row_tolerance` [m²], and that of the task equality within `equality_tolerance`
+  /// (1 + ‖δ x' + K ε‖). An answer that fails this is too large to verify: a stop, never δ.
+  bool verifiable(const Eigen::Ref<const Vector>& x, double row_tolerance, double equality_tolerance) const noexcept;
 
  private:
   Formulation formulation_ = Formulation::Eq14;
@@ -62,6 +77,8 @@ class DenseProgram {
   bool cones_ = false;
   Matrix A_, Aeq_, P_, Q_;
   Vector b_, beq_, lo_, hi_, p_, q0_;
+  Vector row_scale_;  // s_k of verifiable()
+  double eq_scale_ = 0.0;
   Eigen::VectorXd cone_w_;
   Eigen::VectorXi cone_pt_;
   PointJacobian Jp_;

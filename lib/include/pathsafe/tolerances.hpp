@@ -21,6 +21,11 @@ inline constexpr double kMotionRoundoff = 16.0;
 /// J counts as singular when its smallest singular value is below this.
 inline constexpr double kSingularValueMin = 1e-6;
 
+/// An entry of eq11's J or of a point Jacobian within this fraction of the size of the terms it
+/// was computed from is rounding (about 450 ε: room for a 48-joint chain's products), stored as
+/// 0; the same fraction bounds the error of evaluating an eq11 row (DenseProgram::verifiable).
+inline constexpr double kCoefficientRoundoff = 1e-13;
+
 /// A link point slower than this [m/s] imposes nothing (its norm term is not formed).
 inline constexpr double kMinPointSpeed = 1e-12;
 

@@ -13,6 +13,9 @@ namespace pathsafe::glpk_detail {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Speed-limit violation an answer may show [rad/s] per (1 + q̇_max): GLPK's bounds hold to
+// tol_bnd, and the interior point's projection puts a joint past its limit back on it.
+constexpr double kSpeedLimitSlack = 1e-9;
 
 template <class Derived>
 bool all_finite(const Eigen::DenseBase<Derived>& m) noexcept {
@@ -142,13 +145,23 @@ Status Model::load(const Problem& problem, const char*& reason) noexcept {
     resized_ = true;
   }
 
-  for (int j = 1; j < nx; ++j) set_col_bounds(lp_, j + 1, dp.lower()[j], dp.upper()[j]);
+  // A joint that moves nothing is fixed at 0: a free column of zeros leaves the interior
+  // point's normal equations singular (it returned δ ~ 1e-10 for δ = 1), and changes no answer.
+  for (int j = 1; j < nx; ++j) {
+    const bool inert = dp.inert(j) && dp.lower()[j] <= 0.0 && dp.upper()[j] >= 0.0;
+    set_col_bounds(lp_, j + 1, inert ? 0.0 : dp.lower()[j], inert ? 0.0 : dp.upper()[j]);
+  }
 
   ne_ = 0;
   // Equalities (eq. 11c).
+  // A task row that no variable enters (a planar chain's z row, once rounding is stored as 0)
+  // and that holds within GLPK's feasibility tolerance is left free: as a fixed row of zeros
+  // it would give the interior point's dual a free column of zeros (a singular normal matrix).
   for (int i = 0; i < layout.eq; ++i) {
     for (int j = 0; j < nx; ++j) push(i + 1, j + 1, dp.A_eq()(i, j));
-    glp_set_row_bnds(lp_, i + 1, GLP_FX, dp.b_eq()[i], dp.b_eq()[i]);
+    const double b = dp.b_eq()[i];
+    const bool empty = dp.A_eq().row(i).isZero(0.0) && std::abs(b) <= kGlpkSimplexFeasibilityTolerance;
+    glp_set_row_bnds(lp_, i + 1, empty ? GLP_FR : GLP_FX, b, b);
   }
   // ℓ1 auxiliaries: −t_e ≤ P_e x + p_e ≤ t_e, componentwise.
   for (int e = 0; e < layout.aux_points; ++e) {
@@ -206,10 +219,34 @@ Status Model::finish_x(int binding, double tolerance, double equality_tolerance,
   if (project && dp.equalities() > 0) {
     // Interior point: J q̇ − (δ x' + K ε) is only ~1e-8 relative; the least-norm correction
     // of q̇ (J's complete orthogonal decomposition, so a rank-deficient J is fine) removes it.
+    // A joint the correction pushes past its speed limit is put on the limit and left out of
+    // the next correction (at most n rounds: each fixes one more joint or ends).
     const int n = dp.dof();
-    const Eigen::MatrixXd J = dp.A_eq().rightCols(n);
-    const Eigen::VectorXd residual = dp.A_eq() * x - dp.b_eq();
-    x.tail(n) -= J.completeOrthogonalDecomposition().solve(residual);
+    Eigen::MatrixXd J = dp.A_eq().rightCols(n);
+    for (int round = 0; round <= n; ++round) {
+      const Eigen::VectorXd residual = dp.A_eq() * x - dp.b_eq();
+      x.tail(n) -= J.completeOrthogonalDecomposition().solve(residual);
+      bool clamped = false;
+      for (int j = 0; j < n; ++j) {
+        const double v = x[1 + j], lo = dp.lower()[1 + j], hi = dp.upper()[1 + j];
+        if (v >= lo && v <= hi) continue;
+        x[1 + j] = std::min(hi, std::max(lo, v));
+        J.col(j).setZero();
+        clamped = true;
+      }
+      if (!clamped) break;
+    }
+  }
+  for (int j = 1; j < nx; ++j) {
+    const double lo = dp.lower()[j], hi = dp.upper()[j];
+    if (!(x[j] >= lo - kSpeedLimitSlack * (1.0 - lo) && x[j] <= hi + kSpeedLimitSlack * (1.0 + hi))) {
+      reason = "GLPK's answer violates a joint speed limit beyond the backend's tolerance";
+      return Status::Failed;
+    }
+  }
+  if (!dp.verifiable(x, tolerance, equality_tolerance)) {
+    reason = "GLPK's answer is too large to check in double precision (joint velocity ~ 1/rounding)";
+    return Status::Failed;
   }
   // The backend's own re-check, with the true norm in every `sound` row.
   double worst = 0.0;
