@@ -15,6 +15,7 @@
 #include "pathsafe/cycle.hpp"
 #include "pathsafe/eq14.hpp"
 #include "pathsafe/exact_criterion.hpp"
+#include "pathsafe/io.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/one_variable_lp.hpp"
 #include "pathsafe/solvers/closed_form.hpp"
@@ -202,11 +203,65 @@ TEST(OneVariableLp, RoundingSizedViolationsAtContactHold) {
   const OneVariableLp::Result c = crossed.solve();
   EXPECT_EQ(c.status, Status::Optimal);
   EXPECT_EQ(c.delta, 0.25);
-  // A convex row's interval has no slack.
+  // A convex row (eq. 12 `sound`) gets the same slack through the slope bound L of its upper
+  // end, g(upper + Δ) ≤ L Δ; an interval without one (L = HUGE_VAL) gets none.
   OneVariableLp convex;
   convex.add(-1.0, -0.25, 0);
-  convex.add(RowInterval{false, 0.0, 0.25 - 1e-15}, 1);
-  EXPECT_EQ(convex.solve().status, Status::Infeasible);
+  convex.add(RowInterval{false, 0.0, 0.25 - 1e-15, 1.0}, 1);
+  EXPECT_EQ(convex.solve().status, Status::Optimal);
+  EXPECT_EQ(convex.solve().delta, 0.25);
+  OneVariableLp no_slope;
+  no_slope.add(-1.0, -0.25, 0);
+  no_slope.add(RowInterval{false, 0.0, 0.25 - 1e-15}, 1);
+  EXPECT_EQ(no_slope.solve().status, Status::Infeasible);
+}
+
+TEST(ConvexRow, MinimumWithinRoundingIsThatOnePoint) {
+  // g(δ) = β + ‖δ p + r‖ with p = (1, 0, 0), r = (−0.5, 0, 0): min g = β at δ = 0.5, where the
+  // link point stands still (seen at contact under eq. 12 `sound`: cross-validation seed 13,
+  // case 576). Within kRowSlack of 0 it holds at that point; beyond, the row is empty.
+  const Vector3 p(1.0, 0.0, 0.0), r(-0.5, 0.0, 0.0);
+  const RowInterval at = convex_row_interval(0.0, 0.5 * kRowSlack, 1.0, p, r);
+  ASSERT_FALSE(at.empty);
+  EXPECT_NEAR(at.lower, 0.5, 1e-9);
+  EXPECT_EQ(at.lower, at.upper);
+  EXPECT_EQ(at.upper_slope, 1.0);  // α + c ‖p‖
+  EXPECT_LE(0.5 * kRowSlack + (at.upper * p + r).norm(), kRowSlack);
+  EXPECT_TRUE(convex_row_interval(0.0, 2.0 * kRowSlack, 1.0, p, r).empty);
+  // Exactly feasible at the minimum: the usual interval around it, ends found by bisection.
+  const RowInterval around = convex_row_interval(0.0, -0.1, 1.0, p, r);
+  ASSERT_FALSE(around.empty);
+  EXPECT_NEAR(around.lower, 0.4, 1e-12);
+  EXPECT_NEAR(around.upper, 0.6, 1e-12);
+}
+
+TEST(OneVariableLp, Eq12SoundAtAStandingContactPointIsFeasible) {
+  // tests/data/regression/eq12_sound_contact_point.json (cross-validation seed 13, case 576): an
+  // IRB 140 link 6 mm into a capsule, K ε pulling it out. Under `sound` the rows hold only near
+  // δ ≈ 4.2e-5, where the link point stands still: the norm term's row has min g ≈ rounding, and
+  // its upper end meets another row's lower end to rounding. GLPK's ℓ1 program (sufficient, so
+  // smaller) is feasible there; closed form used to say infeasible.
+  const Scenario sc =
+      load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/eq12_sound_contact_point.json");
+  ASSERT_TRUE(sc.task.has_value());
+  CycleOptions options;
+  options.formulation = Formulation::Eq12;
+  options.capsule_rule = CapsuleRule::Sound;
+  options.max_obstacles = static_cast<int>(sc.obstacles.size());
+  ClosedFormSolver solver;
+  SafetyCycle cycle(sc.robot, options, solver);
+  CycleInput in;
+  in.q = sc.q;
+  in.qdot_nom = sc.qdot;
+  in.obstacles = sc.obstacles.data();
+  in.obstacle_count = static_cast<int>(sc.obstacles.size());
+  in.task = &*sc.task;
+  CycleOutput out;
+  cycle.update(in, out);
+  ASSERT_EQ(out.status, Status::Optimal) << out.reason;
+  EXPECT_GT(out.delta, 0.0);
+  EXPECT_LT(out.delta, 1e-4);
+  EXPECT_LT(out.min_clearance, 0.0) << "the state no longer penetrates: the test checks nothing";
 }
 
 TEST(OneVariableLp, NanFails) {

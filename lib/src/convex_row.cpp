@@ -1,5 +1,7 @@
 #include "pathsafe/convex_row.hpp"
 
+#include <algorithm>
+
 #include "pathsafe/tolerances.hpp"
 
 namespace pathsafe {
@@ -24,6 +26,7 @@ RowInterval linear_interval(double alpha, double beta) noexcept {
   RowInterval out;
   if (alpha > kZeroRowCoefficient) {
     out.upper = -beta / alpha;
+    out.upper_slope = alpha;
   } else if (alpha < -kZeroRowCoefficient) {
     out.lower = -beta / alpha;
   } else if (beta > 0.0) {
@@ -47,6 +50,7 @@ RowInterval convex_row_interval(double alpha, double beta, double c, const Vecto
   if (g0 <= 0.0 && g1 <= 0.0) return out;
   if (g0 <= 0.0) {
     out.upper = bisect(g, 0.0, 1.0);
+    out.upper_slope = alpha + c * p.norm();  // ‖(δ + Δ) p + r‖ ≤ ‖δ p + r‖ + Δ ‖p‖
     return out;
   }
   if (g1 <= 0.0) {
@@ -71,11 +75,18 @@ RowInterval convex_row_interval(double alpha, double beta, double c, const Vecto
   if (g_1 <= 0.0) inside = x1;
   else if (g_2 <= 0.0) inside = x2;
   else {
+    const double best = g_1 < g_2 ? x1 : x2;
+    if (std::min(g_1, g_2) <= kRowSlack) {  // rounding at contact: the one point
+      out.lower = out.upper = best;
+      out.upper_slope = alpha + c * p.norm();
+      return out;
+    }
     out.empty = true;
     return out;
   }
   out.lower = bisect(g, inside, 0.0);
   out.upper = bisect(g, inside, 1.0);
+  out.upper_slope = alpha + c * p.norm();
   return out;
 }
 

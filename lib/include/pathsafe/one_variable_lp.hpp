@@ -53,7 +53,7 @@ class OneVariableLp {
     }
     if (interval.upper < upper_) {
       upper_ = interval.upper;
-      upper_a_ = HUGE_VAL;  // a convex row: no slack (its interval is exact)
+      upper_a_ = interval.upper_slope;  // bounds the row's violation at a δ above upper
       binding_ = index;
     }
     if (interval.lower > lower_) {
@@ -84,7 +84,7 @@ class OneVariableLp {
  private:
   double lower_ = 0.0;
   double upper_ = 1.0;
-  double upper_a_ = HUGE_VAL;  ///< a of the row that set upper_ (HUGE_VAL: the bound δ ≤ 1 or a convex row, no slack)
+  double upper_a_ = HUGE_VAL;  ///< a (or a convex row's slope bound) of the row that set upper_ (HUGE_VAL: δ ≤ 1)
   int binding_ = -1;
   int lower_binding_ = -1;
   int infeasible_row_ = -1;
