@@ -13,6 +13,7 @@
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/eq14.hpp"
 #include "pathsafe/exact_criterion.hpp"
+#include "pathsafe/geometry.hpp"
 #include "pathsafe/io.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "support/print.hpp"
@@ -366,6 +367,45 @@ TEST(ExactCriterion, TouchingALinkThatMovesTangentiallyIsNotAStop) {
   ASSERT_EQ(b.status, Status::Optimal);
   EXPECT_GT(b.delta, 0.1);
   EXPECT_NEAR(a.delta, b.delta, 1e-3) << "touching " << a.delta << " (link " << a.link << "), lifted " << b.delta;
+}
+
+TEST(ExactCriterion, ContactAtRoundingIsNotPenetration) {
+  // tests/data/regression/exact_contact_rounding_iiwa.json (crossval case 723): a capsule touches
+  // a link of the iiwa, its clearance computed as −2.8e-17 m. At contact δ = 0 satisfies eq. (2)
+  // (0 ≥ 0), so this is not infeasible: δ is the limit of what the capsule allows when it is
+  // thinner (δ grows as the square root of the gap; 1 pm here), and 1 pm thicker it does
+  // penetrate (Infeasible). solve_exact used to read N ≈ −1e-17 m² as penetration.
+  const Scenario sc =
+      load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/exact_contact_rounding_iiwa.json");
+  Kinematics kin;
+  forward_kinematics(sc.robot, sc.q, kin);
+  PointVelocities v;
+  point_velocities(kin, sc.qdot, v);
+  const BrakingTimes tb = braking_times(sc.robot, sc.t_react, sc.t_comm);
+  // The touching obstacle: the smallest clearance to any link.
+  int touching = -1;
+  double clearance = std::numeric_limits<double>::infinity();
+  for (size_t o = 0; o < sc.obstacles.size(); ++o)
+    for (int i = 1; i < kin.point_count(); ++i) {
+      const Obstacle& ob = sc.obstacles[o];
+      const double d = closest_points_segments(kin.point[i - 1], kin.point[i], ob.c0, ob.c1).distance - ob.radius;
+      if (d < clearance) clearance = d, touching = static_cast<int>(o);
+    }
+  ASSERT_GE(touching, 0);
+  ASSERT_LT(std::abs(clearance), 1e-15) << "the state no longer touches: the test checks nothing";
+  std::vector<Obstacle> thinner = sc.obstacles, thicker = sc.obstacles;
+  thinner[static_cast<size_t>(touching)].radius -= 1e-12;
+  thicker[static_cast<size_t>(touching)].radius += 1e-12;
+  const int count = static_cast<int>(sc.obstacles.size());
+  const ExactDelta a = solve_exact(kin, v, tb, sc.obstacles.data(), count);
+  const ExactDelta b = solve_exact(kin, v, tb, thinner.data(), count);
+  const ExactDelta c = solve_exact(kin, v, tb, thicker.data(), count);
+  ASSERT_EQ(a.status, Status::Optimal);
+  ASSERT_EQ(b.status, Status::Optimal);
+  EXPECT_EQ(c.status, Status::Infeasible);
+  EXPECT_GT(b.delta, 0.1);
+  EXPECT_GE(b.delta, a.delta);
+  EXPECT_NEAR(a.delta, b.delta, 1e-4) << "touching " << a.delta << ", 1 pm thinner " << b.delta;
 }
 
 }  // namespace

@@ -20,9 +20,15 @@ double exact_delta_at(const Vector3& r_s, const Vector3& v_s, double t_b, const 
   const double E = t_b * e.dot(v_s), F = t_b * (h.dot(v_s) + rho * v_s.norm());
   const auto N = [&](double u) { return (A * u + B) * u + C; };
   const auto D = [&](double u) { return E * u + F; };
-  // Penetration: some sphere of the obstacle contains r_s, so eq. (2) fails even at δ = 0.
+  // Penetration: some sphere of the obstacle contains r_s, so eq. (2) fails even at δ = 0. N is
+  // computed to within its rounding: that of the distance, e_d = kMotionRoundoff ε (1 m + ‖c0‖ +
+  // ‖e‖ + ‖r_s‖), squared as (ρ ± e_d)² − ρ², and that of the quadratic form itself. A point
+  // touching the obstacle (N ≈ −1e-17 m²) is contact, where δ = 0 satisfies eq. (2) (0 ≥ 0).
   const double u_near = A > 0.0 ? std::clamp(-B / (2.0 * A), 0.0, 1.0) : 0.0;
-  if (N(u_near) < 0.0) return -kInf;
+  const double eps = std::numeric_limits<double>::epsilon();
+  const double e_d = kMotionRoundoff * eps * (1.0 + ob.c0.norm() + e.norm() + r_s.norm());
+  const double n_roundoff = e_d * (2.0 * rho + e_d) + kMotionRoundoff * eps * (A + std::abs(B) + std::abs(C));
+  if (N(u_near) < -n_roundoff) return -kInf;
   // D carries the rounding of c(u) − r_s (≈ ε (‖c‖ + ‖r_s‖) m) times t_b ‖v_s‖: within that of
   // 0 the point does not move toward the obstacle. Kept, a point touching a link that moves
   // tangentially (N ~ d², D ~ rounding) gives a spurious δ ≈ 0; ignored, eq. (2) is off by at
