@@ -42,6 +42,7 @@
 #include <vector>
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/exact_criterion.hpp"
@@ -50,6 +51,7 @@
 #include "pathsafe/scenario.hpp"
 #include "pathsafe/solver.hpp"
 #include "pathsafe/task.hpp"
+#include "pathsafe/tolerances.hpp"
 #include "support/backends.hpp"
 #include "support/randomizer.hpp"
 #include "support/reference.hpp"
@@ -172,6 +174,11 @@ struct Instance {
     return std::any_of(obstacles.begin(), obstacles.end(), [](const Obstacle& o) { return !o.is_point(); });
   }
   bool has_limits() const { return robot.has_speed_limits(); }
+  /// J's smallest singular value (of min(m, n)) below kSingularValueMin (SPEC §2), on the test's J.
+  bool singular_J() const {
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(ref_J);
+    return !(svd.singularValues().minCoeff() >= kSingularValueMin);
+  }
 
   void assemble(CapsuleRule r) {
     rule = r;
@@ -471,19 +478,8 @@ struct KnownDefects {
   const char* what;
 };
 constexpr KnownDefects kKnownDefects[] = {
-    {"AgreesWithGlpkSimplexOnStatusAndDelta", "glpk-simplex", 11,
-     "eq11 without speed limits on redundant or near-singular tasks: vertices with |qdot| ~ 1e17 rad/s that "
-     "violate the equality and rows when recomputed (the cycle's re-check stops them)"},
-    {"AgreesWithGlpkSimplexOnStatusAndDelta", "native", 2,
-     "eq11 with a rank-deficient J: native stops (no 1/sigma) where the LP reaches delta = 1 with |qdot| ~ 7e3 rad/s"},
-    {"AgreesWithGlpkSimplexOnStatusAndDelta", "glpk-interior", 288,
-     "as glpk-simplex, and interior-point answers at contact outside the 1e-5 delta tolerance"},
-    {"AgreesWithGlpkSimplexOnStatusAndDelta", "ipopt", 3,
-     "'not enough degrees of freedom' reported as failed where the LP is infeasible; exact at contact"},
     {"AgreesWithGlpkSimplexOnStatusAndDelta", "nlopt", 6,
      "eq11 phase 1 undecided (failed) or infeasible where GLPK is optimal; exact at contact off solve_exact"},
-    {"Eq11EqualsEq12ForSquareJ", "glpk-simplex", 9, "eq11 vertices violating the equality near a singular J"},
-    {"Eq11EqualsEq12ForSquareJ", "glpk-interior", 19, "as glpk-simplex"},
 };
 
 /// Counts failures, keeps the first few in full, and summarises agreement per program.
@@ -523,6 +519,7 @@ class Ledger {
   void status(const std::string& program, Status s) { ++entries_[program].statuses[std::string(to_string(s))]; }
   void within_shift(const std::string& program) { ++entries_[program].within_shift; }
   void reference_defect(const std::string& program) { ++entries_[program].reference_defect; }
+  void singular_policy(const std::string& program) { ++entries_[program].singular_policy; }
   int failures() const { return failures_; }
   std::string summary() const {
     std::ostringstream out;
@@ -530,6 +527,8 @@ class Ledger {
       out << "  " << program << ": " << e.count << " agree, worst |Δδ| " << e.worst << "; " << e.within_shift
           << " agree only within ±1e-9 m² of the rows;";
       if (e.reference_defect) out << " " << e.reference_defect << " not compared (the reference failed or its answer fails its check);";
+      if (e.singular_policy)
+        out << " " << e.singular_policy << " differ at a singular J by design (no task authority for σ < 1e-6; answer checked);";
       for (const auto& [s, c] : e.statuses) out << " " << s << " " << c;
       out << "\n";
     }
@@ -542,6 +541,7 @@ class Ledger {
     int count = 0;
     int within_shift = 0;
     int reference_defect = 0;
+    int singular_policy = 0;
     double worst = 0.0;
     std::map<std::string, int> statuses;
   };
@@ -615,7 +615,13 @@ TEST_P(CrossValBackend, AgreesWithGlpkSimplexOnStatusAndDelta) {
         const std::string defect = answer_defect(in, f, s, solver->tolerance());
         if (!defect.empty()) ledger.fail(in, std::string(b.name) + " " + program + ": " + defect);
         // A reference that failed, or whose answer fails its check, cannot referee: counted
-        // here, reported as a failure by glpk-simplex's own instance of this test.
+        // here, reported as a failure by glpk-simplex's own instance of this test — except an
+        // answer too large to check (DenseProgram::verifiable), the expected stop where the LP
+        // is feasible only with |q̇| ~ 1/rounding (seen on redundant arms whose rows no
+        // reasonable (δ, q̇) meets; GLPK's exact rational simplex agrees it is feasible).
+        if (b.name == glpk->name && s.status == Status::Failed &&
+            std::string_view(s.reason).find("too large to check") == std::string_view::npos)
+          ledger.fail(in, std::string(b.name) + " " + program + ": failed (" + s.reason + ")");
         if (g.status == Status::Failed || !answer_defect(in, f, g, reference->tolerance()).empty()) {
           ledger.reference_defect(program);
           continue;
@@ -630,7 +636,12 @@ TEST_P(CrossValBackend, AgreesWithGlpkSimplexOnStatusAndDelta) {
           const Verdict v = compare(s, g, *reference, in, f, b.delta_tolerance);
           if (v == Verdict::Agree && s.status == Status::Optimal) ledger.agree(program, std::abs(s.delta - g.delta));
           if (v == Verdict::WithinShift) ledger.within_shift(program);
-          if (v == Verdict::Disagree) ledger.fail(in, got.str() + (s.status != g.status ? ": status differs" : ": δ differs"));
+          // A backend that drops J's singular directions solves another LP than GLPK's at a
+          // singular J: its answer is checked above (answer_defect), its δ is not compared.
+          const bool policy = f == Formulation::Eq11 && b.eq11_drops_singular_directions && in.singular_J();
+          if (v == Verdict::Disagree && policy) ledger.singular_policy(program);
+          if (v == Verdict::Disagree && !policy)
+            ledger.fail(in, got.str() + (s.status != g.status ? ": status differs" : ": δ differs"));
           continue;
         }
         if (g.status == Status::Optimal && !(s.status == Status::Optimal && s.delta >= g.delta - b.delta_tolerance))

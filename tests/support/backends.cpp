@@ -38,7 +38,7 @@ const std::vector<Backend>& backends() {
       {"glpk-simplex", &make<GlpkSimplexSolver>, 0.0, false, NormModel::L1, NormModel::L1},
 #endif
       {"closed-form", &make<ClosedFormSolver>, 1e-9, false, NormModel::Exact, NormModel::Exact},
-      {"native", &make<NativeSolver>, 1e-8, false, NormModel::L1, NormModel::Exact},
+      {"native", &make<NativeSolver>, 1e-8, false, NormModel::L1, NormModel::Exact, true},
 #if PATHSAFE_HAS_GLPK
       {"glpk-interior", &make<GlpkInteriorSolver>, 1e-5, false, NormModel::L1, NormModel::L1},
 #endif

@@ -35,6 +35,9 @@ struct Backend {
   bool slow;
   NormModel eq11_sound;  ///< norm model of eq11 under `sound`
   NormModel eq12_sound;  ///< norm model of eq12 under `sound`
+  /// eq11 at a singular J (σ_min < kSingularValueMin): true when the backend gives the singular
+  /// directions no task authority (native.hpp), false when it solves the LP as stated (1/σ).
+  bool eq11_drops_singular_directions = false;
 
   NormModel sound_model(Formulation f) const noexcept {
     return f == Formulation::Eq11 ? eq11_sound : f == Formulation::Eq12 ? eq12_sound : NormModel::Exact;
