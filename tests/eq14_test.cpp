@@ -15,7 +15,6 @@
 #include "pathsafe/cycle.hpp"
 #include "pathsafe/eq14.hpp"
 #include "pathsafe/exact_criterion.hpp"
-#include "pathsafe/io.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/one_variable_lp.hpp"
 #include "pathsafe/solvers/closed_form.hpp"
@@ -23,6 +22,7 @@
 #include "support/randomizer.hpp"
 #include "support/reference.hpp"
 #include "support/robots.hpp"
+#include "support/scenario_cycle.hpp"
 #include "support/states.hpp"
 
 namespace pathsafe {
@@ -241,23 +241,10 @@ TEST(OneVariableLp, Eq12SoundAtAStandingContactPointIsFeasible) {
   // δ ≈ 4.2e-5, where the link point stands still: the norm term's row has min g ≈ rounding, and
   // its upper end meets another row's lower end to rounding. GLPK's ℓ1 program (sufficient, so
   // smaller) is feasible there; closed form used to say infeasible.
-  const Scenario sc =
-      load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/eq12_sound_contact_point.json");
+  const Scenario sc = test::regression_scenario("eq12_sound_contact_point.json");
   ASSERT_TRUE(sc.task.has_value());
-  CycleOptions options;
-  options.formulation = Formulation::Eq12;
-  options.capsule_rule = CapsuleRule::Sound;
-  options.max_obstacles = static_cast<int>(sc.obstacles.size());
   ClosedFormSolver solver;
-  SafetyCycle cycle(sc.robot, options, solver);
-  CycleInput in;
-  in.q = sc.q;
-  in.qdot_nom = sc.qdot;
-  in.obstacles = sc.obstacles.data();
-  in.obstacle_count = static_cast<int>(sc.obstacles.size());
-  in.task = &*sc.task;
-  CycleOutput out;
-  cycle.update(in, out);
+  const CycleOutput out = test::ScenarioCycle(sc, Formulation::Eq12, CapsuleRule::Sound, solver).update();
   ASSERT_EQ(out.status, Status::Optimal) << out.reason;
   EXPECT_GT(out.delta, 0.0);
   EXPECT_LT(out.delta, 1e-4);

@@ -14,12 +14,12 @@
 #include "pathsafe/eq14.hpp"
 #include "pathsafe/exact_criterion.hpp"
 #include "pathsafe/geometry.hpp"
-#include "pathsafe/io.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "support/print.hpp"
 #include "support/randomizer.hpp"
 #include "support/reference.hpp"
 #include "support/robots.hpp"
+#include "support/scenario_cycle.hpp"
 #include "support/states.hpp"
 
 namespace pathsafe {
@@ -351,8 +351,7 @@ TEST(ExactCriterion, TouchingALinkThatMovesTangentiallyIsNotAStop) {
   // rounding and eq. (2) holds with equality (N = 0 ≥ 0). δ must be what the other obstacles
   // allow — the same as with that point lifted 1 µm off the link — not the ≈ 1e-9 that
   // rounding in D used to give (found by the cross-validation, case 628).
-  const Scenario sc =
-      load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/exact_tangential_contact.json");
+  const Scenario sc = test::regression_scenario("exact_tangential_contact.json");
   ASSERT_EQ(sc.obstacles.size(), 4u);
   Kinematics kin;
   forward_kinematics(sc.robot, sc.q, kin);
@@ -375,8 +374,7 @@ TEST(ExactCriterion, ContactAtRoundingIsNotPenetration) {
   // (0 ≥ 0), so this is not infeasible: δ is the limit of what the capsule allows when it is
   // thinner (δ grows as the square root of the gap; 1 pm here), and 1 pm thicker it does
   // penetrate (Infeasible). solve_exact used to read N ≈ −1e-17 m² as penetration.
-  const Scenario sc =
-      load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/exact_contact_rounding_iiwa.json");
+  const Scenario sc = test::regression_scenario("exact_contact_rounding_iiwa.json");
   Kinematics kin;
   forward_kinematics(sc.robot, sc.q, kin);
   PointVelocities v;

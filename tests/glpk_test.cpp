@@ -30,7 +30,6 @@
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/cycle.hpp"
 #include "pathsafe/dense_program.hpp"
-#include "pathsafe/io.hpp"
 #include "pathsafe/eq12.hpp"
 #include "pathsafe/eq14.hpp"
 #include "pathsafe/kinematics.hpp"
@@ -39,6 +38,7 @@
 #include "support/print.hpp"
 #include "support/randomizer.hpp"
 #include "support/robots.hpp"
+#include "support/scenario_cycle.hpp"
 
 namespace pathsafe {
 namespace {
@@ -555,32 +555,15 @@ TEST(DenseProgram, AnswersTooLargeToCheckAreNotVerifiable) {
   EXPECT_FALSE(dp.verifiable(x, kGlpkSimplexTolerance, 1e-9));
 }
 
-Scenario regression_scenario(const char* name) {
-  return load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/" + name);
-}
-
 CycleOutput run_cycle(const Scenario& sc, Formulation f, CapsuleRule rule, Solver& solver) {
-  CycleOptions options;
-  options.formulation = f;
-  options.capsule_rule = rule;
-  options.max_obstacles = static_cast<int>(sc.obstacles.size());
-  SafetyCycle cycle(sc.robot, options, solver);
-  CycleInput in;
-  in.q = sc.q;
-  in.qdot_nom = sc.qdot;
-  in.obstacles = sc.obstacles.data();
-  in.obstacle_count = static_cast<int>(sc.obstacles.size());
-  in.task = &*sc.task;
-  CycleOutput out;
-  cycle.update(in, out);
-  return out;
+  return test::ScenarioCycle(sc, f, rule, solver).update();
 }
 
 TEST(GlpkSimplex, Eq11RoundingColumnGivesTheLpVerdict) {
   // tests/data/regression/glpk_eq11_rounding_column.json (crossval case 221): IRB 140, position
   // task; under `sound` the rows cannot be met. Native, NLopt and Ipopt say infeasible; GLPK used to
   // return `optimal` δ = 0.118 with q̇_6 = 5.2e17 rad/s through J's rounding-sized column 6.
-  const Scenario sc = regression_scenario("glpk_eq11_rounding_column.json");
+  const Scenario sc = test::regression_scenario("glpk_eq11_rounding_column.json");
   ASSERT_TRUE(sc.task.has_value());
   GlpkSimplexSolver glpk;
   const CycleOutput sound = run_cycle(sc, Formulation::Eq11, CapsuleRule::Sound, glpk);
@@ -868,7 +851,7 @@ TEST(GlpkInterior, Eq11ProjectionKeepsTheSpeedLimits) {
   // chain, position task, with speed limits; the optimum has q̇_5 on its limit. The least-norm
   // correction of the interior point's q̇ used to push it past the limit (here by 2.2e-9 rad/s;
   // by more than 1e-9 in the cross-validation's assembly of the same state).
-  const Scenario sc = regression_scenario("glpk_interior_eq11_speed_limit.json");
+  const Scenario sc = test::regression_scenario("glpk_interior_eq11_speed_limit.json");
   ASSERT_TRUE(sc.task.has_value());
   GlpkSimplexSolver simplex;
   GlpkInteriorSolver interior;

@@ -53,6 +53,7 @@
 #if __has_include("pathsafe/solvers/native.hpp")
 #include "pathsafe/solvers/native.hpp"
 #include "support/process.hpp"
+#include "support/scenario_cycle.hpp"
 #define PATHSAFE_REFERENCE_TEST_NATIVE 1
 #endif
 
@@ -298,23 +299,10 @@ struct Outcome {
 /// Two cycles of one pair at the scenario's state, on a fresh solver: the first (cold) and
 /// the second (the backend's warm start, if it has one).
 std::vector<Outcome> run_cycles(const Scenario& sc, Formulation f, CapsuleRule rule, Solver& solver) {
-  CycleOptions options;
-  options.formulation = f;
-  options.capsule_rule = rule;
-  options.t_react = sc.t_react;
-  options.t_comm = sc.t_comm;
-  options.max_obstacles = std::max<int>(1, static_cast<int>(sc.obstacles.size()));
-  SafetyCycle cycle(sc.robot, options, solver);
-  CycleInput in;
-  in.q = sc.q;
-  in.qdot_nom = sc.qdot;
-  in.obstacles = sc.obstacles.data();
-  in.obstacle_count = static_cast<int>(sc.obstacles.size());
-  in.task = sc.task ? &*sc.task : nullptr;
+  test::ScenarioCycle cycle(sc, f, rule, solver);
   std::vector<Outcome> outcomes;
   for (int k = 0; k < 2; ++k) {
-    CycleOutput out;
-    cycle.update(in, out);
+    const CycleOutput out = cycle.update();
     outcomes.push_back({out.status, out.delta, out.qdot});
   }
   return outcomes;

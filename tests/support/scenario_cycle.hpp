@@ -1,0 +1,29 @@
+#pragma once
+// A scenario file's state (SPEC §4) through SafetyCycle, as `pathsafe eval` runs it: for the
+// tests that pin a defect found elsewhere (cross-validation, benchmarks) to a committed file in
+// tests/data/regression/, and for the reference test's committed scenarios.
+
+#include <string>
+
+#include "pathsafe/cycle.hpp"
+#include "pathsafe/scenario.hpp"
+
+namespace pathsafe::test {
+
+/// tests/data/regression/<name>, loaded (throws InputError as load_scenario does).
+Scenario regression_scenario(const std::string& name);
+
+/// One pair on the scenario's state: its t_react, t_comm and task, room for its obstacles.
+/// `scenario` and `solver` must outlive it; every update() is one more (warm) cycle.
+class ScenarioCycle {
+ public:
+  ScenarioCycle(const Scenario& scenario, Formulation f, CapsuleRule rule, Solver& solver);
+  CycleOutput update();
+
+ private:
+  static CycleOptions options(const Scenario& scenario, Formulation f, CapsuleRule rule);
+  SafetyCycle cycle_;
+  CycleInput in_;
+};
+
+}  // namespace pathsafe::test
