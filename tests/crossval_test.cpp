@@ -77,6 +77,11 @@ constexpr double kGeometrySlack = 1e-10;
 /// Clearance band [m] around contact in which the `nearest` rule's obstacle point may be
 /// either the surface point or the axis point (the rule is discontinuous at d = 0).
 constexpr double kContactBand = 1e-9;
+/// Distance band [m] of the `nearest` rule's link point: where the link runs nearly parallel to a
+/// capsule's axis the distance is flat in s and its minimiser is ill-conditioned (lib's closed
+/// form and this test's search part by ~1e-8 of the link, the row by ~2e-9 m²), so the row is
+/// accepted at either end of the points within this band of the smallest distance.
+constexpr double kNearestBand = 1e-12;
 /// Task equality J q̇ = δ x' + K ε, relative (the cycle's own check, cycle.cpp).
 constexpr double kEqualityTolerance = 1e-7;
 /// eq. (2) at an `exact` answer, sampled: value of ‖p − r_s‖² − t_b (p − r_s)ᵀ v_s [m²].
@@ -265,6 +270,18 @@ double ref_row_excess(const Instance& in, CapsuleRule rule, const JointVector& q
       double s = 0.5 * (lo + hi);
       if (axis_distance(0.0) <= axis_distance(s)) s = 0.0;
       if (axis_distance(1.0) < axis_distance(s)) s = 1.0;
+      // The band of near-minimisers [s_lo, s_hi] (distance convex in s: bisection on each side).
+      const double d_band = axis_distance(s) + kNearestBand;
+      const auto band_end = [&](double outside) {
+        if (axis_distance(outside) <= d_band) return outside;
+        double in_band = s, out = outside;
+        for (int it = 0; it < 100; ++it) {
+          const double mid = 0.5 * (in_band + out);
+          (axis_distance(mid) <= d_band ? in_band : out) = mid;
+        }
+        return in_band;
+      };
+      const double s_lo = band_end(0.0), s_hi = band_end(1.0);
       const Vector3 r_s = r_a + s * (r_b - r_a);
       const Vector3 c = closest_on_segment(o.c0, o.c1, r_s);
       const double d = (r_s - c).norm() - o.radius;
@@ -285,13 +302,21 @@ double ref_row_excess(const Instance& in, CapsuleRule rule, const JointVector& q
           consider(t_b * ((*ck - r_a).dot(v_a) + o.radius * v_a.norm()));
           consider(t_b * ((*ck - r_b).dot(v_b) + o.radius * v_b.norm()));
         }
-      } else if (o.is_point() || d <= -kContactBand) {
+      } else if (o.is_point()) {
         worst = std::max(worst, paper_rows(c));
       } else {
-        // `nearest` jumps from the surface point (d > 0) to the axis point (d ≤ 0): within
-        // kContactBand of contact rounding picks the branch, so either one is accepted.
-        const double surface = paper_rows(Vector3(c + o.radius * (r_s - c) / (r_s - c).norm()));
-        worst = std::max(worst, d >= kContactBand ? surface : std::min(surface, paper_rows(c)));
+        // `nearest`: the surface point (d > 0) or the axis point (d ≤ 0) of the link point
+        // nearest the axis. Within kContactBand of contact rounding picks the branch, and along
+        // the band of near-minimisers it picks the link point: any of them is accepted.
+        const auto nearest_rows = [&](double t) {
+          const Vector3 r_t = r_a + t * (r_b - r_a);
+          const Vector3 c_t = closest_on_segment(o.c0, o.c1, r_t);
+          const double axis = paper_rows(c_t);
+          if (d <= -kContactBand) return axis;
+          const double surface = paper_rows(Vector3(c_t + o.radius * (r_t - c_t) / (r_t - c_t).norm()));
+          return d >= kContactBand ? surface : std::min(surface, axis);
+        };
+        worst = std::max(worst, std::min({nearest_rows(s), nearest_rows(s_lo), nearest_rows(s_hi)}));
       }
     }
   }
@@ -718,6 +743,10 @@ TEST_P(CrossValBackend, Eq11EqualsEq12ForSquareJ) {
       const double tol = b.delta_tolerance + ref->delta_tolerance + kEq11Eq12Tolerance;
       if (s12.status == Status::Singular) {  // eq12 is undefined there; eq11 still is
         ++singular;
+        continue;
+      }
+      if (s12.status == Status::Failed && ref->name != b.name) {  // the reference's own failure
+        ledger.reference_defect(program);
         continue;
       }
       bool within_limits = true;
