@@ -38,123 +38,29 @@
 #include "support/print.hpp"
 #include "support/randomizer.hpp"
 #include "support/robots.hpp"
+#include "support/scene.hpp"
 #include "support/scenario_cycle.hpp"
 
 namespace pathsafe {
 namespace {
 
 using test::deg;
+using test::irb140;
 using test::kPi;
+using test::Scene;
 
 // Both LPs are solved exactly to rounding (a simplex vertex and eq. 15 / the 1-D rule).
 constexpr double kSameDelta = 1e-9;
 // eq11 vs eq12: the simplex solves a 7-variable basis with J inside; a few ulps of cond(J).
 constexpr double kSameDeltaEq11 = 1e-8;
 
-const double kSpeedLimitsDeg[6] = {200, 200, 260, 360, 360, 450};
 
-Robot irb140(bool speed_limits) {
-  Robot robot = test::irb140_table1();
-  if (speed_limits)
-    for (int i = 0; i < 6; ++i) robot.joints[static_cast<size_t>(i)].qdot_max = deg(kSpeedLimitsDeg[i]);
-  return robot;
-}
-
-// One robot state, assembled directly (forward kinematics, rows, task Jacobian) so that the
-// tests control q̇_nom, x' and K ε.
-struct Scene {
-  explicit Scene(Robot r, int max_obstacles = 24)
-      : robot(std::move(r)), max_obstacles(max_obstacles), tb(braking_times(robot, 0.0, 0.0)) {
-    rows.reserve(capacity());
-    q = JointVector::Zero(robot.dof());
-    qdot_nom = JointVector::Zero(robot.dof());
-    feedback6 = TaskVector::Zero(6);
-  }
-  int capacity() const { return rows_needed(robot.link_count(), max_obstacles, CapsuleRule::Sound); }
-
-  /// Kinematics, rows, v_nom, J, x' = J q̇_nom (unless `keep_xdot`), K ε = feedback6's head.
-  void update(CapsuleRule r, bool position_only = false, bool keep_xdot = false) {
-    rule = r;
-    forward_kinematics(robot, q, kin);
-    assemble_rows(kin, tb, obstacles.data(), static_cast<int>(obstacles.size()), rule, rows);
-    point_velocities(kin, qdot_nom, v_nom);
-    task_jacobian(kin, position_only, J);
-    if (!keep_xdot) xdot = J * qdot_nom;
-    feedback = feedback6.head(J.rows());
-  }
-
-  Problem problem(Formulation f) const {
-    Problem p;
-    p.formulation = f;
-    p.capsule_rule = rule;
-    p.robot = &robot;
-    p.kin = &kin;
-    p.braking_times = &tb;
-    p.rows = &rows;
-    p.obstacles = obstacles.data();
-    p.obstacle_count = static_cast<int>(obstacles.size());
-    p.qdot_nom = &qdot_nom;
-    p.v_nom = &v_nom;
-    p.J = &J;
-    p.xdot = &xdot;
-    p.feedback = &feedback;
-    return p;
-  }
-
-  /// Largest row excess at the joint velocity `qdot`, with the true norm [m²].
-  double violation(const JointVector& qdot) const {
-    PointVelocities v{};
-    point_velocities(kin, qdot, v);
-    double worst = -std::numeric_limits<double>::infinity();
-    for (const ConstraintRow& row : rows) worst = std::max(worst, row.lhs(v) - row.f);
-    return rows.empty() ? 0.0 : worst;
-  }
-
-  /// The same with ‖·‖₁ in the norm term: the value of glpk's ℓ1 rows (eq11/eq12 `sound`).
-  double violation_l1(const JointVector& qdot) const {
-    PointVelocities v{};
-    point_velocities(kin, qdot, v);
-    double worst = -std::numeric_limits<double>::infinity();
-    for (const ConstraintRow& row : rows) {
-      const Vector3& v_e = row.cone_on_b ? v[row.link] : v[row.link - 1];
-      const double lhs = row.linear(v[row.link - 1], v[row.link]) + row.cone_weight * v_e.lpNorm<1>();
-      worst = std::max(worst, lhs - row.f);
-    }
-    return rows.empty() ? 0.0 : worst;
-  }
-
-  std::string print() const {
-    return test::scenario_json(robot, q, qdot_nom, obstacles.data(), static_cast<int>(obstacles.size())) +
-           "\n  x' = [" + vec(xdot) + "], K eps = [" + vec(feedback) + "]";
-  }
-  static std::string vec(const TaskVector& v) {
-    std::string s;
-    char buf[32];
-    for (int i = 0; i < v.size(); ++i) {
-      std::snprintf(buf, sizeof buf, "%s%.17g", i ? ", " : "", v[i]);
-      s += buf;
-    }
-    return s;
-  }
-
-  Robot robot;
-  int max_obstacles;
-  BrakingTimes tb;
-  Kinematics kin;
-  ConstraintSet rows;
-  std::vector<Obstacle> obstacles;
-  JointVector q, qdot_nom;
-  PointVelocities v_nom{};
-  TaskJacobian J;
-  TaskVector xdot, feedback, feedback6;
-  CapsuleRule rule = CapsuleRule::Nearest;
-};
 
 // A random IRB 140 state: q ∈ [−π, π]⁶, q̇_nom within 90 % of the speed limits, obstacles
 // near random link points (capsules with probability 0.7), K ε of size `feedback`.
 void randomize(Scene& s, test::Randomizer& r, int obstacles, double min_gap, double max_gap, double feedback) {
   s.q = r.joint_vector(6, -kPi, kPi);
-  for (int i = 0; i < 6; ++i) s.qdot_nom[i] = r.uniform(-0.9, 0.9) * deg(kSpeedLimitsDeg[i]);
+  for (int i = 0; i < 6; ++i) s.qdot_nom[i] = r.uniform(-0.9, 0.9) * deg(test::kIrb140SpeedLimitsDeg[i]);
   forward_kinematics(s.robot, s.q, s.kin);
   s.obstacles.clear();
   for (int o = 0; o < obstacles; ++o) s.obstacles.push_back(r.obstacle_near(s.kin, 0.7, min_gap, max_gap));
@@ -431,13 +337,13 @@ TEST(GlpkSimplex, Eq11WithSpeedLimitsIsAtMostEq12AndEqualWhenEq12IsWithinThem) {
     const Solution s11 = solve_with(eq11, scene, Formulation::Eq11);
     expect_well_formed(s11, scene, Formulation::Eq11, kGlpkSimplexTolerance, where);
     if (s11.status == Status::Optimal) {
-      for (int j = 0; j < 6; ++j) EXPECT_LE(std::abs(s11.qdot[j]), deg(kSpeedLimitsDeg[j]) * (1 + 1e-9)) << where;
+      for (int j = 0; j < 6; ++j) EXPECT_LE(std::abs(s11.qdot[j]), deg(test::kIrb140SpeedLimitsDeg[j]) * (1 + 1e-9)) << where;
     }
     if (s12.status != Status::Optimal) continue;
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Eigen::MatrixXd(scene.J));
     if (svd.singularValues().minCoeff() < 1e-2) continue;
     bool within = true;
-    for (int j = 0; j < 6; ++j) within = within && std::abs(s12.qdot[j]) <= deg(kSpeedLimitsDeg[j]);
+    for (int j = 0; j < 6; ++j) within = within && std::abs(s12.qdot[j]) <= deg(test::kIrb140SpeedLimitsDeg[j]);
     if (within) {
       ASSERT_EQ(s11.status, Status::Optimal) << where << "\n" << s11.reason;
       EXPECT_NEAR(s11.delta, s12.delta, kSameDeltaEq11) << where;
@@ -743,7 +649,7 @@ TEST(Glpk, NoObstaclesGiveFullSpeed) {
   const Solution s = solve_with(simplex, scene, Formulation::Eq11);
   ASSERT_EQ(s.status, Status::Optimal) << s.reason;
   double ratio = 1.0;
-  for (int j = 0; j < 6; ++j) ratio = std::min(ratio, deg(kSpeedLimitsDeg[j]) / std::abs(scene.qdot_nom[j]));
+  for (int j = 0; j < 6; ++j) ratio = std::min(ratio, deg(test::kIrb140SpeedLimitsDeg[j]) / std::abs(scene.qdot_nom[j]));
   EXPECT_NEAR(s.delta, ratio, 1e-9);  // J square: q̇ = δ q̇_nom, limited by the fastest joint
   EXPECT_EQ(s.binding_row, -1);
 }
@@ -918,7 +824,7 @@ TEST(GlpkInterior, AgreesWithSimplexWithinItsTolerance) {
           // except eq14, which folds the exact norm) relaxed by the answer's own excess.
           ++sensitive;
           const double lp_violation =
-              f == Formulation::Eq14 ? violation : std::max(violation, scene.violation_l1(si.qdot));
+              f == Formulation::Eq14 ? violation : std::max(violation, scene.violation(si.qdot, true));
           Scene relaxed = scene;
           relaxed.rows.clear();
           for (const ConstraintRow& row : scene.rows) {

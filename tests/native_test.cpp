@@ -50,6 +50,7 @@
 #include "support/print.hpp"
 #include "support/randomizer.hpp"
 #include "support/robots.hpp"
+#include "support/scene.hpp"
 
 #if __has_include("pathsafe/solvers/glpk.hpp")
 #include "pathsafe/solvers/glpk.hpp"
@@ -60,7 +61,9 @@ namespace pathsafe {
 namespace {
 
 using test::deg;
+using test::irb140;
 using test::kPi;
+using test::Scene;
 
 // Both sides solve the same LP exactly (to rounding).
 constexpr double kSameDelta = 1e-10;
@@ -73,13 +76,6 @@ constexpr double kActiveSlack = 1e-9;
 
 // --- robots ---------------------------------------------------------------------------
 
-Robot irb140(bool speed_limits) {
-  Robot robot = test::irb140_table1();
-  const double limits_deg[6] = {200, 200, 260, 360, 360, 450};
-  if (speed_limits)
-    for (int i = 0; i < 6; ++i) robot.joints[static_cast<size_t>(i)].qdot_max = deg(limits_deg[i]);
-  return robot;
-}
 
 // KUKA LBR iiwa 7 in standard DH (a = 0), braking times decreasing from base to flange.
 Robot iiwa(bool speed_limits) {
@@ -107,102 +103,6 @@ Robot chain(test::Randomizer& rnd, int n, bool speed_limits) {
   return robot;
 }
 
-// --- one state, assembled directly --------------------------------------------------------
-
-struct Scene {
-  explicit Scene(Robot r, int max_obstacles = 16)
-      : robot(std::move(r)), max_obstacles(max_obstacles), tb(braking_times(robot, 0.0, 0.0)) {
-    rows.reserve(capacity());
-    q = JointVector::Zero(robot.dof());
-    qdot_nom = JointVector::Zero(robot.dof());
-    feedback6 = TaskVector::Zero(6);
-  }
-  int capacity() const { return rows_needed(robot.link_count(), max_obstacles, CapsuleRule::Sound); }
-
-  /// Kinematics, rows, v_nom, J, x' = J q̇_nom (unless keep_xdot), K ε = feedback6's head.
-  void update(CapsuleRule r, bool position_only = false, bool keep_xdot = false) {
-    rule = r;
-    forward_kinematics(robot, q, kin);
-    assemble_rows(kin, tb, obstacles.data(), static_cast<int>(obstacles.size()), rule, rows);
-    point_velocities(kin, qdot_nom, v_nom);
-    task_jacobian(kin, position_only, J);
-    if (!keep_xdot) xdot = J * qdot_nom;
-    feedback = feedback6.head(J.rows());
-  }
-
-  Problem problem(Formulation f) const {
-    Problem p;
-    p.formulation = f;
-    p.capsule_rule = rule;
-    p.robot = &robot;
-    p.kin = &kin;
-    p.braking_times = &tb;
-    p.rows = &rows;
-    p.obstacles = obstacles.data();
-    p.obstacle_count = static_cast<int>(obstacles.size());
-    p.qdot_nom = &qdot_nom;
-    p.v_nom = &v_nom;
-    p.J = &J;
-    p.xdot = &xdot;
-    p.feedback = &feedback;
-    return p;
-  }
-
-  /// Largest row excess at `qdot` [m²]: the true norm, or its ℓ1 bound (native's eq11 LP).
-  double violation(const JointVector& qdot, bool l1 = false) const {
-    PointVelocities v{};
-    point_velocities(kin, qdot, v);
-    double worst = rows.empty() ? 0.0 : -std::numeric_limits<double>::infinity();
-    for (const ConstraintRow& row : rows) {
-      double lhs = row.lhs(v);
-      if (l1 && row.has_cone())
-        lhs = row.linear(v[row.link - 1], v[row.link]) + row.cone_weight * (row.cone_on_b ? v[row.link] : v[row.link - 1]).lpNorm<1>();
-      worst = std::max(worst, lhs - row.f);
-    }
-    return worst;
-  }
-
-  double speed_violation(const JointVector& qdot) const {
-    double worst = 0.0;
-    for (int j = 0; j < robot.dof(); ++j) {
-      const auto& limit = robot.joints[static_cast<size_t>(j)].qdot_max;
-      if (limit) worst = std::max(worst, std::abs(qdot[j]) - *limit);
-    }
-    return worst;
-  }
-
-  double sigma_min() const {
-    const Eigen::MatrixXd Jd = J;
-    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jd);
-    return J.rows() <= J.cols() ? svd.singularValues()[J.rows() - 1] : 0.0;
-  }
-
-  std::string print() const {
-    return test::scenario_json(robot, q, qdot_nom, obstacles.data(), static_cast<int>(obstacles.size())) +
-           "\n  x' = [" + vec(xdot) + "], K eps = [" + vec(feedback) + "]";
-  }
-  static std::string vec(const TaskVector& v) {
-    std::string s;
-    char buf[32];
-    for (int i = 0; i < v.size(); ++i) {
-      std::snprintf(buf, sizeof buf, "%s%.17g", i ? ", " : "", v[i]);
-      s += buf;
-    }
-    return s;
-  }
-
-  Robot robot;
-  int max_obstacles;
-  BrakingTimes tb;
-  Kinematics kin;
-  ConstraintSet rows;
-  std::vector<Obstacle> obstacles;
-  JointVector q, qdot_nom;
-  PointVelocities v_nom{};
-  TaskJacobian J;
-  TaskVector xdot, feedback, feedback6;
-  CapsuleRule rule = CapsuleRule::Nearest;
-};
 
 // q ∈ [−π, π]ⁿ, q̇_nom within 80 % of the limits (or ±1.5 rad/s), obstacles near random link
 // points, K ε of size `feedback` per task row.

@@ -1,0 +1,54 @@
+#pragma once
+// One robot state assembled directly — forward kinematics, the rows of eqs. (8)–(9), the point
+// velocities of q̇_nom, the task Jacobian — so that a backend's tests control q̇_nom, x' and K ε
+// and hand the backend a Problem (pathsafe/solver.hpp) without a SafetyCycle.
+
+#include <string>
+#include <vector>
+
+#include "pathsafe/constraints.hpp"
+#include "pathsafe/kinematics.hpp"
+#include "pathsafe/solver.hpp"
+
+namespace pathsafe::test {
+
+/// The IRB 140's data-sheet joint speed limits [deg/s] (data/robots/abb_irb140.json).
+inline constexpr double kIrb140SpeedLimitsDeg[6] = {200, 200, 260, 360, 360, 450};
+
+/// The IRB 140 of Table I, with kIrb140SpeedLimitsDeg when `speed_limits`.
+Robot irb140(bool speed_limits);
+
+struct Scene {
+  explicit Scene(Robot r, int max_obstacles = 16);
+  /// Rows for max_obstacles under the rule that needs the most (`sound`).
+  int capacity() const;
+
+  /// Kinematics, rows, v_nom, J, x' = J q̇_nom (unless `keep_xdot`), K ε = feedback6's head.
+  void update(CapsuleRule r, bool position_only = false, bool keep_xdot = false);
+  /// The Problem of formulation f at this state (pointers into the scene).
+  Problem problem(Formulation f) const;
+
+  /// Largest row excess at `qdot` [m²] (0 without rows): the true norm in a `sound` row, or
+  /// with `l1` its bound ‖·‖₁ (the program of glpk's auxiliary columns and native's eq11).
+  double violation(const JointVector& qdot, bool l1 = false) const;
+  /// Largest |q̇_j| − q̇_max,j over the joints with a declared limit [rad/s] (0 without).
+  double speed_violation(const JointVector& qdot) const;
+  /// J's smallest singular value (0 for a tall J).
+  double sigma_min() const;
+  /// The state as a scenario file, plus x' and K ε.
+  std::string print() const;
+
+  Robot robot;
+  int max_obstacles;
+  BrakingTimes tb;
+  Kinematics kin;
+  ConstraintSet rows;
+  std::vector<Obstacle> obstacles;
+  JointVector q, qdot_nom;
+  PointVelocities v_nom{};
+  TaskJacobian J;
+  TaskVector xdot, feedback, feedback6;
+  CapsuleRule rule = CapsuleRule::Nearest;
+};
+
+}  // namespace pathsafe::test
