@@ -26,6 +26,9 @@
 #include <vector>
 
 #include <Eigen/LU>
+#ifdef __GLIBC__
+#include <malloc.h>  // mallopt(M_PERTURB): see Eq11PhaseOneIsInfeasibleOnlyWithACertificate
+#endif
 
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/cycle.hpp"
@@ -683,7 +686,10 @@ TEST(Nlopt, WarmStartOverSlowlyChangingStatesEqualsAColdSolver) {
     NloptSolver warm, cold(NloptOptions{false, 1000});
     warm.prepare(scene.robot, scene.capacity());
     cold.prepare(scene.robot, scene.capacity());
-    int warm_started = 0, warm_evals = 0, cold_evals = 0;
+    // A warm start needs a previous Optimal answer: steps after a stop cannot have one (on some
+    // seeds' scenes eq12 is infeasible at every step), so only the others are counted.
+    int warm_started = 0, warm_evals = 0, cold_evals = 0, after_optimal = 0;
+    bool previous_optimal = false;
     for (int k = 0; k < steps; ++k) {
       scene.q = q0 + k * dq;
       scene.obstacles = base;
@@ -696,6 +702,8 @@ TEST(Nlopt, WarmStartOverSlowlyChangingStatesEqualsAColdSolver) {
       const std::string where = name + " step " + std::to_string(k) + "\n" + scene.print();
       const Solution a = solve_with(warm, scene, f);
       warm_started += warm.last_stats().warm_started;
+      after_optimal += previous_optimal;
+      previous_optimal = a.status == Status::Optimal;
       warm_evals += warm.last_stats().evaluations;
       const Solution b = solve_with(cold, scene, f);
       EXPECT_FALSE(cold.last_stats().warm_started);
@@ -704,9 +712,9 @@ TEST(Nlopt, WarmStartOverSlowlyChangingStatesEqualsAColdSolver) {
       EXPECT_NEAR(a.delta, b.delta, f == Formulation::Eq11 ? kSameDeltaEq11 : kSameDelta) << where;
       expect_well_formed(a, scene, f, where);
     }
-    EXPECT_GE(warm_started, steps / 2) << name;
-    std::printf("[nlopt] %s warm start over %d states: %d warm-started, evaluations warm %d / cold %d\n",
-                name.c_str(), steps, warm_started, warm_evals, cold_evals);
+    EXPECT_GE(warm_started, after_optimal / 2) << name;
+    std::printf("[nlopt] %s warm start over %d states: %d warm-started of %d after an optimum, evaluations warm %d / cold %d\n",
+                name.c_str(), steps, warm_started, after_optimal, warm_evals, cold_evals);
   }
 }
 
@@ -886,6 +894,124 @@ TEST(Nlopt, ExactAtContactAgreesWithSolveExact) {
   cycle.update(in, out);
   EXPECT_EQ(out.status, Status::Optimal) << out.reason;
   EXPECT_NEAR(out.delta, ref.delta, 1e-9);
+}
+
+TEST(Nlopt, Eq11CutRoundThatDoesNotConfirmStillCuts) {
+  // tests/data/regression/nlopt_eq11_unconfirmed_cut_round.json (crossval case 432, iiwa pose
+  // task, `sound`): in the second round of cuts SLSQP's runs on the cut program kept improving
+  // δ and never confirmed an answer; the backend then gave up and pulled the first round's
+  // answer (row excess 3e-4 m²) back to the feasible set, losing far more than 1e-6: Failed.
+  // The unconfirmed point still shows where the cuts are loose: cut there, and two rounds
+  // later the cut program converges on a feasible answer. Reference: Ipopt on the same
+  // true-norm program (solvers/ipopt, interior point), δ = 0.0278724862; GLPK's ℓ1 program,
+  // which is sufficient, gives 0.0100616, a lower bound.
+  const Scenario sc =
+      load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/nlopt_eq11_unconfirmed_cut_round.json");
+  ASSERT_TRUE(sc.task.has_value());
+  CycleOptions options;
+  options.formulation = Formulation::Eq11;
+  options.capsule_rule = CapsuleRule::Sound;
+  options.t_react = sc.t_react;
+  options.t_comm = sc.t_comm;
+  options.max_obstacles = static_cast<int>(sc.obstacles.size());
+  NloptSolver solver;
+  SafetyCycle cycle(sc.robot, options, solver);
+  CycleInput in;
+  in.q = sc.q;
+  in.qdot_nom = sc.qdot;
+  in.obstacles = sc.obstacles.data();
+  in.obstacle_count = static_cast<int>(sc.obstacles.size());
+  in.task = &*sc.task;
+  CycleOutput out;
+  cycle.update(in, out);  // cold: the path of the crossval case
+  EXPECT_EQ(out.status, Status::Optimal) << out.reason;
+  EXPECT_NEAR(out.delta, 0.0278724862, 1e-6);
+  EXPECT_LE(out.max_row_violation, NloptSolver::kTolerance);
+}
+
+TEST(Nlopt, Eq11OnASinglePointIntervalIsPolishedNotFailed) {
+  // tests/data/regression/nlopt_eq11_contact_single_point.json (crossval square case 630 at
+  // PATHSAFE_TEST_SEED=7: a 6-joint chain, square J, speed limits, `sound`, at contact): eq11
+  // has one variable and its feasible interval is (almost) the single point δ = 0. SLSQP, run
+  // from there, wandered to its evaluation limit: Failed. The bisection on the exact rows
+  // finds the interval's end without it; closed-form eq12 (the same program without speed
+  // limits, which do not bind at δ = 0) is the reference.
+  const Scenario sc =
+      load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/nlopt_eq11_contact_single_point.json");
+  ASSERT_TRUE(sc.task.has_value());
+  CycleOutput out[2];
+  for (int k = 0; k < 2; ++k) {
+    CycleOptions options;
+    options.formulation = k == 0 ? Formulation::Eq11 : Formulation::Eq12;
+    options.capsule_rule = CapsuleRule::Sound;
+    options.t_react = sc.t_react;
+    options.t_comm = sc.t_comm;
+    options.max_obstacles = static_cast<int>(sc.obstacles.size());
+    NloptSolver nlopt;
+    ClosedFormSolver closed_form;
+    SafetyCycle cycle(sc.robot, options, k == 0 ? static_cast<Solver&>(nlopt) : closed_form);
+    CycleInput in;
+    in.q = sc.q;
+    in.qdot_nom = sc.qdot;
+    in.obstacles = sc.obstacles.data();
+    in.obstacle_count = static_cast<int>(sc.obstacles.size());
+    in.task = &*sc.task;
+    cycle.update(in, out[k]);
+  }
+  ASSERT_EQ(out[1].status, Status::Optimal) << out[1].reason;
+  EXPECT_EQ(out[0].status, Status::Optimal) << out[0].reason;
+  EXPECT_NEAR(out[0].delta, out[1].delta, kSameDelta);
+}
+
+TEST(Nlopt, Eq11PhaseOneIsInfeasibleOnlyWithACertificate) {
+  // NLopt's SLSQP reads part of its work memory before writing it (valgrind: "conditional jump
+  // depends on uninitialised value", allocated in nlopt_slsqp), so where its phase-1 runs stop
+  // depends on what the heap held. On these two states (crossval cases 227, iiwa pose task,
+  // `sound`, and 57 at PATHSAFE_TEST_SEED=7, IRB 140 position task, `nearest`) some heap
+  // contents made phase 1 stall at t > 0 far from its optimum, which was then read as a proof:
+  // Infeasible, where GLPK finds δ = 0.404 (its ℓ1 program, sufficient) and 0.427. Infeasible
+  // now needs a dual certificate, and a stalled phase 1 is replaced by least-distance
+  // programming on the cut rows. glibc's M_PERTURB fills new allocations with a given byte,
+  // which stands in for the heap contents of a long run.
+  struct Case {
+    const char* file;
+    CapsuleRule rule;
+    double delta;  // the optimum of the program nlopt solves (see below)
+  };
+  // nearest: no cone rows, so GLPK solves the same LP (δ = 0.42695558722944355); sound: Ipopt
+  // on the same true-norm program gives 0.7985311630 (GLPK's ℓ1 program 0.4037453476 ≤ it).
+  const Case cases[] = {{"nlopt_eq11_stalled_phase1_sound.json", CapsuleRule::Sound, 0.7985311630},
+                        {"nlopt_eq11_stalled_phase1_nearest.json", CapsuleRule::Nearest, 0.42695558722944355}};
+  for (const Case& c : cases) {
+    const Scenario sc = load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/" + c.file);
+    ASSERT_TRUE(sc.task.has_value());
+    CycleOptions options;
+    options.formulation = Formulation::Eq11;
+    options.capsule_rule = c.rule;
+    options.t_react = sc.t_react;
+    options.t_comm = sc.t_comm;
+    options.max_obstacles = static_cast<int>(sc.obstacles.size());
+    CycleInput in;
+    in.q = sc.q;
+    in.qdot_nom = sc.qdot;
+    in.obstacles = sc.obstacles.data();
+    in.obstacle_count = static_cast<int>(sc.obstacles.size());
+    in.task = &*sc.task;
+    for (int perturb : {0, 1, 2, 3, 0x55, 0xaa}) {
+#ifdef __GLIBC__
+      mallopt(M_PERTURB, perturb);
+#endif
+      NloptSolver solver;
+      SafetyCycle cycle(sc.robot, options, solver);
+      CycleOutput out;
+      cycle.update(in, out);
+#ifdef __GLIBC__
+      mallopt(M_PERTURB, 0);
+#endif
+      EXPECT_EQ(out.status, Status::Optimal) << c.file << ", heap byte " << perturb << ": " << out.reason;
+      EXPECT_NEAR(out.delta, c.delta, 1e-6) << c.file << ", heap byte " << perturb;
+    }
+  }
 }
 
 }  // namespace

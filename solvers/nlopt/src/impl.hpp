@@ -11,6 +11,7 @@
 // Safety rows in z:  A'_k z + w_k ‖P'_e z + p'_e‖ ≤ b'_k  with A' = A N, b' = b − A x_p,
 // P'_e = P_e N, p'_e = P_e x_p + p_e.
 
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -69,6 +70,19 @@ inline constexpr double kSnapToBound = 1e-12;
 inline constexpr double kDuplicateRow = 1e-12;
 /// A cut row whose gradient in z is below this [m²] carries no constraint but its constant.
 inline constexpr double kZeroGradient = 1e-14;
+/// Several variables: a phase row within one of these (relative) of its bound at SLSQP's end
+/// point enters the dual certificate of phase_bound.cpp (each is tried; the best bound counts).
+inline constexpr double kActiveRows[] = {1e-9, 1e-7, 1e-5, 1e-3};
+/// Least-distance programming: |r_{n+1}| at or below this means "no point found" [1].
+inline constexpr double kLdpResidual = 1e-12;
+/// Phase 1's least-distance point is sought this far inside each (normalised) cut row first
+/// [m²/gradient], then on the rows themselves.
+inline constexpr double kLdpMargins[] = {1e-6, 1e-9, 0.0};
+/// Several variables, when some joint has no speed limit (z unbounded): Infeasible is proved
+/// for every ‖z‖ = ‖x − x_p‖ up to this [rad/s]: joint speeds of 1e6 rad/s are no answer
+/// (their rows cannot even be evaluated to the 1e-9 m² tolerance, see
+/// DenseProgram::verifiable()).
+inline constexpr double kUnlimitedReach = 1e6;
 /// Several variables: rounds of cuts; still violated after them → pull back or Failed.
 inline constexpr int kCutRounds = 40;
 /// Bisection steps on the line or on the pull-back parameter: halves the bracket to 1e-19.
@@ -130,10 +144,32 @@ struct CutSystem {
   void add(const Eigen::Ref<const Eigen::RowVectorXd>& row, double rhs);
   /// Largest L z − h (−inf with no rows).
   double worst(const double* z) const noexcept;
-  /// Phase 1 ended at (z, t > 0): t × the smallest gradient norm among its active rows, a
-  /// lower bound on every z's largest true row excess.
-  double infeasibility_bound(const double* z, double t) const noexcept;
 };
+
+/// A lower bound on a phase's optimum t (see phase_bound.cpp), valid when a dual certificate
+/// was formed: at every z with ‖z‖ ≤ reach, some row with w_i > 0 has (a_iᵀz − b_i) / w_i ≥
+/// t_lower, so its excess in the units of `scale` is ≥ `excess` (t_lower × the smallest
+/// scale among the certificate's rows when t_lower > 0; t_lower otherwise).
+struct PhaseBound {
+  bool valid = false;
+  double t_lower = -HUGE_VAL;
+  double excess = -HUGE_VAL;
+};
+/// Rows a_iᵀz − b_i − w_i t ≤ 0 (A: rows × nz), each row's `scale` (used where w_i > 0),
+/// SLSQP's end point (z, t), and a bound `reach` on ‖z‖ over the phase's domain.
+PhaseBound phase_lower_bound(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
+                             const Eigen::Ref<const Eigen::VectorXd>& w, const Eigen::Ref<const Eigen::VectorXd>& scale,
+                             const Eigen::Ref<const Eigen::VectorXd>& z, double t, double reach);
+
+/// An upper bound on max cᵀz over {A z ≤ b, ‖z‖ ≤ reach} from a dual vector guessed at z
+/// (phase_bound.cpp); +inf when none was formed.
+double lp_upper_bound(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
+                      const Eigen::Ref<const Eigen::VectorXd>& c, const Eigen::Ref<const Eigen::VectorXd>& z,
+                      double reach);
+/// A point of {A z ≤ b} (the one nearest 0), by least-distance programming (phase_bound.cpp);
+/// false when none was found (the caller decides nothing from that).
+bool least_distance_point(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
+                          Eigen::VectorXd& z);
 
 struct CutCallback {
   const CutSystem* cuts = nullptr;

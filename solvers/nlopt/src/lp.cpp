@@ -140,14 +140,6 @@ void CutSystem::add(const Eigen::Ref<const Eigen::RowVectorXd>& row, double rhs)
   ++count;
 }
 
-double CutSystem::infeasibility_bound(const double* z, double t) const noexcept {
-  const Eigen::Map<const Eigen::VectorXd> zv(z, nz);
-  double smallest = HUGE_VAL;
-  for (int k = 0; k < count; ++k)
-    if (L.row(k).head(nz).dot(zv) - h[k] >= t - 1e-9 * (1.0 + std::abs(t))) smallest = std::min(smallest, norms[k]);
-  return smallest < HUGE_VAL ? t * smallest : 0.0;
-}
-
 double CutSystem::worst(const double* z) const noexcept {
   const Eigen::Map<const Eigen::VectorXd> zv(z, nz);
   double out = -std::numeric_limits<double>::infinity();
@@ -488,7 +480,16 @@ void NloptSolver::Impl::solve_line(double lo, double hi, Solution& out) {
     }
   }
 
-  // 2. SLSQP from the feasible point.
+  // 2. SLSQP from the feasible point — unless the interval {G ≤ level} ends within the polish's
+  //    first bracket of it (δ = 0 at a contact, say): the bisection of step 3 then finds the
+  //    end on its own, where SLSQP, on a set of (almost) one point, can wander to its
+  //    evaluation limit (crossval square case 630 at PATHSAFE_TEST_SEED=7).
+  const double near_end = std::min(hi, zf + kPolishBracket * length);
+  if (!(g(near_end) <= level)) {
+    zp.assign(1, bisect(g, zf, near_end, level));
+    answer(zp, out);
+    return;
+  }
   zs.assign(1, zf);
   load(*line, true, false, false, lo, hi);
   const RunResult r = run(*line, zs, stats);
@@ -627,10 +628,64 @@ void NloptSolver::Impl::solve_general(Solution& out, bool warm) {
     return true;
   };
 
+  // A dual certificate for a phase that ended at (z0, t) (phase_bound.cpp): `cut_rows` adds
+  // the cut rows with t (phase 1), the box rows are hard (phase 1) or carry t relative to
+  // 1 + |b| (phase 0). ‖z‖ = ‖x − x_p‖ is bounded by the box when every joint has a limit.
+  const double reach = [&] {
+    double sum = 0.0;
+    for (int j = 0; j < dp.variables(); ++j) {
+      const double m = std::max(std::abs(dp.lower()[j]), std::abs(dp.upper()[j]));
+      sum = std::isfinite(m) && std::isfinite(sum) ? sum + m * m : HUGE_VAL;
+    }
+    return std::isfinite(sum) ? std::sqrt(sum) + x_p.norm() : kUnlimitedReach;
+  }();
+  const auto certify = [&](bool cut_rows, double t) {
+    const int cut_count = cut_rows ? cuts.count : 0;
+    const int total = cut_count + model.box;
+    Eigen::MatrixXd A(total, nz);
+    Eigen::VectorXd b(total), w(total), scale(total);
+    for (int k = 0; k < cut_count; ++k) {
+      A.row(k) = cuts.L.row(k).head(nz);
+      b[k] = cuts.h[k];
+      w[k] = 1.0;
+      scale[k] = cuts.norms[k];  // back to m² from the normalised rows
+    }
+    for (int j = 0; j < model.box; ++j) {
+      A.row(cut_count + j) = model.A.row(model.rows + j).head(nz);
+      b[cut_count + j] = model.b[model.rows + j];
+      w[cut_count + j] = cut_rows ? 0.0 : 1.0 + std::abs(model.b[model.rows + j]);
+      scale[cut_count + j] = 1.0;  // phase 0: relative excess, as box_worst
+    }
+    return phase_lower_bound(A, b, w, scale, Eigen::Map<const Eigen::VectorXd>(z0.data(), nz), t, reach);
+  };
+
+  // A point of the cut rows (shifted inward by a margin) and the box rows by least-distance
+  // programming, into z0 when one is found that holds them.
+  const auto ldp_point = [&]() {
+    const int total = cuts.count + model.box;
+    Eigen::MatrixXd A(total, nz);
+    Eigen::VectorXd b(total), z;
+    for (double margin : kLdpMargins) {
+      for (int k = 0; k < cuts.count; ++k) {
+        A.row(k) = cuts.L.row(k).head(nz);
+        b[k] = cuts.h[k] - margin;
+      }
+      for (int j = 0; j < model.box; ++j) {
+        A.row(cuts.count + j) = model.A.row(model.rows + j).head(nz);
+        b[cuts.count + j] = model.b[model.rows + j];
+      }
+      if (!least_distance_point(A, b, z)) continue;
+      if (!(cuts.worst(z.data()) <= kAcceptExcess) || !(model.box_worst(z.data()) <= kBoxSlack)) continue;
+      z0.assign(z.data(), z.data() + nz);
+      return;
+    }
+  };
+
   // 1. A feasible point: the start (warm, or z = 0: x = x_p, the least-norm solution of the
   //    task equality), or phase 0 (box rows) then phase 1 (safety rows, with cuts until the
-  //    true rows hold). The cut rows are an outer approximation, so a phase-1 optimum above
-  //    kInfeasibleMargin on them proves the true problem infeasible.
+  //    true rows hold). Infeasible only with a dual certificate (certify): the cut rows are an
+  //    outer approximation, so a phase-1 bound above kInfeasibleMargin on them proves the true
+  //    problem infeasible; SLSQP's own end point proves nothing.
   zf = z0;
   if (!acceptable(zf)) {
     stats.phase1 = true;
@@ -642,9 +697,12 @@ void NloptSolver::Impl::solve_general(Solution& out, bool warm) {
         return;
       }
       if (model.box_worst(z0.data()) > kBoxSlack) {
-        stop(out, n, settled ? Status::Infeasible : Status::Failed,
-             settled ? "the task cannot be met within the joint speed limits (phase 0)"
-                     : "phase 0 could not decide whether the task fits the speed limits");
+        // For every z some box row's relative excess is ≥ t_lower.
+        const PhaseBound bound = certify(false, t);
+        const bool proven = bound.valid && bound.excess > kBoxSlack;
+        stop(out, n, proven ? Status::Infeasible : Status::Failed,
+             proven ? "the task cannot be met within the joint speed limits (phase 0, certified)"
+                    : "phase 0 could not decide whether the task fits the speed limits");
         return;
       }
     }
@@ -654,13 +712,21 @@ void NloptSolver::Impl::solve_general(Solution& out, bool warm) {
         stop(out, n, Status::Failed, "NLopt SLSQP failed in phase 1 (feasibility)");
         return;
       }
-      // t is in the cut rows' normalised units (excess / gradient norm). At the optimum
-      // only its active rows matter, so no z brings the true rows (which imply the cuts)
-      // below t × the smallest gradient norm among them.
-      if (settled && t > 0.0 && cuts.infeasibility_bound(z0.data(), t) > kInfeasibleMargin) {
-        stop(out, n, Status::Infeasible, "no (delta, qdot) satisfies the rows, the task and the speed limits (phase 1)");
-        return;
+      // t is in the cut rows' normalised units (excess / gradient norm): at every z one of
+      // the certificate's cut rows has a normalised excess ≥ t_lower, so its true row (which
+      // implies the cut) exceeds t_lower × the smallest gradient norm among them.
+      if (t > 0.0) {
+        const PhaseBound bound = certify(true, t);
+        if (bound.valid && bound.excess > kInfeasibleMargin) {
+          stop(out, n, Status::Infeasible,
+               "no (delta, qdot) satisfies the rows, the task and the speed limits (phase 1, certified)");
+          return;
+        }
       }
+      // SLSQP ended above the cut rows without a certificate: it stalled (it can stop at a
+      // point that is not optimal). A point of the cut rows then comes from least-distance
+      // programming instead, as far inside them as it can be had.
+      if (t > 0.0 && !acceptable(z0)) ldp_point();
       zf = z0;
       found = acceptable(zf);
       if (!found && add_cuts(zf.data(), kAcceptExcess) == 0) break;
@@ -710,6 +776,23 @@ void NloptSolver::Impl::solve_general(Solution& out, bool warm) {
     }
     return confirmed;
   };
+  // A bound on δ over the cut rows and the box from a dual vector guessed at z (valid
+  // whatever the guess; SLSQP need not have converged): the cuts are an outer approximation,
+  // so it bounds the true program too.
+  const auto dual_bound = [&](const std::vector<double>& z) {
+    const int total = cuts.count + model.box;
+    Eigen::MatrixXd A(total, nz);
+    Eigen::VectorXd b(total);
+    for (int k = 0; k < cuts.count; ++k) {
+      A.row(k) = cuts.L.row(k).head(nz);
+      b[k] = cuts.h[k];
+    }
+    for (int j = 0; j < model.box; ++j) {
+      A.row(cuts.count + j) = model.A.row(model.rows + j).head(nz);
+      b[cuts.count + j] = model.b[model.rows + j];
+    }
+    return x_p[0] + lp_upper_bound(A, b, c, Eigen::Map<const Eigen::VectorXd>(z.data(), nz), reach);
+  };
   for (int round = 0; round < kCutRounds; ++round) {
     load_cuts(*gen, false, false);
     bool confirmed = solve_cut_program();
@@ -720,9 +803,14 @@ void NloptSolver::Impl::solve_general(Solution& out, bool warm) {
       if (hard_error) return;
     }
     if (!confirmed) {
-      // Not converged, but feasible and within kMaxPullBackLoss of the bound: good enough.
-      if (acceptable(zs) && delta_of(zs) >= upper_bound - kMaxPullBackLoss) return answer(zs, out);
-      break;  // keep the last converged answer and its bound
+      // Not converged, but feasible and within kMaxPullBackLoss of the bound (SLSQP's last
+      // confirmed one, or the dual bound at this point): good enough.
+      if (acceptable(zs) && delta_of(zs) >= std::min(upper_bound, dual_bound(zs)) - kMaxPullBackLoss)
+        return answer(zs, out);
+      // Its point still shows where the cuts are loose: cut there and go on (the last
+      // converged answer and its bound stay; more cuts only lower the program's optimum).
+      if (model.box_worst(zs.data()) > kBoxSlack || add_cuts(zs.data(), kAcceptExcess) == 0) break;
+      continue;
     }
     confirmed_z = zs;
     upper_bound = delta_of(zs);
@@ -737,14 +825,19 @@ void NloptSolver::Impl::solve_general(Solution& out, bool warm) {
   // 3. Not feasible yet: pull the last converged answer back along the segment to the
   //    feasible zf (the set is convex), if that costs at most kMaxPullBackLoss in δ against
   //    its upper bound.
-  const auto point = [&](double theta) {
-    for (int j = 0; j < nz; ++j) zp[j] = zf[j] + theta * (confirmed_z[j] - zf[j]);
-    return std::max(model.worst(zp.data()) - kAcceptExcess, model.box_worst(zp.data()) - kBoxSlack);
-  };
-  point(bisect(point, 0.0, 1.0, 0.0));
-  if (upper_bound - delta_of(zp) <= kMaxPullBackLoss && acceptable(zp)) {
-    stats.pulled_back = true;
-    return answer(zp, out);
+  //    The last (unconfirmed) point of the cut program is pulled back too: any feasible
+  //    point within kMaxPullBackLoss of the bound will do.
+  const std::vector<double> last_z = zs;
+  for (const std::vector<double>* target : {static_cast<const std::vector<double>*>(&confirmed_z), &last_z}) {
+    const auto point = [&](double theta) {
+      for (int j = 0; j < nz; ++j) zp[j] = zf[j] + theta * ((*target)[j] - zf[j]);
+      return std::max(model.worst(zp.data()) - kAcceptExcess, model.box_worst(zp.data()) - kBoxSlack);
+    };
+    point(bisect(point, 0.0, 1.0, 0.0));
+    if (upper_bound - delta_of(zp) <= kMaxPullBackLoss && acceptable(zp)) {
+      stats.pulled_back = true;
+      return answer(zp, out);
+    }
   }
   stop(out, n, Status::Failed, "the cutting planes did not reach the feasible set");
 }

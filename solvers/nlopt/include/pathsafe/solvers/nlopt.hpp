@@ -16,8 +16,12 @@
 //     whose rows exceed 1e-11 m² is pulled back along the segment to a feasible point (the
 //     set is convex), or failed when that would lose more than 1e-6 in δ.
 // NLopt cannot prove infeasibility: a phase 1 (min t s.t. every row ≤ t, the equalities and
-// bounds) decides it — optimum above 1e-9 m² → Infeasible; a phase 1 that does not settle
-// the question → Failed, never a guess.
+// bounds) decides it — Infeasible only with an LP dual certificate that bounds every row
+// excess above 1e-9 m² (formed by NNLS at SLSQP's end point or from the Farkas direction, and
+// evaluated, so SLSQP's word is never taken for it); where SLSQP stalls (its runs depend on
+// uninitialised work memory inside NLopt), phase 1 takes a point of the cut rows from
+// least-distance programming; a phase 1 that does not settle the question → Failed, never a
+// guess. eq11's cut program likewise accepts a feasible answer within 1e-6 of a dual bound.
 //
 // exact — per link × obstacle pair, min over (s, u) ∈ [0, 1]² of min(1, N/D) (see
 // exact_criterion.hpp), by BOBYQA (NLOPT_LN_BOBYQA, derivative-free, bound-constrained)
@@ -26,7 +30,9 @@
 // penetrates an obstacle → Infeasible, as solve_exact; a distance within its rounding
 // (kMotionRoundoff ε (1 m + ‖c‖ + ‖r‖)) of ρ is contact, where δ = 0 satisfies eq. (2).
 //
-// Statuses: an iteration limit, an NLopt error or exception (except roundoff_limited, whose
+// Statuses: an iteration limit (except eq14/eq12/one-variable eq11 when the feasible
+// interval ends within the polish's first bracket of its start: then SLSQP is not run), an
+// NLopt error or exception (except roundoff_limited, whose
 // point is checked like any other), or a non-finite input gives Failed; on every status but
 // Optimal, δ = 0 and q̇ = 0.
 //
