@@ -816,6 +816,29 @@ TEST(IpoptRegression, ExactAtContactIsOptimalNotInfeasible) {
   EXPECT_NEAR(out.delta, 0.0, 1e-9);
 }
 
+TEST(IpoptRegression, ExactAtAStillContactPointIgnoresRoundingMotion) {
+  // tests/data/regression/exact_contact_rounding_iiwa.json (crossval case 723): a capsule
+  // touches a link of the iiwa at a point that does not move (clearance −2.8e-17 m). There
+  // φ = N / D is rounding over rounding (N ~ 1e-17 m², D ~ 1e-17 m²), which Ipopt's pair solve
+  // took for a minimum, δ = 0. A D within its rounding of 0 is no motion toward the obstacle
+  // (as in lib's exact_delta_at): δ is then the limit of φ beside that point, solve_exact's
+  // 0.566, to the 1e-5 crossval allows `exact` backends at contact (Ipopt stops 1e-6 above it,
+  // where D reaches its rounding).
+  const Scenario sc =
+      load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/exact_contact_rounding_iiwa.json");
+  Kinematics kin;
+  forward_kinematics(sc.robot, sc.q, kin);
+  PointVelocities v{};
+  point_velocities(kin, sc.qdot, v);
+  const BrakingTimes tb = braking_times(sc.robot, sc.t_react, sc.t_comm);
+  const ExactDelta ref = solve_exact(kin, v, tb, sc.obstacles.data(), static_cast<int>(sc.obstacles.size()));
+  ASSERT_EQ(ref.status, Status::Optimal);
+  ASSERT_GT(ref.delta, 0.1) << "the reference no longer moves off the contact: the test checks nothing";
+  const CycleOutput out = ipopt_cycle_at(sc, Formulation::Exact, CapsuleRule::Nearest, nullptr);
+  EXPECT_EQ(out.status, Status::Optimal) << out.reason;
+  EXPECT_NEAR(out.delta, ref.delta, 1e-5);
+}
+
 }  // namespace
 }  // namespace pathsafe
 

@@ -71,6 +71,7 @@ constexpr double kExactMarginAccept = 1e-9;  // [m] the cycle accepts 1e-7
 constexpr int kCheckRounds = 3;
 constexpr double kBoundSnap = 1e-6;     // Ipopt's s or u this close to a bound is also tried on it
 constexpr double kNegligibleDelta = 1e-10;  // a pair's δ known to within this needs no converged solve
+constexpr double kEdgeOfMotion = 4.0;  // D within this × its rounding: beside a point that does not move
 
 const char* failure_reason(Ipopt::ApplicationReturnStatus status) noexcept {
   switch (status) {
@@ -475,6 +476,11 @@ double IpoptSolver::Impl::minimise_pair(const PairFunction& f, double s0, double
   // Ipopt can run to its iteration limit right beside it. φ ≥ 0 (no penetration), so a
   // point with φ ≤ kNegligibleDelta bounds this pair's δ to [0, φ]: good enough an answer.
   if (!ok && best <= kNegligibleDelta) ok = true;
+  // Beside a point that does not move, φ tends to its limit N'/D' where D falls to its
+  // rounding, and there φ is not evaluated (PairFunction::motion_roundoff): Ipopt then runs to
+  // its limit at the edge of that gap. Its point there is within rounding of the minimum: at
+  // the gap's points eq. (2) is off by at most δ D ≤ δ kEdgeOfMotion × the rounding of D.
+  if (!ok && best < kInf && f.denominator(s, u) <= kEdgeOfMotion * f.motion_roundoff(s, u)) ok = true;
   if (!ok) stats.last_return = static_cast<int>(status);
   return best;
 }

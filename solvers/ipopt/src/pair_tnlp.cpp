@@ -1,6 +1,10 @@
 #include "pair_tnlp.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include "pathsafe/tolerances.hpp"
 
 namespace pathsafe::ipopt_detail {
 
@@ -28,6 +32,27 @@ double PairFunction::denominator(double s, double u) const noexcept {
   return braking_time * (h.dot(v) + radius * v.norm());
 }
 
+double PairFunction::motion_roundoff(double s, double u) const noexcept {
+  if (!has_axis) u = 0.0;
+  const Vector3 h = c0 + u * e_c - r_a - s * e_r;
+  const Vector3 v = v_a + s * e_v;
+  // φ = N / D only where D is more than rounding (kMotionRoundoff ε, as lib's exact_delta_at):
+  //   - D carries that of h (≈ ε (‖c‖ + ‖r‖) m) times t_b ‖v‖, and that of v, which the
+  //     kinematics compute to ≈ ε times the link's speeds (‖v_a‖ + ‖v_b‖);
+  //   - N carries that of the distance, e_d (2ρ + e_d), as lib's penetration test: where D is
+  //     below 1 / kPhiResolution times it, φ is not known to kPhiResolution.
+  // Below that the point does not move toward the obstacle. Kept, a link touching the obstacle
+  // beside a point that does not move gives φ = N / D with both rounding-sized (crossval case
+  // 723: N = −1e-17 m², D = 1e-19 m², φ = −144, read as δ = 0), and Ipopt runs to it. Ignored,
+  // eq. (2) there is off by at most δ D ≤ this (~1e-9 m² for a link within 1 m of the base).
+  const double eps = std::numeric_limits<double>::epsilon();
+  const double size = 1.0 + c0.norm() + e_c.norm() + (r_a + s * e_r).norm();
+  const double e_d = kMotionRoundoff * eps * size;
+  const double n_roundoff = e_d * (2.0 * radius + e_d) + kMotionRoundoff * eps * (h.squaredNorm() + radius * radius);
+  return std::max(kMotionRoundoff * eps * braking_time * (v.norm() + v_a.norm() + (v_a + e_v).norm()) * size,
+                  n_roundoff / kPhiResolution);
+}
+
 bool PairFunction::eval(double s, double u, double& phi, double* grad, double* hess) const noexcept {
   if (!has_axis) u = 0.0;
   const Vector3 h = c0 + u * e_c - r_a - s * e_r;
@@ -35,7 +60,8 @@ bool PairFunction::eval(double s, double u, double& phi, double* grad, double* h
   const double speed = v.norm();
   const double N = h.squaredNorm() - radius * radius;
   const double D = braking_time * (h.dot(v) + radius * speed);
-  if (!(D > 0.0) || !std::isfinite(N)) return false;
+  const double noise = motion_roundoff(s, u);
+  if (!(D > noise) || !std::isfinite(N)) return false;
   phi = N / D;
   if (grad == nullptr && hess == nullptr) return true;
 

@@ -4,8 +4,9 @@
 // obstacle's axis point c(u) = c0 + u (c1 − c0), h = c(u) − r(s),
 //   N(s, u) = ‖h‖² − ρ²,   D(s, u) = t_b [hᵀ v(s) + ρ ‖v(s)‖],   φ = N / D  (where D > 0),
 // and δ* of the pair is min φ over [0, 1]² (s alone for a point or a sphere). φ is evaluated
-// with its exact gradient and Hessian; points with D ≤ 0 are reported to Ipopt as evaluation
-// errors (they impose nothing, and Ipopt then shortens its step).
+// with its exact gradient and Hessian; points with D ≤ 0, or with D within rounding of 0 (no
+// motion toward the obstacle, as lib's exact_delta_at; see eval), are reported to Ipopt as
+// evaluation errors (they impose nothing, and Ipopt then shortens its step).
 
 #include <IpTNLP.hpp>
 
@@ -13,6 +14,9 @@
 #include "pathsafe/types.hpp"
 
 namespace pathsafe::ipopt_detail {
+
+/// φ is evaluated only where the rounding of N over D is at most this [1] (see eval).
+inline constexpr double kPhiResolution = 1e-6;
 
 struct PairFunction {
   Vector3 r_a = Vector3::Zero(), e_r = Vector3::Zero();  ///< r(s) = r_a + s e_r [m]
@@ -27,7 +31,9 @@ struct PairFunction {
   int variables() const noexcept { return has_axis ? 2 : 1; }
   double numerator(double s, double u) const noexcept;
   double denominator(double s, double u) const noexcept;
-  /// φ at (s, u); false (φ untouched) where D ≤ 0. `grad` (size 2) and `hess` (s s, s u,
+  /// The rounding of D at (s, u) [m²]: below it the point does not move toward the obstacle.
+  double motion_roundoff(double s, double u) const noexcept;
+  /// φ at (s, u); false (φ untouched) where D ≤ motion_roundoff(s, u). `grad` (size 2) and `hess` (s s, s u,
   /// u u) are filled when not null; u-entries are 0 without an axis.
   bool eval(double s, double u, double& phi, double* grad = nullptr, double* hess = nullptr) const noexcept;
 };

@@ -42,7 +42,10 @@
 //   and a check still failing after that is `Failed`. A capsule that penetrates a link
 //   (N < 0 somewhere, i.e. negative clearance) is `Infeasible`, as in solve_exact; a clearance
 //   within its rounding (kMotionRoundoff ε (1 m + ‖c‖ + ‖r‖)) of 0 is contact, where δ = 0
-//   satisfies eq. (2).
+//   satisfies eq. (2). A D within its rounding of 0 (that of h and v, and 1e6 × that of N)
+//   is no motion toward the obstacle, as in lib's exact_delta_at: beside a point that does
+//   not move φ is then its limit there, not rounding over rounding (a pair solve that stops at
+//   the edge of that gap keeps its point).
 //
 // Statuses: Ipopt's Solve_Succeeded and Solved_To_Acceptable_Level are `Optimal` only when the
 // answer passes this backend's re-check (rows ≤ 5e-9 m², task equality ≤ 1e-8 relative);
