@@ -406,5 +406,34 @@ TEST(ExactCriterion, ContactAtRoundingIsNotPenetration) {
   EXPECT_NEAR(a.delta, b.delta, 1e-4) << "touching " << a.delta << ", 1 pm thinner " << b.delta;
 }
 
+TEST(ExactCriterion, PenetrationBetweenSamplesIsInfeasible) {
+  // A sphere 0.1 µm into link 2 halfway between two of the 64 samples of s: at every sample the
+  // link point lies outside it, so sampling alone missed the penetration (cross-validation seed
+  // 7, case 529: −6.4e-7 m, which NLopt and Ipopt called infeasible). 0.1 µm out, it is contact
+  // no longer, and δ is whatever the motion allows.
+  const Robot robot = test::irb140_table1();
+  Kinematics kin;
+  forward_kinematics(robot, test::fig3_q(), kin);
+  PointVelocities v;
+  point_velocities(kin, test::fig3_qdot(), v);
+  const BrakingTimes tb = braking_times(robot, 0.0, 0.0);
+  const Vector3 &r_a = kin.point[1], &r_b = kin.point[2];
+  const Vector3 n = (r_b - r_a).unitOrthogonal();
+  const double rho = 0.01, s = 1.5 / 64.0;
+  for (double gap : {-1e-7, 1e-7}) {
+    const Vector3 c = r_a + s * (r_b - r_a) + (rho + gap) * n;
+    const Obstacle sphere = Obstacle::capsule(c, c, rho);
+    for (int k = 0; k <= 64; ++k)  // the samples see no penetration
+      ASSERT_GT((r_a + (k / 64.0) * (r_b - r_a) - c).norm(), rho) << "sample " << k;
+    const ExactDelta e = solve_exact(kin, v, tb, &sphere, 1);
+    if (gap < 0.0) {
+      EXPECT_EQ(e.status, Status::Infeasible) << "delta " << e.delta;
+      EXPECT_EQ(e.link, 2);
+    } else {
+      EXPECT_EQ(e.status, Status::Optimal);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace pathsafe

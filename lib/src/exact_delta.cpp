@@ -3,6 +3,7 @@
 #include <limits>
 
 #include "pathsafe/exact_criterion.hpp"
+#include "pathsafe/geometry.hpp"
 #include "pathsafe/tolerances.hpp"
 
 namespace pathsafe {
@@ -70,6 +71,14 @@ ExactDelta solve_exact(const Kinematics& kin, const PointVelocities& v, const Br
     const Vector3 &r_a = kin.point[i - 1], &r_b = kin.point[i];
     const Vector3 &v_a = v[i - 1], &v_b = v[i];
     for (int o = 0; o < obstacle_count; ++o) {
+      // Penetration anywhere on the link, not only at the samples (a capsule 6e-7 m into a
+      // link between two samples was missed): the link–axis distance in closed form, against ρ
+      // less its rounding (as exact_delta_at's N, and the NLopt backend's check).
+      const Obstacle& ob = obstacles[o];
+      const SegmentSegment ss = closest_points_segments(r_a, r_b, ob.c0, ob.c1);
+      const double e_d = kMotionRoundoff * std::numeric_limits<double>::epsilon() *
+                         (1.0 + ob.c0.norm() + (ob.c1 - ob.c0).norm() + r_a.norm() + (r_b - r_a).norm());
+      if (ss.distance < ob.radius - e_d) return ExactDelta{Status::Infeasible, 0.0, i, o, ss.s};
       const auto phi = [&](double s) {
         return exact_delta_at(r_a + s * (r_b - r_a), v_a + s * (v_b - v_a), tb.link[i], obstacles[o]);
       };

@@ -43,6 +43,8 @@ namespace pathsafe {
 /// so δ* = min(1, min_{s, u: D > 0} N / D) over the link parameter s and the capsule axis
 /// parameter u. The minimum over u is closed form (N quadratic, D affine in u); the one over
 /// s is taken on `samples` + 1 values, each local minimum refined by golden section.
+/// Penetration (Infeasible) is decided by the closed-form link–axis distance, so it is found
+/// between samples too; a distance within rounding of ρ is contact, where δ = 0 is feasible.
 struct ExactDelta {
   Status status = Status::Failed;  ///< Optimal, or Infeasible when an obstacle penetrates a link
   double delta = 0.0;
