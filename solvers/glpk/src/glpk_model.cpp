@@ -216,7 +216,15 @@ Status Model::finish_x(int binding, double tolerance, double equality_tolerance,
     return Status::Failed;
   }
   x[0] = std::min(1.0, std::max(0.0, x[0]));
-  if (project && dp.equalities() > 0) {
+  // J q̇ − (δ x' + K ε) = A_eq x − b_eq; the target δ x' + K ε = b_eq − A_eq(:, 0) δ.
+  const auto equality_holds = [&] {
+    const double residual = (dp.A_eq() * x - dp.b_eq()).norm();
+    const double target = (dp.b_eq() - dp.A_eq().col(0) * x[0]).norm();
+    return residual <= equality_tolerance * (1.0 + target);
+  };
+  // The simplex's basis solve is refined the same way when it misses the equality (seen once in
+  // 20000 instances: 6.5e-9 relative at ‖q̇‖ = 0.2 rad/s, an ill-conditioned basis).
+  if (dp.equalities() > 0 && (project || !equality_holds())) {
     // Interior point: J q̇ − (δ x' + K ε) is only ~1e-8 relative; the least-norm correction
     // of q̇ (J's complete orthogonal decomposition, so a rank-deficient J is fine) removes it.
     // A joint the correction pushes past its speed limit is put on the limit and left out of
@@ -259,14 +267,9 @@ Status Model::finish_x(int binding, double tolerance, double equality_tolerance,
     reason = "GLPK's answer violates the safety rows beyond the backend's tolerance";
     return Status::Failed;
   }
-  if (dp.equalities() > 0) {
-    // J q̇ − (δ x' + K ε) = A_eq x − b_eq; the target δ x' + K ε = b_eq − A_eq(:, 0) δ.
-    const double residual = (dp.A_eq() * x - dp.b_eq()).norm();
-    const double target = (dp.b_eq() - dp.A_eq().col(0) * x[0]).norm();
-    if (!(residual <= equality_tolerance * (1.0 + target))) {
-      reason = "GLPK's answer violates the task equality beyond the backend's tolerance";
-      return Status::Failed;
-    }
+  if (dp.equalities() > 0 && !equality_holds()) {
+    reason = "GLPK's answer violates the task equality beyond the backend's tolerance";
+    return Status::Failed;
   }
   out.status = Status::Optimal;
   out.delta = x[0];
