@@ -31,6 +31,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <string_view>
@@ -502,10 +503,10 @@ struct KnownDefects {
   int count;
   const char* what;
 };
-constexpr KnownDefects kKnownDefects[] = {
-    {"AgreesWithGlpkSimplexOnStatusAndDelta", "nlopt", 6,
-     "eq11 phase 1 undecided (failed) or infeasible where GLPK is optimal; exact at contact off solve_exact"},
-};
+// None open at the default seed (2026-12-17): the classes found when the suite landed (GLPK
+// vertices at |q̇| ~ 1e17, glpk-interior's singular normal matrices, Ipopt's missing degrees of
+// freedom, NLopt's phase 1, `exact` at contact) are fixed, each with a regression test.
+constexpr std::array<KnownDefects, 0> kKnownDefects{};
 
 /// Counts failures, keeps the first few in full, and summarises agreement per program.
 class Ledger {
@@ -781,7 +782,11 @@ TEST_P(CrossValBackend, Eq11EqualsEq12ForSquareJ) {
               std::string(b.name).c_str(), equal_cases, bounded_cases, singular, summary.c_str());
   RecordProperty("summary", summary);
   EXPECT_GT(equal_cases, 0);
-  EXPECT_GT(bounded_cases, 0);
+  // A slow backend sees every kSlowStride-th instance only (25 at the default count): a seed can
+  // give it none whose speed limits bind.
+  if (!b.slow) {
+    EXPECT_GT(bounded_cases, 0);
+  }
   ledger.verdict("Eq11EqualsEq12ForSquareJ", b.name, count);
 }
 
