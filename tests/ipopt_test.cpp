@@ -30,6 +30,8 @@
 #include "support/print.hpp"
 #include "support/randomizer.hpp"
 #include "support/robots.hpp"
+#include "support/scene.hpp"
+#include "support/scenario_cycle.hpp"
 
 namespace pathsafe {
 namespace {
@@ -44,14 +46,6 @@ constexpr double kDeltaEq11 = 1e-7;
 constexpr double kDeltaExactRelative = 1e-7;
 // The cycle's margin tolerance for `exact` answers [m].
 constexpr double kExactMargin = 1e-7;
-
-/// Table I with the speed limits of the IRB 140 data sheet [deg/s].
-Robot irb140_with_speed_limits() {
-  Robot robot = test::irb140_table1();
-  const double limits_deg_s[6] = {200, 200, 260, 360, 360, 450};
-  for (int i = 0; i < 6; ++i) robot.joints[static_cast<size_t>(i)].qdot_max = deg(limits_deg_s[i]);
-  return robot;
-}
 
 /// One robot state with everything a Problem points to.
 struct Instance {
@@ -289,10 +283,10 @@ TEST_F(IpoptTest, Eq11EqualsEq12ForSquareJacobianWithoutSpeedLimitsSound) {
   compare_eq11(ipopt, closed_form, test::irb140_table1(), CapsuleRule::Sound, "IpoptEq11SquareSound", 25);
 }
 TEST_F(IpoptTest, Eq11WithSpeedLimitsIsAtLeastEq12) {
-  compare_eq11(ipopt, closed_form, irb140_with_speed_limits(), CapsuleRule::Nearest, "IpoptEq11Limits", 25);
+  compare_eq11(ipopt, closed_form, test::irb140(true), CapsuleRule::Nearest, "IpoptEq11Limits", 25);
 }
 TEST_F(IpoptTest, Eq11WithSpeedLimitsIsAtLeastEq12Sound) {
-  compare_eq11(ipopt, closed_form, irb140_with_speed_limits(), CapsuleRule::Sound, "IpoptEq11LimitsSound", 20);
+  compare_eq11(ipopt, closed_form, test::irb140(true), CapsuleRule::Sound, "IpoptEq11LimitsSound", 20);
 }
 
 TEST_F(IpoptTest, Eq11PositionTaskIsRedundantAndAtLeastEq14) {
@@ -542,7 +536,7 @@ TEST(IpoptSolverSetup, ReusingTheAlgorithmGivesTheAnswersOfFreshBuilds) {
   IpoptSolver::Options fresh_options;
   fresh_options.reuse_algorithm = false;
   IpoptSolver fresh(fresh_options);
-  const Robot robot = irb140_with_speed_limits();
+  const Robot robot = test::irb140(true);
   test::Randomizer rng("IpoptReuse", 0);
   Instance in = random_instance(rng, robot, CapsuleRule::Sound, 1.0);
   const JointVector q0 = in.q;
@@ -586,7 +580,7 @@ TEST(IpoptSolverSetup, SolvesWithoutPrepareAndGrowsItsCapacity) {
 TEST(IpoptSolverCycle, SafetyCyclePassesItsOwnReCheck) {
   // The cycle re-checks every answer with tolerance(): along a short motion past a person,
   // every formulation stays Optimal (never Failed) and eq14 matches the closed form.
-  const Robot robot = irb140_with_speed_limits();
+  const Robot robot = test::irb140(true);
   // Clearance 7–20 cm along the motion (never penetrating: `exact` would be Infeasible).
   const Obstacle person[2] = {Obstacle::capsule(Vector3(0.6, 0.3, -0.3), Vector3(0.6, 0.3, 0.5), 0.12),
                               Obstacle::point(Vector3(0.3, 0.45, 0.35))};
@@ -678,7 +672,7 @@ TEST_F(IpoptTest, RecordsMicrosecondsPerSolve) {
   Instance in = fig3_instance({Obstacle::capsule(Vector3(0.6, 0.3, -0.3), Vector3(0.6, 0.3, 0.5), 0.12),
                                Obstacle::capsule(Vector3(0.55, 0.05, 0.1), Vector3(0.65, -0.05, 0.4), 0.06),
                                Obstacle::point(Vector3(0.3, 0.45, 0.35))});
-  in.robot = irb140_with_speed_limits();
+  in.robot = test::irb140(true);
   in.feedback_value = TaskVector::Constant(6, 0.003);
   for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
     in.rule = rule;
@@ -711,7 +705,13 @@ TEST_F(IpoptTest, StatsCountIpoptCalls) {
 
 // --- regressions (tests/data/regression/) ----------------------------------------------------
 
-/// One cycle of `f` with the ipopt backend at a committed scenario.
+/// One cycle of `f` with the ipopt backend at a committed scenario, as the file is.
+CycleOutput ipopt_cycle(const Scenario& sc, Formulation f, CapsuleRule rule) {
+  IpoptSolver ipopt;
+  return test::ScenarioCycle(sc, f, rule, ipopt).update();
+}
+
+/// The same at the scenario's state with `task` in place of the file's.
 CycleOutput ipopt_cycle_at(const Scenario& sc, Formulation f, CapsuleRule rule, const Task* task) {
   IpoptSolver ipopt;
   CycleOptions options;
@@ -742,8 +742,7 @@ TEST(IpoptRegression, Eq11WithMoreTaskRowsThanVariablesIsDecidedNotFailed) {
   //     answer is then q̇ = δ q̇_nom: eq14's δ (closed form);
   //   - with K ε = 0 and x' moved off the range of J finds that the rows fix x = 0 (rank 5):
   //     Optimal, δ = 0, evaluated without Ipopt.
-  const Scenario sc =
-      load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/ipopt_eq11_overdetermined_pose.json");
+  const Scenario sc = test::regression_scenario("ipopt_eq11_overdetermined_pose.json");
   ASSERT_TRUE(sc.task.has_value());
   ASSERT_EQ(sc.robot.dof(), 4);
   ASSERT_EQ(sc.task->size(), 6);
@@ -758,25 +757,12 @@ TEST(IpoptRegression, Eq11WithMoreTaskRowsThanVariablesIsDecidedNotFailed) {
   off_range.xdot[0] += 0.1;  // [m/s]; a generic x' is outside the 4-D range of J
   for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
     SCOPED_TRACE(rule == CapsuleRule::Nearest ? "nearest" : "sound");
-    const CycleOutput inconsistent = ipopt_cycle_at(sc, Formulation::Eq11, rule, &*sc.task);
+    const CycleOutput inconsistent = ipopt_cycle(sc, Formulation::Eq11, rule);
     EXPECT_EQ(inconsistent.status, Status::Infeasible) << inconsistent.reason;
     EXPECT_EQ(inconsistent.delta, 0.0);
 
     ClosedFormSolver closed_form;
-    CycleOptions options;
-    options.formulation = Formulation::Eq14;
-    options.capsule_rule = rule;
-    options.t_react = sc.t_react;
-    options.t_comm = sc.t_comm;
-    options.max_obstacles = static_cast<int>(sc.obstacles.size());
-    SafetyCycle eq14(sc.robot, options, closed_form);
-    CycleInput in;
-    in.q = sc.q;
-    in.qdot_nom = sc.qdot;
-    in.obstacles = sc.obstacles.data();
-    in.obstacle_count = static_cast<int>(sc.obstacles.size());
-    CycleOutput ref;
-    eq14.update(in, ref);
+    const CycleOutput ref = test::ScenarioCycle(sc, Formulation::Eq14, rule, closed_form).update();
     ASSERT_EQ(ref.status, Status::Optimal);
     const CycleOutput reduced = ipopt_cycle_at(sc, Formulation::Eq11, rule, &at_pose);
     EXPECT_EQ(reduced.status, Status::Optimal) << reduced.reason;
@@ -798,7 +784,7 @@ TEST(IpoptRegression, ExactAtAContactKinkIsOptimalNotFailed) {
   const Scenario sc =
       load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/data/reference/scenarios/irb140_contact_forearm.json");
   for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
-    const CycleOutput out = ipopt_cycle_at(sc, Formulation::Exact, rule, nullptr);
+    const CycleOutput out = ipopt_cycle(sc, Formulation::Exact, rule);
     EXPECT_EQ(out.status, Status::Optimal) << out.reason;
     EXPECT_GE(out.delta, 0.0);
     EXPECT_LE(out.delta, 1e-9);
@@ -809,9 +795,8 @@ TEST(IpoptRegression, ExactAtContactIsOptimalNotInfeasible) {
   // tests/data/regression/exact_contact_rounding.json: a point obstacle touching a link end
   // (distance − ρ = −1.4e-17 m, rounding). δ = 0 satisfies eq. (2) there, so `exact` is
   // Optimal with δ ≈ 0 (solve_exact: 1.5e-14), not a penetration.
-  const Scenario sc =
-      load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/exact_contact_rounding.json");
-  const CycleOutput out = ipopt_cycle_at(sc, Formulation::Exact, CapsuleRule::Nearest, nullptr);
+  const Scenario sc = test::regression_scenario("exact_contact_rounding.json");
+  const CycleOutput out = ipopt_cycle(sc, Formulation::Exact, CapsuleRule::Nearest);
   EXPECT_EQ(out.status, Status::Optimal) << out.reason;
   EXPECT_NEAR(out.delta, 0.0, 1e-9);
 }
@@ -824,8 +809,7 @@ TEST(IpoptRegression, ExactAtAStillContactPointIgnoresRoundingMotion) {
   // (as in lib's exact_delta_at): δ is then the limit of φ beside that point, solve_exact's
   // 0.566, to the 1e-5 crossval allows `exact` backends at contact (Ipopt stops 1e-6 above it,
   // where D reaches its rounding).
-  const Scenario sc =
-      load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/exact_contact_rounding_iiwa.json");
+  const Scenario sc = test::regression_scenario("exact_contact_rounding_iiwa.json");
   Kinematics kin;
   forward_kinematics(sc.robot, sc.q, kin);
   PointVelocities v{};
@@ -834,7 +818,7 @@ TEST(IpoptRegression, ExactAtAStillContactPointIgnoresRoundingMotion) {
   const ExactDelta ref = solve_exact(kin, v, tb, sc.obstacles.data(), static_cast<int>(sc.obstacles.size()));
   ASSERT_EQ(ref.status, Status::Optimal);
   ASSERT_GT(ref.delta, 0.1) << "the reference no longer moves off the contact: the test checks nothing";
-  const CycleOutput out = ipopt_cycle_at(sc, Formulation::Exact, CapsuleRule::Nearest, nullptr);
+  const CycleOutput out = ipopt_cycle(sc, Formulation::Exact, CapsuleRule::Nearest);
   EXPECT_EQ(out.status, Status::Optimal) << out.reason;
   EXPECT_NEAR(out.delta, ref.delta, 1e-5);
 }

@@ -33,23 +33,26 @@
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/cycle.hpp"
 #include "pathsafe/exact_criterion.hpp"
-#include "pathsafe/io.hpp"
 #include "pathsafe/kinematics.hpp"
+#include "pathsafe/scenario.hpp"
 #include "pathsafe/solvers/closed_form.hpp"
 #include "pathsafe/solvers/nlopt.hpp"
 #if __has_include("pathsafe/solvers/native.hpp")
 #include "pathsafe/solvers/native.hpp"
 #define PATHSAFE_NLOPT_TEST_HAS_NATIVE 1
 #endif
-#include "support/print.hpp"
 #include "support/randomizer.hpp"
 #include "support/robots.hpp"
+#include "support/scene.hpp"
+#include "support/scenario_cycle.hpp"
 
 namespace pathsafe {
 namespace {
 
 using test::deg;
+using test::irb140;
 using test::kPi;
+using test::Scene;
 
 // eq14 / eq12: both sides exact to rounding (bisection on the exact rows vs. b / a).
 constexpr double kSameDelta = 1e-10;
@@ -60,99 +63,11 @@ constexpr double kSameDeltaEq11 = 1e-7;
 // and golden section on s), both converged far below this.
 constexpr double kSameDeltaExact = 1e-7;
 
-const double kSpeedLimitsDeg[6] = {200, 200, 260, 360, 360, 450};
-
-Robot irb140(bool speed_limits) {
-  Robot robot = test::irb140_table1();
-  if (speed_limits)
-    for (int i = 0; i < 6; ++i) robot.joints[static_cast<size_t>(i)].qdot_max = deg(kSpeedLimitsDeg[i]);
-  return robot;
-}
-
-// One robot state assembled directly (kinematics, rows, task), so that the tests control
-// q̇_nom, x' and K ε.
-struct Scene {
-  explicit Scene(Robot r, int max_obstacles = 16)
-      : robot(std::move(r)), max_obstacles(max_obstacles), tb(braking_times(robot, 0.0, 0.0)) {
-    rows.reserve(capacity());
-    q = JointVector::Zero(robot.dof());
-    qdot_nom = JointVector::Zero(robot.dof());
-    feedback6 = TaskVector::Zero(6);
-  }
-  int capacity() const { return rows_needed(robot.link_count(), max_obstacles, CapsuleRule::Sound); }
-
-  // x' = J q̇_nom unless `keep_xdot`; K ε = the head of feedback6.
-  void update(CapsuleRule r, bool position_only = false, bool keep_xdot = false) {
-    rule = r;
-    forward_kinematics(robot, q, kin);
-    assemble_rows(kin, tb, obstacles.data(), static_cast<int>(obstacles.size()), rule, rows);
-    point_velocities(kin, qdot_nom, v_nom);
-    task_jacobian(kin, position_only, J);
-    if (!keep_xdot) xdot = J * qdot_nom;
-    feedback = feedback6.head(J.rows());
-  }
-
-  Problem problem(Formulation f) const {
-    Problem p;
-    p.formulation = f;
-    p.capsule_rule = rule;
-    p.robot = &robot;
-    p.kin = &kin;
-    p.braking_times = &tb;
-    p.rows = &rows;
-    p.obstacles = obstacles.data();
-    p.obstacle_count = static_cast<int>(obstacles.size());
-    p.qdot_nom = &qdot_nom;
-    p.v_nom = &v_nom;
-    p.J = &J;
-    p.xdot = &xdot;
-    p.feedback = &feedback;
-    return p;
-  }
-
-  // Largest row excess at `qdot` with the true norm [m²] (0 with no rows).
-  double violation(const JointVector& qdot) const {
-    PointVelocities v{};
-    point_velocities(kin, qdot, v);
-    double worst = -std::numeric_limits<double>::infinity();
-    for (const ConstraintRow& row : rows) worst = std::max(worst, row.lhs(v) - row.f);
-    return rows.empty() ? 0.0 : worst;
-  }
-
-  std::string print() const {
-    std::string s = test::scenario_json(robot, q, qdot_nom, obstacles.data(), static_cast<int>(obstacles.size()));
-    char buf[48];
-    s += "\n  x' = [";
-    for (int i = 0; i < xdot.size(); ++i) {
-      std::snprintf(buf, sizeof buf, "%s%.17g", i ? ", " : "", xdot[i]);
-      s += buf;
-    }
-    s += "], K eps = [";
-    for (int i = 0; i < feedback.size(); ++i) {
-      std::snprintf(buf, sizeof buf, "%s%.17g", i ? ", " : "", feedback[i]);
-      s += buf;
-    }
-    return s + "]";
-  }
-
-  Robot robot;
-  int max_obstacles;
-  BrakingTimes tb;
-  Kinematics kin;
-  ConstraintSet rows;
-  std::vector<Obstacle> obstacles;
-  JointVector q, qdot_nom;
-  PointVelocities v_nom{};
-  TaskJacobian J;
-  TaskVector xdot, feedback, feedback6;
-  CapsuleRule rule = CapsuleRule::Nearest;
-};
-
 // A random state: q ∈ [−π, π]⁶, q̇_nom within 90 % of the speed limits, 1–4 obstacles near
 // random link points (capsules with probability 0.7), K ε with entries up to `feedback`.
 void randomize(Scene& s, test::Randomizer& r, double min_gap, double max_gap, double feedback) {
   s.q = r.joint_vector(6, -kPi, kPi);
-  for (int i = 0; i < 6; ++i) s.qdot_nom[i] = r.uniform(-0.9, 0.9) * deg(kSpeedLimitsDeg[i]);
+  for (int i = 0; i < 6; ++i) s.qdot_nom[i] = r.uniform(-0.9, 0.9) * deg(test::kIrb140SpeedLimitsDeg[i]);
   forward_kinematics(s.robot, s.q, s.kin);
   s.obstacles.clear();
   const int count = r.integer(1, 4);
@@ -346,10 +261,11 @@ TEST(Nlopt, Eq11WithSpeedLimitsIsAtMostEq12AndEqualWhenEq12IsWithinThem) {
         EXPECT_EQ(s.status, Status::Infeasible) << where << "\n" << s.reason;
         continue;
       }
-      for (int j = 0; j < 6; ++j) EXPECT_LE(std::abs(s.qdot[j]), deg(kSpeedLimitsDeg[j]) * (1 + 1e-9)) << where;
+      for (int j = 0; j < 6; ++j)
+        EXPECT_LE(std::abs(s.qdot[j]), deg(test::kIrb140SpeedLimitsDeg[j]) * (1 + 1e-9)) << where;
       EXPECT_LE(s.delta, ref.delta + kSameDeltaEq11) << where;
       bool within = true;
-      for (int j = 0; j < 6; ++j) within = within && std::abs(ref.qdot[j]) <= deg(kSpeedLimitsDeg[j]);
+      for (int j = 0; j < 6; ++j) within = within && std::abs(ref.qdot[j]) <= deg(test::kIrb140SpeedLimitsDeg[j]);
       if (within) {
         EXPECT_NEAR(s.delta, ref.delta, kSameDeltaEq11) << where;
         max_diff = std::max(max_diff, std::abs(s.delta - ref.delta));
@@ -440,25 +356,15 @@ TEST(Nlopt, Eq11OptimumOnAFaceAtFullSpeedIsOptimal) {
   // tests/data/regression/nlopt_eq11_optimal_face.json: δ = 1 is attained on a face of the LP;
   // SLSQP, restarted at the optimum to confirm it, used to wander along the face until the
   // evaluation limit (Failed). δ ≤ 1 bounds the program, so a point at δ = 1 is the optimum.
-  const Scenario sc = load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/nlopt_eq11_optimal_face.json");
+  const Scenario sc = test::regression_scenario("nlopt_eq11_optimal_face.json");
   ASSERT_TRUE(sc.task.has_value());
-  CycleOptions options;
-  options.formulation = Formulation::Eq11;
-  options.max_obstacles = static_cast<int>(sc.obstacles.size());
   NloptSolver solver;
   NativeSolver reference;
-  SafetyCycle cycle(sc.robot, options, solver), check(sc.robot, options, reference);
-  CycleInput in;
-  in.q = sc.q;
-  in.qdot_nom = sc.qdot;
-  in.obstacles = sc.obstacles.data();
-  in.obstacle_count = static_cast<int>(sc.obstacles.size());
-  in.task = &*sc.task;
-  CycleOutput out, ref;
-  check.update(in, ref);
+  test::ScenarioCycle cycle(sc, Formulation::Eq11, CapsuleRule::Nearest, solver);
+  const CycleOutput ref = test::ScenarioCycle(sc, Formulation::Eq11, CapsuleRule::Nearest, reference).update();
   ASSERT_EQ(ref.status, Status::Optimal);
   for (int k = 0; k < 3; ++k) {  // cold, then warm-started from its own answer
-    cycle.update(in, out);
+    const CycleOutput out = cycle.update();
     EXPECT_EQ(out.status, Status::Optimal) << "update " << k << ": " << out.reason;
     EXPECT_NEAR(out.delta, ref.delta, kSameDeltaEq11) << "update " << k;
   }
@@ -659,7 +565,7 @@ TEST(Nlopt, NoObstaclesGiveFullSpeedUnlessTheSpeedLimitsBind) {
   }
   // eq11: q̇_nom at twice the limit of joint 1 → δ = 0.5 by the bound alone.
   scene.qdot_nom.setZero();
-  scene.qdot_nom[0] = 2.0 * deg(kSpeedLimitsDeg[0]);
+  scene.qdot_nom[0] = 2.0 * deg(test::kIrb140SpeedLimitsDeg[0]);
   scene.update(CapsuleRule::Nearest);
   const Solution s = solve_with(solver, scene, Formulation::Eq11);
   ASSERT_EQ(s.status, Status::Optimal) << s.reason;
@@ -869,8 +775,7 @@ TEST(Nlopt, ExactAtContactAgreesWithSolveExact) {
   // tests/data/regression/exact_contact_rounding.json: a point obstacle touching a link end;
   // the segment distance minus ρ computes as −1.4e-17 m (rounding), which the penetration test
   // used to read as a penetration (Infeasible). δ = 0 satisfies eq. (2) at contact.
-  const Scenario sc =
-      load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/exact_contact_rounding.json");
+  const Scenario sc = test::regression_scenario("exact_contact_rounding.json");
   Kinematics kin;
   forward_kinematics(sc.robot, sc.q, kin);
   PointVelocities v{};
@@ -878,20 +783,8 @@ TEST(Nlopt, ExactAtContactAgreesWithSolveExact) {
   const BrakingTimes tb = braking_times(sc.robot, sc.t_react, sc.t_comm);
   const ExactDelta ref = solve_exact(kin, v, tb, sc.obstacles.data(), static_cast<int>(sc.obstacles.size()));
   ASSERT_EQ(ref.status, Status::Optimal);
-  CycleOptions options;
-  options.formulation = Formulation::Exact;
-  options.t_react = sc.t_react;
-  options.t_comm = sc.t_comm;
-  options.max_obstacles = static_cast<int>(sc.obstacles.size());
   NloptSolver solver;
-  SafetyCycle cycle(sc.robot, options, solver);
-  CycleInput in;
-  in.q = sc.q;
-  in.qdot_nom = sc.qdot;
-  in.obstacles = sc.obstacles.data();
-  in.obstacle_count = static_cast<int>(sc.obstacles.size());
-  CycleOutput out;
-  cycle.update(in, out);
+  const CycleOutput out = test::ScenarioCycle(sc, Formulation::Exact, CapsuleRule::Nearest, solver).update();
   EXPECT_EQ(out.status, Status::Optimal) << out.reason;
   EXPECT_NEAR(out.delta, ref.delta, 1e-9);
 }
@@ -905,25 +798,11 @@ TEST(Nlopt, Eq11CutRoundThatDoesNotConfirmStillCuts) {
   // later the cut program converges on a feasible answer. Reference: Ipopt on the same
   // true-norm program (solvers/ipopt, interior point), δ = 0.0278724862; GLPK's ℓ1 program,
   // which is sufficient, gives 0.0100616, a lower bound.
-  const Scenario sc =
-      load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/nlopt_eq11_unconfirmed_cut_round.json");
+  const Scenario sc = test::regression_scenario("nlopt_eq11_unconfirmed_cut_round.json");
   ASSERT_TRUE(sc.task.has_value());
-  CycleOptions options;
-  options.formulation = Formulation::Eq11;
-  options.capsule_rule = CapsuleRule::Sound;
-  options.t_react = sc.t_react;
-  options.t_comm = sc.t_comm;
-  options.max_obstacles = static_cast<int>(sc.obstacles.size());
   NloptSolver solver;
-  SafetyCycle cycle(sc.robot, options, solver);
-  CycleInput in;
-  in.q = sc.q;
-  in.qdot_nom = sc.qdot;
-  in.obstacles = sc.obstacles.data();
-  in.obstacle_count = static_cast<int>(sc.obstacles.size());
-  in.task = &*sc.task;
-  CycleOutput out;
-  cycle.update(in, out);  // cold: the path of the crossval case
+  // cold: the path of the crossval case
+  const CycleOutput out = test::ScenarioCycle(sc, Formulation::Eq11, CapsuleRule::Sound, solver).update();
   EXPECT_EQ(out.status, Status::Optimal) << out.reason;
   EXPECT_NEAR(out.delta, 0.0278724862, 1e-6);
   EXPECT_LE(out.max_row_violation, NloptSolver::kTolerance);
@@ -936,28 +815,12 @@ TEST(Nlopt, Eq11OnASinglePointIntervalIsPolishedNotFailed) {
   // from there, wandered to its evaluation limit: Failed. The bisection on the exact rows
   // finds the interval's end without it; closed-form eq12 (the same program without speed
   // limits, which do not bind at δ = 0) is the reference.
-  const Scenario sc =
-      load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/nlopt_eq11_contact_single_point.json");
+  const Scenario sc = test::regression_scenario("nlopt_eq11_contact_single_point.json");
   ASSERT_TRUE(sc.task.has_value());
-  CycleOutput out[2];
-  for (int k = 0; k < 2; ++k) {
-    CycleOptions options;
-    options.formulation = k == 0 ? Formulation::Eq11 : Formulation::Eq12;
-    options.capsule_rule = CapsuleRule::Sound;
-    options.t_react = sc.t_react;
-    options.t_comm = sc.t_comm;
-    options.max_obstacles = static_cast<int>(sc.obstacles.size());
-    NloptSolver nlopt;
-    ClosedFormSolver closed_form;
-    SafetyCycle cycle(sc.robot, options, k == 0 ? static_cast<Solver&>(nlopt) : closed_form);
-    CycleInput in;
-    in.q = sc.q;
-    in.qdot_nom = sc.qdot;
-    in.obstacles = sc.obstacles.data();
-    in.obstacle_count = static_cast<int>(sc.obstacles.size());
-    in.task = &*sc.task;
-    cycle.update(in, out[k]);
-  }
+  NloptSolver nlopt;
+  ClosedFormSolver closed_form;
+  const CycleOutput out[2] = {test::ScenarioCycle(sc, Formulation::Eq11, CapsuleRule::Sound, nlopt).update(),
+                              test::ScenarioCycle(sc, Formulation::Eq12, CapsuleRule::Sound, closed_form).update()};
   ASSERT_EQ(out[1].status, Status::Optimal) << out[1].reason;
   EXPECT_EQ(out[0].status, Status::Optimal) << out[0].reason;
   EXPECT_NEAR(out[0].delta, out[1].delta, kSameDelta);
@@ -983,28 +846,14 @@ TEST(Nlopt, Eq11PhaseOneIsInfeasibleOnlyWithACertificate) {
   const Case cases[] = {{"nlopt_eq11_stalled_phase1_sound.json", CapsuleRule::Sound, 0.7985311630},
                         {"nlopt_eq11_stalled_phase1_nearest.json", CapsuleRule::Nearest, 0.42695558722944355}};
   for (const Case& c : cases) {
-    const Scenario sc = load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/" + c.file);
+    const Scenario sc = test::regression_scenario(c.file);
     ASSERT_TRUE(sc.task.has_value());
-    CycleOptions options;
-    options.formulation = Formulation::Eq11;
-    options.capsule_rule = c.rule;
-    options.t_react = sc.t_react;
-    options.t_comm = sc.t_comm;
-    options.max_obstacles = static_cast<int>(sc.obstacles.size());
-    CycleInput in;
-    in.q = sc.q;
-    in.qdot_nom = sc.qdot;
-    in.obstacles = sc.obstacles.data();
-    in.obstacle_count = static_cast<int>(sc.obstacles.size());
-    in.task = &*sc.task;
     for (int perturb : {0, 1, 2, 3, 0x55, 0xaa}) {
 #ifdef __GLIBC__
       mallopt(M_PERTURB, perturb);
 #endif
       NloptSolver solver;
-      SafetyCycle cycle(sc.robot, options, solver);
-      CycleOutput out;
-      cycle.update(in, out);
+      const CycleOutput out = test::ScenarioCycle(sc, Formulation::Eq11, c.rule, solver).update();
 #ifdef __GLIBC__
       mallopt(M_PERTURB, 0);
 #endif
