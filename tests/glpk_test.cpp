@@ -481,6 +481,26 @@ TEST(GlpkSimplex, Eq11RoundingColumnGivesTheLpVerdict) {
   EXPECT_LE(nearest.qdot.cwiseAbs().maxCoeff(), 1e3);
 }
 
+TEST(GlpkSimplex, ADegenerateContactThatStallsBothMethodsIsSolvedScaled) {
+  // tests/data/regression/glpk_degenerate_contact_stall.json (crossval seed 7, 'CrossVal.square'
+  // case 16165): a 6-joint chain at contact, rows like 9.8e-8 δ ≤ 3.3e-33 beside rows of size
+  // 0.1. GLPK's primal and dual simplex both cycled to the iteration limit, even on the
+  // one-variable eq12 (failed); on the scaled problem the primal simplex ends at once. δ* is
+  // the exact one-variable answer (closed form), 3.3e-26.
+  const Scenario sc = test::regression_scenario("glpk_degenerate_contact_stall.json");
+  ASSERT_TRUE(sc.task.has_value());
+  for (Formulation f : {Formulation::Eq12, Formulation::Eq11}) {
+    GlpkSimplexSolver glpk;
+    ClosedFormSolver closed_form;
+    const CycleOutput out = test::ScenarioCycle(sc, f, CapsuleRule::Nearest, glpk).update();
+    const CycleOutput ref = test::ScenarioCycle(sc, Formulation::Eq12, CapsuleRule::Nearest, closed_form).update();
+    ASSERT_EQ(ref.status, Status::Optimal);
+    EXPECT_EQ(out.status, Status::Optimal) << out.reason;
+    EXPECT_NEAR(out.delta, ref.delta, 1e-15);
+    EXPECT_GE(glpk.last_stats().restarts, 1) << "no restart: the state no longer stalls, the test checks nothing";
+  }
+}
+
 TEST(GlpkSimplex, Eq11AtASingularJacobianStillAnswersSafely) {
   // eq11 needs no inverse: at the wrist singularity it is an LP with dependent equalities.
   Scene scene(irb140(true));

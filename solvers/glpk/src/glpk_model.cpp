@@ -304,6 +304,24 @@ bool basis_trouble(int ret) noexcept {
   return ret == GLP_EBADB || ret == GLP_ESING || ret == GLP_ECOND || ret == GLP_EFAIL;
 }
 
+// glp_simplex with `parm`; if that stalls (iteration limit or basis trouble), once more with
+// `fallback` from the standard basis on the scaled problem. Seen once in 20000 instances: a
+// chain at a degenerate contact, rows like 9.8e-8 δ ≤ 3.3e-33 beside rows of size 0.1, where
+// both simplex methods cycle even on the one-variable eq12; GLPK's row and column scaling
+// equilibrates them and the primal simplex ends in one iteration. Only on this path, so every
+// other answer and its time are those of the unscaled problem; the scale factors are reset at
+// once (the solution is kept in the problem's own units).
+int simplex_or_scaled(glp_prob* lp, const glp_smcp& parm, const glp_smcp& fallback, GlpkStats& stats) noexcept {
+  int ret = glp_simplex(lp, &parm);
+  if (!basis_trouble(ret) && ret != GLP_EITLIM) return ret;
+  glp_scale_prob(lp, GLP_SF_AUTO);
+  glp_std_basis(lp);
+  ++stats.restarts;
+  ret = glp_simplex(lp, &fallback);
+  glp_unscale_prob(lp);
+  return ret;
+}
+
 }  // namespace
 
 void init_simplex_parameters(const GlpkOptions& options, glp_smcp& parm) noexcept {
@@ -340,7 +358,7 @@ void run_simplex(Model& model, const glp_smcp& parm, double tolerance, int n, So
     ++stats.restarts;
     glp_smcp other = parm;
     other.meth = GLP_DUAL;
-    ret = glp_simplex(lp, &other);
+    ret = simplex_or_scaled(lp, other, parm, stats);
   }
   int status = ret == 0 ? glp_get_status(lp) : GLP_UNDEF;
   if (ret == 0 && (status == GLP_NOFEAS || glp_get_prim_stat(lp) == GLP_NOFEAS)) {
@@ -352,7 +370,7 @@ void run_simplex(Model& model, const glp_smcp& parm, double tolerance, int n, So
     ++stats.restarts;
     glp_smcp relaxed = parm;
     relaxed.tol_bnd = kGlpkSimplexTolerance;
-    ret = glp_simplex(lp, &relaxed);
+    ret = simplex_or_scaled(lp, relaxed, parm, stats);
     status = ret == 0 ? glp_get_status(lp) : GLP_UNDEF;
     if (ret == 0 && (status == GLP_NOFEAS || glp_get_prim_stat(lp) == GLP_NOFEAS)) {
       // Still "infeasible" (seen once more, on a feasible eq11 position task): the verdict is
