@@ -57,6 +57,7 @@
 #include "support/randomizer.hpp"
 #include "support/reference.hpp"
 #include "support/robots.hpp"
+#include "support/scene.hpp"
 
 namespace pathsafe {
 namespace {
@@ -103,14 +104,8 @@ constexpr double kSpeedLimitTolerance = 1e-9;
 
 // --- robots --------------------------------------------------------------------------------
 
-/// The IRB 140 of Table I, with the data-sheet speed limits (data/robots/abb_irb140.json).
-Robot irb140(bool limits) {
-  Robot robot = test::irb140_table1();
-  const double limits_deg[6] = {200, 200, 260, 360, 360, 450};
-  if (limits)
-    for (int i = 0; i < 6; ++i) robot.joints[static_cast<size_t>(i)].qdot_max = deg(limits_deg[i]);
-  return robot;
-}
+// The IRB 140 of Table I with its data-sheet speed limits: test::irb140 (support/scene.hpp).
+using test::irb140;
 
 /// The KUKA LBR iiwa 14 of data/robots/kuka_iiwa14.json (standard DH, assumed braking times).
 Robot iiwa(bool limits) {
@@ -191,23 +186,7 @@ struct Instance {
     assemble_rows(kin, tb, obstacles.data(), static_cast<int>(obstacles.size()), rule, rows);
   }
 
-  Problem problem(Formulation f) const {
-    Problem p;
-    p.formulation = f;
-    p.capsule_rule = rule;
-    p.robot = &robot;
-    p.kin = &kin;
-    p.braking_times = &tb;
-    p.rows = &rows;
-    p.obstacles = obstacles.data();
-    p.obstacle_count = static_cast<int>(obstacles.size());
-    p.qdot_nom = &qdot_nom;
-    p.v_nom = &v_nom;
-    p.J = &J;
-    p.xdot = &xdot;
-    p.feedback = &feedback;
-    return p;
-  }
+  Problem problem(Formulation f) const { return test::problem_of(*this, f); }
 
   std::string describe() const {
     Scenario sc;

@@ -74,23 +74,7 @@ struct Instance {
     feedback = feedback_value.size() == xdot.size() ? feedback_value : TaskVector::Zero(xdot.size());
   }
 
-  Problem problem(Formulation f) const {
-    Problem p;
-    p.formulation = f;
-    p.capsule_rule = rule;
-    p.robot = &robot;
-    p.kin = &kin;
-    p.braking_times = &tb;
-    p.rows = &rows;
-    p.obstacles = obstacles.data();
-    p.obstacle_count = static_cast<int>(obstacles.size());
-    p.qdot_nom = &qdot_nom;
-    p.v_nom = &v_nom;
-    p.J = &J;
-    p.xdot = &xdot;
-    p.feedback = &feedback;
-    return p;
-  }
+  Problem problem(Formulation f) const { return test::problem_of(*this, f); }
 
   std::string describe() const {
     return "\n  rule " + std::string(rule == CapsuleRule::Sound ? "sound" : "nearest") +
@@ -810,12 +794,7 @@ TEST(IpoptRegression, ExactAtAStillContactPointIgnoresRoundingMotion) {
   // 0.566, to the 1e-5 crossval allows `exact` backends at contact (Ipopt stops 1e-6 above it,
   // where D reaches its rounding).
   const Scenario sc = test::regression_scenario("exact_contact_rounding_iiwa.json");
-  Kinematics kin;
-  forward_kinematics(sc.robot, sc.q, kin);
-  PointVelocities v{};
-  point_velocities(kin, sc.qdot, v);
-  const BrakingTimes tb = braking_times(sc.robot, sc.t_react, sc.t_comm);
-  const ExactDelta ref = solve_exact(kin, v, tb, sc.obstacles.data(), static_cast<int>(sc.obstacles.size()));
+  const ExactDelta ref = test::solve_exact_at(sc);
   ASSERT_EQ(ref.status, Status::Optimal);
   ASSERT_GT(ref.delta, 0.1) << "the reference no longer moves off the contact: the test checks nothing";
   const CycleOutput out = ipopt_cycle(sc, Formulation::Exact, CapsuleRule::Nearest);

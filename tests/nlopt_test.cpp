@@ -776,12 +776,7 @@ TEST(Nlopt, ExactAtContactAgreesWithSolveExact) {
   // the segment distance minus ρ computes as −1.4e-17 m (rounding), which the penetration test
   // used to read as a penetration (Infeasible). δ = 0 satisfies eq. (2) at contact.
   const Scenario sc = test::regression_scenario("exact_contact_rounding.json");
-  Kinematics kin;
-  forward_kinematics(sc.robot, sc.q, kin);
-  PointVelocities v{};
-  point_velocities(kin, sc.qdot, v);
-  const BrakingTimes tb = braking_times(sc.robot, sc.t_react, sc.t_comm);
-  const ExactDelta ref = solve_exact(kin, v, tb, sc.obstacles.data(), static_cast<int>(sc.obstacles.size()));
+  const ExactDelta ref = test::solve_exact_at(sc);
   ASSERT_EQ(ref.status, Status::Optimal);
   NloptSolver solver;
   const CycleOutput out = test::ScenarioCycle(sc, Formulation::Exact, CapsuleRule::Nearest, solver).update();

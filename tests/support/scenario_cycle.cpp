@@ -10,6 +10,15 @@ Scenario regression_scenario(const std::string& name) {
   return load_scenario(std::string(PATHSAFE_SOURCE_DIR) + "/tests/data/regression/" + name);
 }
 
+ExactDelta solve_exact_at(const Scenario& scenario) {
+  Kinematics kin;
+  forward_kinematics(scenario.robot, scenario.q, kin);
+  PointVelocities v{};
+  point_velocities(kin, scenario.qdot, v);
+  const BrakingTimes tb = braking_times(scenario.robot, scenario.t_react, scenario.t_comm);
+  return solve_exact(kin, v, tb, scenario.obstacles.data(), static_cast<int>(scenario.obstacles.size()));
+}
+
 CycleOptions ScenarioCycle::options(const Scenario& scenario, Formulation f, CapsuleRule rule) {
   CycleOptions o;
   o.formulation = f;

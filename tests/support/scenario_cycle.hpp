@@ -6,12 +6,17 @@
 #include <string>
 
 #include "pathsafe/cycle.hpp"
+#include "pathsafe/exact_criterion.hpp"
 #include "pathsafe/scenario.hpp"
 
 namespace pathsafe::test {
 
 /// tests/data/regression/<name>, loaded (throws InputError as load_scenario does).
 Scenario regression_scenario(const std::string& name);
+
+/// lib's solve_exact at the scenario's state (q, q̇_nom, its obstacles and braking times): the
+/// reference of the `exact` backends.
+ExactDelta solve_exact_at(const Scenario& scenario);
 
 /// One pair on the scenario's state: its t_react, t_comm and task, room for its obstacles.
 /// `scenario` and `solver` must outlive it; every update() is one more (warm) cycle.

@@ -53,24 +53,6 @@ void Scene::update(CapsuleRule r, bool position_only, bool keep_xdot) {
   feedback = feedback6.head(J.rows());
 }
 
-Problem Scene::problem(Formulation f) const {
-  Problem p;
-  p.formulation = f;
-  p.capsule_rule = rule;
-  p.robot = &robot;
-  p.kin = &kin;
-  p.braking_times = &tb;
-  p.rows = &rows;
-  p.obstacles = obstacles.data();
-  p.obstacle_count = static_cast<int>(obstacles.size());
-  p.qdot_nom = &qdot_nom;
-  p.v_nom = &v_nom;
-  p.J = &J;
-  p.xdot = &xdot;
-  p.feedback = &feedback;
-  return p;
-}
-
 double Scene::violation(const JointVector& qdot, bool l1) const {
   PointVelocities v{};
   point_velocities(kin, qdot, v);

@@ -18,6 +18,27 @@ inline constexpr double kIrb140SpeedLimitsDeg[6] = {200, 200, 260, 360, 360, 450
 /// The IRB 140 of Table I, with kIrb140SpeedLimitsDeg when `speed_limits`.
 Robot irb140(bool speed_limits);
 
+/// The Problem of formulation f over a state that holds the pieces under the names Scene uses
+/// (robot, kin, tb, rows, obstacles, qdot_nom, v_nom, J, xdot, feedback, rule): pointers into it.
+template <class State>
+Problem problem_of(const State& s, Formulation f) {
+  Problem p;
+  p.formulation = f;
+  p.capsule_rule = s.rule;
+  p.robot = &s.robot;
+  p.kin = &s.kin;
+  p.braking_times = &s.tb;
+  p.rows = &s.rows;
+  p.obstacles = s.obstacles.data();
+  p.obstacle_count = static_cast<int>(s.obstacles.size());
+  p.qdot_nom = &s.qdot_nom;
+  p.v_nom = &s.v_nom;
+  p.J = &s.J;
+  p.xdot = &s.xdot;
+  p.feedback = &s.feedback;
+  return p;
+}
+
 struct Scene {
   explicit Scene(Robot r, int max_obstacles = 16);
   /// Rows for max_obstacles under the rule that needs the most (`sound`).
@@ -26,7 +47,7 @@ struct Scene {
   /// Kinematics, rows, v_nom, J, x' = J q̇_nom (unless `keep_xdot`), K ε = feedback6's head.
   void update(CapsuleRule r, bool position_only = false, bool keep_xdot = false);
   /// The Problem of formulation f at this state (pointers into the scene).
-  Problem problem(Formulation f) const;
+  Problem problem(Formulation f) const { return problem_of(*this, f); }
 
   /// Largest row excess at `qdot` [m²] (0 without rows): the true norm in a `sound` row, or
   /// with `l1` its bound ‖·‖₁ (the program of glpk's auxiliary columns and native's eq11).
