@@ -145,8 +145,9 @@ Status Model::load(const Problem& problem, const char*& reason) noexcept {
     resized_ = true;
   }
 
-  // A joint that moves nothing is fixed at 0: a free column of zeros leaves the interior
-  // point's normal equations singular (it returned δ ~ 1e-10 for δ = 1), and changes no answer.
+  // A joint that moves nothing (every coefficient stored as 0) is fixed at 0: free, a simplex
+  // vertex may put it on its speed limit (the iiwa's flange joint in a position task at
+  // −2.36 rad/s), and it changes no δ.
   for (int j = 1; j < nx; ++j) {
     const bool inert = dp.inert(j) && dp.lower()[j] <= 0.0 && dp.upper()[j] >= 0.0;
     set_col_bounds(lp_, j + 1, inert ? 0.0 : dp.lower()[j], inert ? 0.0 : dp.upper()[j]);
@@ -154,14 +155,9 @@ Status Model::load(const Problem& problem, const char*& reason) noexcept {
 
   ne_ = 0;
   // Equalities (eq. 11c).
-  // A task row that no variable enters (a planar chain's z row, once rounding is stored as 0)
-  // and that holds within GLPK's feasibility tolerance is left free: as a fixed row of zeros
-  // it would give the interior point's dual a free column of zeros (a singular normal matrix).
   for (int i = 0; i < layout.eq; ++i) {
     for (int j = 0; j < nx; ++j) push(i + 1, j + 1, dp.A_eq()(i, j));
-    const double b = dp.b_eq()[i];
-    const bool empty = dp.A_eq().row(i).isZero(0.0) && std::abs(b) <= kGlpkSimplexFeasibilityTolerance;
-    glp_set_row_bnds(lp_, i + 1, empty ? GLP_FR : GLP_FX, b, b);
+    glp_set_row_bnds(lp_, i + 1, GLP_FX, dp.b_eq()[i], dp.b_eq()[i]);
   }
   // ℓ1 auxiliaries: −t_e ≤ P_e x + p_e ≤ t_e, componentwise.
   for (int e = 0; e < layout.aux_points; ++e) {
