@@ -387,7 +387,16 @@ TEST(Native, Eq14Eq12AndExactEqualLibsSolvers) {
       const ExactDelta ref = solve_exact(scene.kin, scene.v_nom, scene.tb, scene.obstacles.data(),
                                          static_cast<int>(scene.obstacles.size()));
       EXPECT_EQ(e.status, ref.status) << where;
-      EXPECT_EQ(e.delta, ref.status == Status::Optimal ? ref.delta : 0.0) << where;
+      if (e.status == Status::Optimal) {
+        // Certified: never above an attained N/D (solve_exact's minimum), within the gap of it.
+        ASSERT_TRUE(e.certificate.present) << where;
+        EXPECT_LE(e.delta, ref.delta + 1e-12) << where;
+        if (!e.certificate.budget_spent) {
+          EXPECT_GE(e.delta, (1.0 - 1e-3) * ref.delta - 1e-9) << where;
+        }
+      } else {
+        EXPECT_EQ(e.delta, 0.0) << where;
+      }
       if (e.status == Status::Optimal) {
         EXPECT_LE((e.qdot - e.delta * scene.qdot_nom).norm(), 1e-15 * (1 + scene.qdot_nom.norm())) << where;
         PointVelocities v{};

@@ -68,6 +68,10 @@ void validate(const CycleOptions& options) {
   require(finite(options.t_react) && options.t_react >= 0.0, "t_react", "must be finite and ≥ 0");
   require(finite(options.t_comm) && options.t_comm >= 0.0, "t_comm", "must be finite and ≥ 0");
   require(options.max_obstacles >= 0, "max_obstacles", "must be ≥ 0");
+  require(finite(options.exact.tolerance) && options.exact.tolerance > 0.0 && options.exact.tolerance < 1.0,
+          "exact_tolerance", "must be in (0, 1)");
+  require(options.exact.max_evaluations >= 1 && options.exact.max_evaluations <= kMaxExactEvaluations,
+          "exact_budget", "must be in [1, " + std::to_string(kMaxExactEvaluations) + "]");
 }
 
 SafetyCycle::SafetyCycle(Robot robot, CycleOptions options, Solver& solver)
@@ -115,6 +119,7 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
   out.binding_obstacle = -1;
   out.max_row_violation = 0.0;
   out.reason = "";
+  out.certificate = Certificate{};
   const auto finish = [&] {
     out.cycle_time_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   };
@@ -154,6 +159,7 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
   problem.rows = &rows_;
   problem.obstacles = in.obstacles;
   problem.obstacle_count = in.obstacle_count;
+  problem.exact = options_.exact;
   if (task_based) {
     const Task& task = *in.task;
     task_jacobian(kin_, task.position_only(), J_);
@@ -172,8 +178,10 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
   solution_.delta = 0.0;
   solution_.binding_row = -1;
   solution_.reason = "";
+  solution_.certificate = Certificate{};
   solution_.qdot.setZero(n);
   solver_->solve(problem, solution_);
+  out.certificate = solution_.certificate;
 
   if (solution_.status != Status::Optimal) {
     stop(out, solution_.status, *solution_.reason ? solution_.reason : "solver returned no solution");

@@ -60,6 +60,14 @@ double exact_delta_at(const Vector3& r_s, const Vector3& v_s, double t_b, const 
   return best;
 }
 
+bool link_penetrates(const Vector3& r_a, const Vector3& r_b, const Obstacle& ob, double& s) noexcept {
+  const SegmentSegment ss = closest_points_segments(r_a, r_b, ob.c0, ob.c1);
+  const double e_d = kMotionRoundoff * std::numeric_limits<double>::epsilon() *
+                     (1.0 + ob.c0.norm() + (ob.c1 - ob.c0).norm() + r_a.norm() + (r_b - r_a).norm());
+  s = ss.s;
+  return ss.distance < ob.radius - e_d;
+}
+
 ExactDelta solve_exact(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
                        const Obstacle* obstacles, int obstacle_count, int samples) noexcept {
   ExactDelta out;
@@ -74,11 +82,8 @@ ExactDelta solve_exact(const Kinematics& kin, const PointVelocities& v, const Br
       // Penetration anywhere on the link, not only at the samples (a capsule 6e-7 m into a
       // link between two samples was missed): the link–axis distance in closed form, against ρ
       // less its rounding (as exact_delta_at's N, and the NLopt backend's check).
-      const Obstacle& ob = obstacles[o];
-      const SegmentSegment ss = closest_points_segments(r_a, r_b, ob.c0, ob.c1);
-      const double e_d = kMotionRoundoff * std::numeric_limits<double>::epsilon() *
-                         (1.0 + ob.c0.norm() + (ob.c1 - ob.c0).norm() + r_a.norm() + (r_b - r_a).norm());
-      if (ss.distance < ob.radius - e_d) return ExactDelta{Status::Infeasible, 0.0, i, o, ss.s};
+      double s_in = 0.0;
+      if (link_penetrates(r_a, r_b, obstacles[o], s_in)) return ExactDelta{Status::Infeasible, 0.0, i, o, s_in};
       const auto phi = [&](double s) {
         return exact_delta_at(r_a + s * (r_b - r_a), v_a + s * (v_b - v_a), tb.link[i], obstacles[o]);
       };

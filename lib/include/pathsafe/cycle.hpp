@@ -33,6 +33,7 @@ struct CycleOptions {
   double t_react = 0.0;    ///< reaction time of the safeguarding system [s]
   double t_comm = 0.0;     ///< communication delay estimate [s]
   int max_obstacles = 64;  ///< workspace capacity; more obstacles in one cycle → InvalidInput
+  CertifiedExactOptions exact;  ///< certified `exact`: tolerance in (0, 1), budget 1..kMaxExactEvaluations
 };
 
 struct CycleInput {
@@ -54,6 +55,7 @@ struct CycleOutput {
   double max_row_violation = 0.0;    ///< largest row excess of the solver's answer [m²]
   double cycle_time_us = 0.0;        ///< whole update: kinematics, rows, solve, check [µs]
   const char* reason = "";           ///< non-empty when the status is not Optimal
+  Certificate certificate;           ///< the bound of a certified `exact` answer (else not present)
 };
 
 class SafetyCycle {

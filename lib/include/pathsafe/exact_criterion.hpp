@@ -55,6 +55,10 @@ struct ExactDelta {
 ExactDelta solve_exact(const Kinematics& kin, const PointVelocities& v_nom, const BrakingTimes& tb,
                        const Obstacle* obstacles, int obstacle_count, int samples = 64) noexcept;
 
+/// Whether an obstacle penetrates link [r_a, r_b]: the closed-form link–axis distance below ρ
+/// by more than its rounding (a distance within rounding of ρ is contact). `s`: where.
+bool link_penetrates(const Vector3& r_a, const Vector3& r_b, const Obstacle& obstacle, double& s) noexcept;
+
 /// min over the capsule axis u ∈ [0, 1] of N/D at one link point (r_s, v_s); +inf where D ≤ 0
 /// everywhere; −inf when the point lies inside the obstacle (N < 0 somewhere with D ≤ 0 or
 /// at δ = 0 already violated).

@@ -8,6 +8,7 @@
 
 #include <string_view>
 
+#include "pathsafe/certified_exact.hpp"
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/formulation.hpp"
 #include "pathsafe/kinematics.hpp"
@@ -36,6 +37,16 @@ struct Problem {
   const TaskJacobian* J = nullptr;            ///< task Jacobian (6×n or 3×n)
   const TaskVector* xdot = nullptr;           ///< x'
   const TaskVector* feedback = nullptr;       ///< K ε
+  CertifiedExactOptions exact;                ///< tolerance and budget of a certified `exact`
+};
+
+/// What a certified `exact` answer proves (SPEC §3): δ ≤ δ* ≤ upper.
+struct Certificate {
+  bool present = false;       ///< the backend certified its `exact` answer
+  double upper = 1.0;         ///< upper bound on the exact δ*
+  double gap = 0.0;           ///< (upper − δ) / upper
+  int evaluations = 0;        ///< bound evaluations spent
+  bool budget_spent = false;  ///< ended by the work budget, not by the tolerance
 };
 
 struct Solution {
@@ -44,6 +55,7 @@ struct Solution {
   JointVector qdot;          ///< the joint velocity the answer commands [rad/s]
   int binding_row = -1;      ///< the row that limits δ, −1 if none (δ = 1) or unknown
   const char* reason = "";   ///< static string; non-empty when the status is not optimal
+  Certificate certificate;   ///< set by a certified `exact` solve
 };
 
 class Solver {

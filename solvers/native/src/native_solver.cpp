@@ -9,7 +9,7 @@
 #include "dual_simplex.hpp"
 #include "pathsafe/eq12.hpp"
 #include "pathsafe/eq14.hpp"
-#include "pathsafe/exact_criterion.hpp"
+#include "pathsafe/certified_exact.hpp"
 #include "pathsafe/one_variable_lp.hpp"
 
 namespace pathsafe {
@@ -123,6 +123,8 @@ struct NativeSolver::Impl {
   NativeStats stats;
   int dof = -1;          // prepared robot's joints (−1: not prepared)
   int max_rows = 0;      // safety rows the workspace holds
+  // exact
+  CertifiedExact certified;
   // eq12
   JointVector u, w;
   PointVelocities v_u{}, v_w{}, v_check{};
@@ -161,6 +163,7 @@ void NativeSolver::prepare(const Robot& robot, int max_rows) {
   const int n = robot.dof();
   s.dof = n;
   s.max_rows = std::max(max_rows, 0);
+  s.certified = CertifiedExact(s.max_rows);  // rows ≥ link–obstacle pairs under either rule
   const int cap = s.max_rows + extra_rows(n);
   s.u.setZero(n);
   s.w.setZero(n);
@@ -248,7 +251,9 @@ void NativeSolver::solve(const Problem& pb, Solution& out) noexcept {
           stop(out, n, Status::Failed, "native: exact needs q'_nom, braking times and obstacles");
           return;
         }
-        const ExactDelta r = solve_exact(*pb.kin, *pb.v_nom, *pb.braking_times, pb.obstacles, pb.obstacle_count);
+        const CertifiedExactResult r = s.certified.solve(*pb.kin, *pb.v_nom, *pb.braking_times, pb.obstacles,
+                                                         pb.obstacle_count, pb.exact);
+        out.certificate = Certificate{true, r.upper, r.gap, r.evaluations, r.budget_spent};
         if (r.status != Status::Optimal || !std::isfinite(r.delta)) {
           stop(out, n, r.status == Status::Optimal ? Status::Failed : r.status,
                r.status == Status::Infeasible ? "an obstacle penetrates a link: eq. (2) fails at delta = 0"

@@ -4,7 +4,7 @@
 //
 //   eq14  : eq. (15), delegated to solve_eq14 (lib).
 //   eq12  : eq12_line + solve_eq12 (lib): exact for both capsule rules.
-//   exact : solve_exact (lib), the one-dimensional exact δ of eq. (2).
+//   exact : CertifiedExact (lib): δ never above eq. (2)'s exact δ, within Problem::exact's gap.
 //   eq11  : the task equality J q̇ = δ x' + K ε is eliminated through J's null space,
 //             J = U Σ Vᵀ (SVD),  q̇(y) = δ J⁺x' + J⁺K ε + N z,  y = (δ, z) ∈ R^{1+r},
 //           N = an orthonormal basis of null(J) (r = n − rank J columns), leaving the LP
