@@ -28,6 +28,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -151,6 +152,8 @@ struct Answer {
   std::string command, formulation, solver, capsule_rule, status;
   double delta = 0.0;
   std::vector<double> qdot;
+  /// A certified `exact` answer's bound (δ ≤ δ* ≤ exact_upper); absent in the other answers.
+  std::optional<double> exact_upper;
 };
 
 struct ReferenceFile {
@@ -182,6 +185,7 @@ ReferenceFile parse_reference(const fs::path& path) {
     x.status = a.at("status").get<std::string>();
     x.delta = a.at("delta").get<double>();
     x.qdot = a.at("qdot").get<std::vector<double>>();
+    if (a.contains("exact_upper")) x.exact_upper = a.at("exact_upper").get<double>();
     r.answers.push_back(std::move(x));
   }
   return r;
@@ -350,6 +354,13 @@ TEST_P(ReferenceRegression, StatusAndDeltaMatchTheCommittedAnswers) {
             continue;
           }
           EXPECT_EQ(std::string(to_string(o.status)), ref->status);
+          if (ref->exact_upper && backend.name != std::string(ref_solver)) {
+            // The certificate bounds δ* in [δ_ref, exact_upper]: a backend that finds δ* itself
+            // lies there, to its own tolerance.
+            EXPECT_GE(o.delta, ref->delta - tol);
+            EXPECT_LE(o.delta, *ref->exact_upper + tol);
+            continue;
+          }
           EXPECT_NEAR(o.delta, ref->delta, tol);
           if (l1 != nullptr && o.status == Status::Optimal) {
             EXPECT_GE(o.delta, l1->delta - tol) << "the cone program allows at least what its ℓ1 bound allows";

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "pathsafe/certified_exact.hpp"
+
 namespace CLI {
 class App;
 }
@@ -18,6 +20,7 @@ struct EvalOptions {
   std::string formulation;
   std::string solver;
   std::string capsule_rule = "nearest";
+  double exact_tolerance = CertifiedExactOptions{}.tolerance;
   bool json = false;
 };
 CLI::App* add_eval_command(CLI::App& app, EvalOptions& options);

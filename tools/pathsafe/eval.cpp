@@ -30,6 +30,9 @@ CLI::App* add_eval_command(CLI::App& app, EvalOptions& o) {
   cmd->add_option("--solver", o.solver, "closed-form | glpk-simplex | glpk-interior | ipopt | nlopt | native")
       ->required();
   cmd->add_option("--capsule-rule", o.capsule_rule, "nearest | sound (SPEC §2)")->capture_default_str();
+  cmd->add_option("--exact-tol", o.exact_tolerance,
+                  "certified exact (native): relative gap (upper - delta) / upper at which it stops, in (0, 1)")
+      ->capture_default_str();
   cmd->add_flag("--json", o.json, "print one JSON object instead of a summary");
   cmd->footer(
       "JSON output (one line): scenario, robot, formulation, solver, capsule_rule,\n"
@@ -38,6 +41,8 @@ CLI::App* add_eval_command(CLI::App& app, EvalOptions& o) {
       "  qdot           commanded joint velocity [rad/s]\n"
       "  min_distance   smallest link-obstacle clearance [m], negative when penetrating; null without obstacles\n"
       "  binding        {link, obstacle, row, kind} of the row that set delta, or null\n"
+      "  exact_upper, gap, bound_evaluations, budget_spent\n"
+      "                 certified exact (native): delta <= exact delta <= exact_upper, gap = relative gap\n"
       "  solve_time_us  one warm cycle: kinematics, rows, solve, check [us]\n"
       "  reason         only when status is not optimal\n"
       "Exit: 0 a result was printed (a stop included); 2 bad input or options (one line on stderr).\n");
@@ -46,6 +51,9 @@ CLI::App* add_eval_command(CLI::App& app, EvalOptions& o) {
 
 int run_eval(const EvalOptions& o) {
   Selection sel = select(o.formulation, o.solver, o.capsule_rule);
+  if (!(o.exact_tolerance > 0.0 && o.exact_tolerance < 1.0)) {
+    throw UsageError("--exact-tol: must be in (0, 1), got " + std::to_string(o.exact_tolerance));
+  }
   const Scenario sc = load_scenario(o.scenario);
   if (needs_task(sel.formulation) && !sc.task) {
     throw InputError(o.scenario, "task", "missing (required by formulation '" + o.formulation + "')");
@@ -53,6 +61,7 @@ int run_eval(const EvalOptions& o) {
 
   RunPlan plan;
   plan.warmup = kWarmupCycles;
+  plan.exact.tolerance = o.exact_tolerance;
   const PairRun run = run_pair(o.scenario, sc, sel.formulation, sel.capsule_rule, *sel.solver, plan);
   const CycleOutput& out = run.out;
   const bool solved = out.status == Status::Optimal;
@@ -84,6 +93,11 @@ int run_eval(const EvalOptions& o) {
               << run.binding->row << " (" << run.binding->kind << ")\n";
   } else {
     std::cout << "binding        none\n";
+  }
+  if (out.certificate.present) {
+    std::cout << "certified      delta <= exact delta <= " << fixed(out.certificate.upper) << " (gap "
+              << fixed(out.certificate.gap, 6) << ", " << out.certificate.evaluations << " bound evaluations"
+              << (out.certificate.budget_spent ? ", budget spent" : "") << ")\n";
   }
   std::cout << "solve time     " << fixed(out.cycle_time_us, 2) << " us\n";
   return kExitOk;

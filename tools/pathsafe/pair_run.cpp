@@ -44,6 +44,7 @@ PairRun run_pair(const std::string& scenario_file, const Scenario& sc, Formulati
   options.t_react = sc.t_react;
   options.t_comm = sc.t_comm;
   options.max_obstacles = std::max<int>(1, static_cast<int>(sc.obstacles.size()));
+  options.exact = plan.exact;
 
   std::unique_ptr<SafetyCycle> cycle;
   try {
@@ -114,6 +115,13 @@ nlohmann::ordered_json result_json(const PairRun& run) {
                     {"kind", run.binding->kind}};
   } else {
     j["binding"] = nullptr;
+  }
+  const Certificate& c = run.out.certificate;
+  if (c.present) {
+    j["exact_upper"] = c.upper;
+    j["gap"] = c.gap;
+    j["bound_evaluations"] = c.evaluations;
+    j["budget_spent"] = c.budget_spent;
   }
   return j;
 }

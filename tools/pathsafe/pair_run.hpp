@@ -25,6 +25,7 @@ struct RunPlan {
   int repeats = 1;
   int min_repeats = 1;
   double budget_s = 0.0;  ///< [s]
+  CertifiedExactOptions exact;  ///< the certified `exact` law's tolerance and budget
 };
 
 /// The row that set δ (SPEC §4 `binding`).
@@ -58,7 +59,8 @@ PairRun run_pair(const std::string& scenario_file, const Scenario& scenario, For
                  CapsuleRule capsule_rule, Solver& solver, const RunPlan& plan);
 
 /// The SPEC §4 result fields of a run, in eval's order: formulation, solver, capsule_rule,
-/// status, delta, qdot, min_distance, binding (the caller adds time and `reason`).
+/// status, delta, qdot, min_distance, binding, and for a certified `exact` answer exact_upper,
+/// gap, bound_evaluations and budget_spent (the caller adds time and `reason`).
 nlohmann::ordered_json result_json(const PairRun& run);
 
 /// "%.*f".
