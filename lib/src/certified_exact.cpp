@@ -68,6 +68,8 @@ void CertifiedExact::bound(const Kinematics& kin, const PointVelocities& v, cons
                        std::max(vel[0].norm(), vel[1].norm()) *
                        (1.0 + ob.c0.norm() + e.norm() + std::max(r[0].norm(), r[1].norm()));
   p.lower = max_d > noise ? f_s / max_d : kInf;
+  p.upper = kInf;
+  if (p.lower >= 1.0) return;  // δ ≤ 1 binds first: the piece leaves the search, U is not needed
   // U: the closed-form minimum over the axis piece at the middle of the link piece.
   const double s_mid = 0.5 * (p.s0 + p.s1);
   const Obstacle sub = ob.is_point() ? ob : Obstacle::capsule(c[0], c[1], rho);

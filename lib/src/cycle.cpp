@@ -100,8 +100,8 @@ double SafetyCycle::check_answer(const Problem& problem, const Solution& sol) no
   // Rows at the answer's own q̇ (for every formulation but `exact`, whose constraint is eq. 2).
   point_velocities(kin_, sol.qdot, v_check_);
   if (problem.formulation == Formulation::Exact) {
-    const ExactMargin m = exact_criterion_margin(kin_, v_check_, braking_times_, problem.obstacles,
-                                                 problem.obstacle_count, kExactCheckSamples);
+    const ExactMargin m = exact_criterion_check(kin_, v_check_, braking_times_, problem.obstacles,
+                                                problem.obstacle_count, kExactCheckSamples);
     return m.margin < -kExactMarginTolerance ? -m.margin : 0.0;
   }
   double worst = 0.0;

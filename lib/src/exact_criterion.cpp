@@ -18,47 +18,89 @@ double exact_margin_at(const Vector3& r_a, const Vector3& r_b, const Vector3& v_
   return axis_distance - obstacle.radius - ball_radius;
 }
 
-ExactMargin exact_criterion_margin(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
-                                   const Obstacle* obstacles, int obstacle_count, int samples) noexcept {
+namespace {
+
+// min over s of μ for one link and obstacle: `samples` + 1 values, golden section around the worst.
+ExactMargin pair_margin(const Vector3& r_a, const Vector3& r_b, const Vector3& v_a, const Vector3& v_b, double t_b,
+                        const Obstacle& obstacle, int samples) noexcept {
+  const double h = 1.0 / samples;
+  auto mu = [&](double s) { return exact_margin_at(r_a, r_b, v_a, v_b, t_b, obstacle, s); };
+  int best = 0;
+  double best_mu = mu(0.0);
+  for (int k = 1; k <= samples; ++k) {
+    const double m = mu(k * h);
+    if (m < best_mu) {
+      best_mu = m;
+      best = k;
+    }
+  }
+  double lo = std::max(0.0, (best - 1) * h), hi = std::min(1.0, (best + 1) * h);
+  double best_s = best * h;
+  constexpr double kInvPhi = 0.6180339887498949;
+  double x1 = hi - kInvPhi * (hi - lo), x2 = lo + kInvPhi * (hi - lo);
+  double m1 = mu(x1), m2 = mu(x2);
+  for (int it = 0; it < 40; ++it) {
+    if (m1 < m2) {
+      hi = x2; x2 = x1; m2 = m1;
+      x1 = hi - kInvPhi * (hi - lo); m1 = mu(x1);
+    } else {
+      lo = x1; x1 = x2; m1 = m2;
+      x2 = lo + kInvPhi * (hi - lo); m2 = mu(x2);
+    }
+  }
+  if (m1 < best_mu) { best_mu = m1; best_s = x1; }
+  if (m2 < best_mu) { best_mu = m2; best_s = x2; }
+  return ExactMargin{best_mu, 0, -1, best_s};
+}
+
+// The pair's `sound` rows at these velocities (SPEC §2: sufficient for eq. 2 on the whole link
+// against the whole obstacle): t_b [(c_k − r_e)ᵀ v_e + ρ ‖v_e‖] ≤ d² + 2ρd at the four corners.
+bool sound_rows_hold(const Vector3& r_a, const Vector3& r_b, const Vector3& v_a, const Vector3& v_b, double t_b,
+                     const Obstacle& ob) noexcept {
+  const double dist = closest_points_segments(r_a, r_b, ob.c0, ob.c1).distance;
+  const double d = dist - ob.radius;
+  if (!(d > 0.0)) return false;
+  double max_d = -std::numeric_limits<double>::infinity();
+  for (const Vector3* c : {&ob.c0, &ob.c1}) {
+    max_d = std::max(max_d, (*c - r_a).dot(v_a) + ob.radius * v_a.norm());
+    max_d = std::max(max_d, (*c - r_b).dot(v_b) + ob.radius * v_b.norm());
+  }
+  // The rounding of a rigid link's Δrᵀ Δv = 0 can bulge D inside the link (certified_exact.cpp).
+  max_d += 0.25 * std::max((r_b - r_a).dot(v_b - v_a), 0.0);
+  return t_b * max_d <= d * (d + 2.0 * ob.radius);
+}
+
+template <class Skip>
+ExactMargin worst_margin(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
+                         const Obstacle* obstacles, int obstacle_count, int samples, Skip skip) noexcept {
   ExactMargin worst;
   worst.margin = std::numeric_limits<double>::infinity();
   samples = std::max(samples, 2);
-  const double h = 1.0 / samples;
   for (int i = 1; i <= kin.link_count(); ++i) {
     const Vector3 &r_a = kin.point[i - 1], &r_b = kin.point[i];
     const Vector3 &v_a = v[i - 1], &v_b = v[i];
     for (int o = 0; o < obstacle_count; ++o) {
-      auto mu = [&](double s) { return exact_margin_at(r_a, r_b, v_a, v_b, tb.link[i], obstacles[o], s); };
-      int best = 0;
-      double best_mu = mu(0.0);
-      for (int k = 1; k <= samples; ++k) {
-        const double m = mu(k * h);
-        if (m < best_mu) {
-          best_mu = m;
-          best = k;
-        }
-      }
-      // Golden-section refinement inside the bracket around the worst sample.
-      double lo = std::max(0.0, (best - 1) * h), hi = std::min(1.0, (best + 1) * h);
-      double best_s = best * h;
-      constexpr double kInvPhi = 0.6180339887498949;
-      double x1 = hi - kInvPhi * (hi - lo), x2 = lo + kInvPhi * (hi - lo);
-      double m1 = mu(x1), m2 = mu(x2);
-      for (int it = 0; it < 40; ++it) {
-        if (m1 < m2) {
-          hi = x2; x2 = x1; m2 = m1;
-          x1 = hi - kInvPhi * (hi - lo); m1 = mu(x1);
-        } else {
-          lo = x1; x1 = x2; m1 = m2;
-          x2 = lo + kInvPhi * (hi - lo); m2 = mu(x2);
-        }
-      }
-      if (m1 < best_mu) { best_mu = m1; best_s = x1; }
-      if (m2 < best_mu) { best_mu = m2; best_s = x2; }
-      if (best_mu < worst.margin) worst = ExactMargin{best_mu, i, o, best_s};
+      if (skip(r_a, r_b, v_a, v_b, tb.link[i], obstacles[o])) continue;
+      ExactMargin m = pair_margin(r_a, r_b, v_a, v_b, tb.link[i], obstacles[o], samples);
+      if (m.margin < worst.margin) worst = ExactMargin{m.margin, i, o, m.s};
     }
   }
   return worst;
+}
+
+}  // namespace
+
+ExactMargin exact_criterion_margin(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
+                                   const Obstacle* obstacles, int obstacle_count, int samples) noexcept {
+  const auto none = [](const Vector3&, const Vector3&, const Vector3&, const Vector3&, double, const Obstacle&) {
+    return false;
+  };
+  return worst_margin(kin, v, tb, obstacles, obstacle_count, samples, none);
+}
+
+ExactMargin exact_criterion_check(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
+                                  const Obstacle* obstacles, int obstacle_count, int samples) noexcept {
+  return worst_margin(kin, v, tb, obstacles, obstacle_count, samples, sound_rows_hold);
 }
 
 }  // namespace pathsafe

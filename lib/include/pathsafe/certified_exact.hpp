@@ -54,7 +54,7 @@ class CertifiedExact {
     int link = 0, obstacle = 0;
     double s0 = 0.0, s1 = 1.0, u0 = 0.0, u1 = 1.0;
     double lower = 0.0;  ///< L [-]
-    double upper = 0.0;  ///< U [-]; +inf where the piece does not move toward the obstacle
+    double upper = 0.0;  ///< U [-]; +inf where nothing moves toward the obstacle or L ≥ 1
   };
   /// L and U of one piece (exposed for the tests).
   static void bound(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,

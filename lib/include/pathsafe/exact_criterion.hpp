@@ -32,6 +32,13 @@ double exact_margin_at(const Vector3& r_a, const Vector3& r_b, const Vector3& v_
 ExactMargin exact_criterion_margin(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
                                    const Obstacle* obstacles, int obstacle_count, int samples = 64) noexcept;
 
+/// The cycle's re-check of an `exact` answer: as exact_criterion_margin, but a pair whose
+/// `sound` rows hold at these velocities is proven safe (SPEC §2) and not sampled. The margin
+/// is the worst over the sampled pairs (+inf when every pair is proven), so `holds()` answers
+/// the same question at a fraction of the cost.
+ExactMargin exact_criterion_check(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
+                                  const Obstacle* obstacles, int obstacle_count, int samples = 64) noexcept;
+
 }  // namespace pathsafe
 
 namespace pathsafe {
