@@ -86,8 +86,9 @@ bool measure_cycle(const StateSequence& seq, int capsules, const CaseSpec& spec,
   r.task = spec.task;
   r.capsules = capsules;
   r.spec = spec;
-  std::vector<double> times;
+  std::vector<double> times, evaluations;
   times.reserve(static_cast<size_t>(budget.max_samples));
+  evaluations.reserve(static_cast<size_t>(budget.max_samples));
   r.deltas.reserve(static_cast<size_t>(budget.max_samples));
   long allocations = 0;
   CycleOutput output;
@@ -102,6 +103,10 @@ bool measure_cycle(const StateSequence& seq, int capsules, const CaseSpec& spec,
     times.push_back(us);
     allocations += last_allocations;
     r.deltas.push_back(output.status == Status::Optimal ? output.delta : 0.0);
+    if (output.certificate.present) {
+      evaluations.push_back(output.certificate.evaluations);
+      r.budget_spent += output.certificate.budget_spent ? 1 : 0;
+    }
     if (output.status == Status::Optimal) {
       ++r.optimal;
     } else if (r.first_stop == Status::Optimal) {
@@ -113,6 +118,7 @@ bool measure_cycle(const StateSequence& seq, int capsules, const CaseSpec& spec,
   for (const State& s : seq.states) r.state_times.push_back(s.t);
   r.allocations_per_cycle = times.empty() ? 0.0 : static_cast<double>(allocations) / static_cast<double>(times.size());
   r.time = summarize(times);
+  r.bound_evaluations = summarize(evaluations);
   out = std::move(r);
   return true;
 }

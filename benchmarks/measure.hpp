@@ -53,6 +53,9 @@ struct CaseResult {
   std::vector<double> state_times;   ///< t of every state of the sequence [s]
   Status first_stop = Status::Optimal;  ///< status of the first stop, if any
   double kernel_floor_us = 0.0;      ///< median of the kernel floor for this robot and capsules
+  /// Bound evaluations per timed cycle of a certified `exact` backend (samples = 0 otherwise).
+  Summary bound_evaluations;
+  int budget_spent = 0;              ///< timed cycles whose certified search ended by its budget
 };
 
 /// Times `spec` on `seq` with the first `capsules` obstacles of each state. Returns false

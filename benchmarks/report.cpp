@@ -91,6 +91,13 @@ void print_results(std::ostream& out, const std::vector<CaseResult>& results) {
         << pad(fixed(optimal, 0) + "%", 8, true) << pad(std::to_string(r.time.samples), 5, true) << pad(diff, 8, true)
         << "\n";
   }
+  for (const CaseResult& r : results) {
+    if (r.bound_evaluations.samples == 0) continue;
+    out << "  certified " << to_string(r.spec.formulation) << " " << r.spec.solver << " " << r.robot << ", "
+        << r.capsules << " capsules: bound evaluations per cycle median " << fixed(r.bound_evaluations.median, 0)
+        << ", p99 " << fixed(r.bound_evaluations.p99, 0) << ", max " << fixed(r.bound_evaluations.max, 0) << "; "
+        << r.budget_spent << " of " << r.bound_evaluations.samples << " cycles ended by the budget\n";
+  }
 }
 
 void print_solves(std::ostream& out, const std::vector<SolveResult>& solves) {
@@ -200,6 +207,12 @@ nlohmann::json to_json(const Run& run) {
                        {"optimal_share", r.time.samples > 0 ? static_cast<double>(r.optimal) / r.time.samples : 0.0},
                        {"first_stop_status", r.optimal == r.time.samples ? json(nullptr) : json(to_string(r.first_stop))},
                        {"kernel_floor_us", r.kernel_floor_us},
+                       {"bound_evaluations", r.bound_evaluations.samples == 0
+                                                 ? json(nullptr)
+                                                 : json{{"median", r.bound_evaluations.median},
+                                                        {"p99", r.bound_evaluations.p99},
+                                                        {"max", r.bound_evaluations.max},
+                                                        {"budget_spent", r.budget_spent}}},
                        {"max_abs_delta_diff_vs_glpk_simplex", diff ? json(diff->max_abs) : json(nullptr)},
                        {"worst_delta_diff", worst}});
   }

@@ -93,6 +93,37 @@ std::vector<Target> evaluate_targets(const std::vector<CaseResult>& results, con
     out.push_back(t);
   }
 
+  for (const char* robot : {"irb140", "iiwa14"}) {  // SPEC §3: the certified exact law (native)
+    const CaseResult* c = find(results, robot, TaskKind::Joint, Formulation::Exact, "native");
+    for (bool p99 : {false, true}) {
+      Target t;
+      t.name = std::string("certified exact cycle ") + (p99 ? "p99" : "median") + " vs kernel floor, " + robot +
+               ", 15 capsules";
+      t.measured_as = std::string(p99 ? "p99" : "median") + "(native exact cycle) / median(kernel floor)";
+      t.comparison = "<=";
+      t.required = p99 ? 20.0 : 3.0;
+      if (c != nullptr && c->kernel_floor_us > 0.0) {
+        t.measured = (p99 ? c->time.p99 : c->time.median) / c->kernel_floor_us;
+        t.pass = t.measured <= t.required;
+        t.detail = format("%.2f us vs floor %.2f us; bound evaluations median %.0f, p99 %.0f, max %.0f",
+                          p99 ? c->time.p99 : c->time.median, c->kernel_floor_us, c->bound_evaluations.median,
+                          c->bound_evaluations.p99, c->bound_evaluations.max);
+      } else {
+        t.detail = "not measured in this build";
+      }
+      out.push_back(t);
+    }
+  }
+  {
+    Target t;
+    t.name = "eq11 with the exact criterion vs kernel floor (median)";
+    t.measured_as = "median(native eq11 --criterion exact) / median(kernel floor)";
+    t.comparison = "<=";
+    t.required = 5.0;
+    t.detail = "not measured: eq. 11 with the exact criterion is not built yet";
+    out.push_back(t);
+  }
+
   {
     Target t;
     t.name = "heap allocations per cycle, closed-form and native (every case)";
