@@ -43,7 +43,7 @@ using Clock = std::chrono::steady_clock;
 // exists (eq. 14 is eq. 15; eq. 12 is a one-variable LP); eq. 11 needs an LP solver.
 const std::vector<std::string>& standard_law_names() {
   static const std::vector<std::string> names = {"nominal", "zone", "iso-ssm", "eq14-nearest",
-                                                 "eq14-sound", "eq12", "eq11"};
+                                                 "eq14-sound", "exact", "eq12", "eq11"};
   return names;
 }
 
@@ -63,6 +63,10 @@ LawSpec standard_spec(const std::string& name) {
   if (name == "nominal" || name == "zone" || name == "iso-ssm") return LawSpec{name, "", "", ""};
   if (name == "eq14-nearest") return paper_spec(name, "eq14", "closed-form", "nearest");
   if (name == "eq14-sound") return paper_spec(name, "eq14", "closed-form", "sound");
+  if (name == "exact") {  // eq. (2) itself, certified (SPEC §3); the rule does not enter it
+    if (!make_solver("native")) throw UsageError("--law: exact needs the native backend, which is not in this build");
+    return paper_spec(name, "exact", "native", "sound");
+  }
   if (name == "eq12") return paper_spec(name, "eq12", "closed-form", "nearest");
   if (name == "eq11") {
     for (const char* s : kEq11Solvers)
@@ -238,7 +242,7 @@ CLI::App* add_case_study_command(CLI::App& app, CaseStudyOptions& o) {
   cmd->add_option("--out", o.out, "output folder (created): summary.json, <law>.csv, operator.csv")->required();
   cmd->add_option("--path", o.path_file, "case-study path file")->capture_default_str();
   cmd->add_option("--law", o.laws,
-                  "law(s), repeatable or comma-separated: nominal, zone, iso-ssm, eq14-nearest, eq14-sound, eq12, "
+                  "law(s), repeatable or comma-separated: nominal, zone, iso-ssm, eq14-nearest, eq14-sound, exact, eq12, "
                   "eq11, all (default: all)");
   cmd->add_option("--formulation", o.formulation, "add a custom paper law: eq11 | eq12 | eq14 (with --solver)");
   cmd->add_option("--solver", o.solver, "solver of the custom law (default closed-form)");
@@ -283,7 +287,8 @@ int run_case_study(const CaseStudyOptions& o) {
   for (const LawSpec& s : specs)
     if (!s.formulation.empty()) {
       const std::optional<Formulation> f = parse_formulation(s.formulation);
-      if (f && *f == Formulation::Exact) throw UsageError("--formulation: exact is a check, not a scaling law; use eq11, eq12 or eq14");
+      if (f && *f == Formulation::Exact && s.solver != "native")
+        throw UsageError("--formulation: exact is a scaling law only as native's certified answer (SPEC §3); use --solver native");
       (void)select(s.formulation, s.solver, s.capsule_rule);  // throws UsageError for a bad name or pair
     }
 
