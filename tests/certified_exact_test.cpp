@@ -144,10 +144,12 @@ TEST(CertifiedExact, NeverAboveBruteForceAndWithinTolerance) {
     // Sufficient: never above an attained N/D (1e-12: the rounding of the ratio itself).
     EXPECT_LE(r.delta, brute + 1e-12 * (1.0 + brute)) << c.describe;
     EXPECT_LE(r.delta, r.upper) << c.describe;
-    // Tight: within the tolerance of δ* ≤ brute (1e-4: what the refined grid may miss of δ*).
+    // Tight: δ* ≤ min(brute, U), and δ within the tolerance of it; U, an attained value, within
+    // the tolerance of the brute force's minimum (which may miss δ* between its grid points).
     if (!r.budget_spent) {
       EXPECT_LE(r.gap, options.tolerance) << c.describe;
-      EXPECT_GE(r.delta, (1.0 - options.tolerance) * brute - 1e-4) << c.describe;
+      EXPECT_GE(r.delta, (1.0 - options.tolerance) * std::min(brute, r.upper) - 1e-12) << c.describe;
+      EXPECT_LE(r.upper, brute * (1.0 + options.tolerance) + 1e-9) << c.describe;
     } else {
       ++budget;
     }
@@ -166,26 +168,26 @@ TEST(CertifiedExact, NeverAboveBruteForceAndWithinTolerance) {
 }
 
 TEST(CertifiedExact, BudgetStopsEarlyAndStaysSufficient) {
+  // A tolerance no search closes (1e-12) with a budget of a few pieces beyond the roots: the
+  // search stops on the budget, and its δ is still below every attained N/D.
   CertifiedExact solver(64 * kMaxLinks);
   int spent = 0;
   for (int k = 0; k < 200; ++k) {
     const Case c = random_case("CertifiedExact.Budget", k);
     if (penetrates(c)) continue;
     const CertifiedExactResult full = solver.solve(c.kin, c.v, c.tb, c.obstacles.data(), c.m(), {});
+    const double brute = brute_force(c);
     const int roots = c.kin.link_count() * c.m();
     for (int budget : {roots, roots + 6, roots + 40}) {
-      const CertifiedExactResult r = solver.solve(c.kin, c.v, c.tb, c.obstacles.data(), c.m(), {1e-3, budget});
+      const CertifiedExactResult r = solver.solve(c.kin, c.v, c.tb, c.obstacles.data(), c.m(), {1e-12, budget});
       ASSERT_EQ(r.status, Status::Optimal) << c.describe;
       EXPECT_LE(r.evaluations, std::max(budget, roots)) << c.describe;
+      EXPECT_LE(r.delta, brute + 1e-12 * (1.0 + brute)) << c.describe;
       EXPECT_LE(r.delta, full.upper + 1e-12) << c.describe;
-      EXPECT_LE(r.delta, full.delta + 1e-12) << c.describe << " (a smaller budget never certifies more)";
-      if (budget == roots) {
-        EXPECT_NEAR(r.delta, eq14_sound(c), 1e-9) << c.describe << " (roots = sound rows)";
-      }
+      EXPECT_GE(r.delta, eq14_sound(c) - 1e-9) << c.describe << " (the roots are at least the sound rows)";
       if (r.budget_spent) {
         ++spent;
-        EXPECT_GE(r.gap, 0.0);
-        EXPECT_NEAR(r.gap, (r.upper - r.delta) / r.upper, 1e-12) << c.describe;
+        EXPECT_NEAR(r.gap, r.upper > 0.0 ? (r.upper - r.delta) / r.upper : 0.0, 1e-12) << c.describe;
       }
     }
   }

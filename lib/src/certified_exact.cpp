@@ -1,5 +1,7 @@
 #include "pathsafe/certified_exact.hpp"
 
+#include "box_quadratic.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -21,6 +23,76 @@ constexpr double kMinPieceLength = 1e-9;
 // The gap is closed when U − L ≤ tolerance · U + this: at U ≈ 0 (contact) a relative gap
 // never closes, and a δ of 1e-12 is a stop for any controller.
 constexpr double kAbsoluteGap = 1e-12;
+
+// Refinement of the second-order bound stops when its bracket [lo, hi] on the piece's δ is
+// this narrow relative to hi: a hundredth of the default tolerance, so the piece bound never
+// keeps the gap open on its own.
+constexpr double kPieceBracket = 1e-5;
+constexpr int kPieceIterations = 12;
+
+using detail::BoxMinimum;
+using detail::BoxQuadratic;
+
+// N and D̄ ≥ D over a piece in its local coordinates σ, τ ∈ [0, 1] (docs/formulations.md):
+// w = c(τ) − r(σ) = w0 + τ E − σ R, v(σ) = v0 + σ V, N = ‖w‖² − ρ², and
+// D̄ = t_b [wᵀ v + ρ ((1 − σ) ‖v0‖ + σ ‖v1‖)] (the chord bounds the convex ρ ‖v(σ)‖).
+struct PieceQuadratics {
+  BoxQuadratic N, D;
+};
+PieceQuadratics piece_quadratics(const Vector3& r0, const Vector3& R, const Vector3& v0, const Vector3& V,
+                                 const Vector3& c0, const Vector3& E, double rho, double t_b) noexcept {
+  const Vector3 w0 = c0 - r0;
+  PieceQuadratics q;
+  q.N = {R.squaredNorm(), E.squaredNorm(), -2.0 * E.dot(R), -2.0 * w0.dot(R), 2.0 * w0.dot(E),
+         w0.squaredNorm() - rho * rho};
+  const double n0 = v0.norm(), n1 = (v0 + V).norm();
+  q.D = {-t_b * R.dot(V), 0.0, t_b * E.dot(V), t_b * (w0.dot(V) - R.dot(v0) + rho * (n1 - n0)), t_b * E.dot(v0),
+         t_b * (w0.dot(v0) + rho * n0)};
+  return q;
+}
+
+// The largest δ ∈ [lo, 1] with min over the box of N − δ D̄ ≥ 0, from below: g(δ) = that
+// minimum is concave (a minimum of functions affine in δ) with g(lo) ≥ 0, so the chord root of a
+// bracket [lo, hi] keeps g ≥ 0 (a lower bound), and Newton from hi (the active point's −D̄ is a
+// supergradient) closes it from above. Returns lo; `sigma` is hi's minimiser (for U).
+double second_order_lower(const PieceQuadratics& q, double lo, double& sigma) noexcept {
+  BoxMinimum m_lo = detail::box_minimum(q.N.minus(lo, q.D));
+  sigma = m_lo.sigma;
+  if (!(m_lo.value >= 0.0)) return lo;
+  double hi = 1.0;
+  BoxMinimum m_hi = detail::box_minimum(q.N.minus(hi, q.D));
+  if (m_hi.value >= 0.0) {
+    sigma = m_hi.sigma;
+    return 1.0;
+  }
+  for (int it = 0; it < kPieceIterations && hi - lo > kPieceBracket * hi; ++it) {
+    const double chord = lo + m_lo.value * (hi - lo) / (m_lo.value - m_hi.value);
+    const BoxMinimum m_c = detail::box_minimum(q.N.minus(chord, q.D));
+    if (m_c.value >= 0.0 && chord > lo) {
+      lo = chord;
+      m_lo = m_c;
+    } else if (chord < hi) {
+      hi = chord;
+      m_hi = m_c;
+    }
+    const double slope = -q.D(m_hi.sigma, m_hi.tau);
+    if (slope < 0.0) {
+      const double newton = hi - m_hi.value / slope;
+      if (newton > lo && newton < hi) {
+        const BoxMinimum m_n = detail::box_minimum(q.N.minus(newton, q.D));
+        if (m_n.value >= 0.0) {
+          lo = newton;
+          m_lo = m_n;
+        } else {
+          hi = newton;
+          m_hi = m_n;
+        }
+      }
+    }
+  }
+  sigma = m_hi.sigma;
+  return lo;
+}
 
 bool heap_order(const CertifiedExact::Piece& a, const CertifiedExact::Piece& b) noexcept {
   return a.lower > b.lower;  // std::*_heap keep the largest first: invert for a min-heap
@@ -70,10 +142,14 @@ void CertifiedExact::bound(const Kinematics& kin, const PointVelocities& v, cons
   p.lower = max_d > noise ? f_s / max_d : kInf;
   p.upper = kInf;
   if (p.lower >= 1.0) return;  // δ ≤ 1 binds first: the piece leaves the search, U is not needed
-  // U: the closed-form minimum over the axis piece at the middle of the link piece.
-  const double s_mid = 0.5 * (p.s0 + p.s1);
+  // The second-order bound: exact in u, the chord of ‖v‖ its only approximation in s.
+  const PieceQuadratics q = piece_quadratics(r[0], r[1] - r[0], vel[0], vel[1] - vel[0], c[0], c[1] - c[0], rho, t_b);
+  double sigma = 0.5;
+  p.lower = std::max(p.lower, second_order_lower(q, p.lower, sigma));
+  // U: the closed-form minimum over the axis piece at the link point the bound found binding.
+  const double s_at = p.s0 + sigma * (p.s1 - p.s0);
   const Obstacle sub = ob.is_point() ? ob : Obstacle::capsule(c[0], c[1], rho);
-  const double u = exact_delta_at(r_a + s_mid * dr, v_a + s_mid * dv, t_b, sub);
+  const double u = exact_delta_at(r_a + s_at * dr, v_a + s_at * dv, t_b, sub);
   p.upper = u == -kInf ? 0.0 : u;  // inside the obstacle at rounding level: no room above 0
 }
 
@@ -125,7 +201,7 @@ CertifiedExactResult CertifiedExact::solve(const Kinematics& kin, const PointVel
     }
     const Piece parent = pop();
     Piece child[2] = {parent, parent};
-    if (link_length >= axis_length) {
+    if (link_length >= kMinPieceLength || axis_length < kMinPieceLength) {  // the bound is exact in u
       child[0].s1 = child[1].s0 = 0.5 * (parent.s0 + parent.s1);
     } else {
       child[0].u1 = child[1].u0 = 0.5 * (parent.u0 + parent.u1);
