@@ -59,22 +59,6 @@ TruthCheck check_truth(const Kinematics& kin, const PointVelocities& v, const Br
   return out;
 }
 
-// The programmed joint velocity q̇_nom(τ) from the IK grid, linear between its samples (the
-// trapezoids' phase switches are grid points). No allocation, no IK: cheap enough to look ahead.
-void grid_qdot(const JointPath& path, double tau, JointVector& out) noexcept {
-  const std::vector<double>& g = path.grid_tau();
-  const std::vector<JointVector>& qd = path.grid_qdot();
-  if (g.size() < 2 || tau <= g.front()) {
-    out = qd.front();
-    return;
-  }
-  size_t k = std::min(static_cast<size_t>(tau / path.options().grid_step), g.size() - 2);
-  while (k + 2 < g.size() && g[k + 1] <= tau) ++k;
-  while (k > 0 && g[k] > tau) --k;
-  const double x = std::clamp((tau - g[k]) / (g[k + 1] - g[k]), 0.0, 1.0);
-  out = qd[k] + x * (qd[k + 1] - qd[k]);
-}
-
 // The look-ahead times in (τ, τ + H]: a coarse grid, τ + H itself, and every end of an
 // acceleration phase and start of a braking phase in between. The TCP speed is piecewise
 // linear in τ with breakpoints there, so its maximum over [τ, τ + H] is among these and τ.
@@ -119,7 +103,7 @@ CaseStudySummary simulate(const JointPath& path, const SkeletonTrajectory* perso
   SkeletonFrame frame;
   Kinematics kin;
   PointVelocities v{};
-  JointVector q(n), qdot_nom(n), qdot(n), q_cmd(n), qdot_ahead(n);
+  JointVector q(n), qdot_nom(n), qdot(n), q_cmd(n), q_ahead(n), qdot_ahead(n);
   path.evaluate(0.0, q, qdot_nom);
   Task task;
   task.space = TaskSpace::Pose;
@@ -169,15 +153,15 @@ CaseStudySummary simulate(const JointPath& path, const SkeletonTrajectory* perso
     double cycle_us = out.compute_us;
     if (out.status != Status::Optimal && t >= 0.0) ++sum.law_stops;
     double computed = out.status == Status::Optimal ? out.delta : 0.0;
-    // Look-ahead (Fig. 5 laws): the same law at the current q with the programmed velocities
-    // q̇_nom(τ + j·h) the message may still scale, the person as seen now; δ is the smallest
-    // (a stop if any evaluation fails). The motion during the delay is t_comm's business.
+    // Look-ahead (Fig. 5 laws): the same law at the path's states (q, q̇_nom)(τ + j·h) that the
+    // robot may reach while this δ is on its way or in force, the person as seen now; δ is the
+    // smallest (a stop if any evaluation fails).
     const int ahead = lookahead > 0.0 ? lookahead_times(path.cartesian(), std::min(tau, T), lookahead, ahead_step,
                                                         ahead_tau.data(), kMaxLookahead)
                                       : 0;
     for (int j = 0; j < ahead && computed > 0.0; ++j) {
-      grid_qdot(path, ahead_tau[static_cast<size_t>(j)], qdot_ahead);
-      in.q = &q;
+      path.evaluate(ahead_tau[static_cast<size_t>(j)], q_ahead, qdot_ahead);
+      in.q = &q_ahead;
       in.qdot_nom = &qdot_ahead;
       law.compute(in, out_ahead);
       cycle_us += out_ahead.compute_us;

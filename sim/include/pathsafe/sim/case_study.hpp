@@ -15,12 +15,13 @@
 // arrives t_comm after that and stays in force one more period: up to H = t_comm + 2/rate.
 // The paper evaluates eq. (15) at the current programmed velocity only, which is unsound on
 // the trapezoid ramps (δ = 1 computed at a standstill is still applied 0.2 s later at
-// 0.2 m/s). So the PC also evaluates the law at the current q with the programmed velocities
-// q̇_nom(τ') for τ' ∈ (τ, τ + H] — a coarse grid of step h, τ + H, and every ramp end in between,
-// where the piecewise-linear programmed speed peaks — (τ advances at most H in H seconds), against the person as seen now,
-// and offers the smallest δ: the look-ahead covers the programmed speed rising while the
-// message is in force; the motion during the delay stays covered, as in the paper, by
-// t_react + t_comm in the braking time. `lookahead = 0` is the paper's loop as printed.
+// 0.2 m/s), and it ignores that the robot moves on, at the δ already sent, until the new δ
+// takes effect. So the PC also evaluates the law at the path's states (q, q̇_nom)(τ') for
+// τ' ∈ (τ, τ + H] — a coarse grid of step h, τ + H, and every ramp end in between, where the
+// piecewise-linear programmed speed peaks — (τ advances at most H in H seconds), against the
+// person as seen now, and offers the smallest δ: wherever the robot is when the message takes
+// effect, and at whatever programmed speed, δ was safe there. `lookahead = 0` is the paper's
+// loop as printed.
 //
 // Safety is checked against the person's TRUE pose (interpolated between frames) at every
 // cycle: the paper's criterion, eq. (2) at every s of every link in its ball form with the
@@ -45,7 +46,7 @@ struct CaseStudyOptions {
   double t_comm = 0.1;           ///< link delay [s] (paper: 100 ms); also in the laws' braking time
   double t_react = 0.1;          ///< reaction allowance in the laws' braking time [s]: one message
                                  ///< period, since a drop may wait that long to be sent
-  double resume_distance = 0.25; ///< hysteresis: resume once √(min f) ≥ this [m]
+  double resume_distance = 0.25; ///< hysteresis: resume once the min clearance ≥ this [m]
   double horizon = 600.0;        ///< give up after this simulated time [s]
   double feedback_gain = 5.0;    ///< K of the Fig. 4 laws [1/s]
   int check_samples = 16;        ///< s samples per link in the criterion check
