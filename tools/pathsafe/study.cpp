@@ -7,7 +7,9 @@
 //    (eq. 7 is sufficient for both, so the difference is ≥ 0); mean and worst. On the
 //    capsule states, how often and by how much eq14 under `nearest` exceeds δ_exact (the
 //    rule is not sufficient, SPEC §2). eq14 by closed-form (eq. 15), exact by native
-//    (solve_exact: the 1-D minimisation of the ball form over s and the capsule axis).
+//    (certified: never above the exact δ, within 1e-3 of it; its bound, gap, bound
+//    evaluations and cycle time are reported). The capsule states also give eq14 under the
+//    first revision's `sound` rows (f = d², SPEC §2 revision 2), and the gaps relative to exact.
 // 2. Redundancy gain of eq. (11): the KUKA iiwa (7 DOF) with a pose task and the IRB 140
 //    with a position task, x' = J q̇_prog, K ε towards a desired pose near the current one;
 //    mean δ of eq11 (joint speed limits of the data sheets, `nearest` rule) against eq14
@@ -34,6 +36,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "pathsafe/cycle.hpp"
+#include "pathsafe/eq14.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/task.hpp"
 #include "registry.hpp"
@@ -107,6 +110,7 @@ struct StateRow {
   std::string measurement;
   int state = 0;
   double eq14_sound = NAN, eq14_nearest = NAN, exact = NAN, eq11 = NAN, eq14 = NAN;
+  double eq14_sound_rev1 = NAN, exact_upper = NAN, exact_us = NAN;
 };
 
 struct Conservatism {
@@ -117,7 +121,36 @@ struct Conservatism {
   // capsule states only: eq14 under `nearest` against exact
   int nearest_exceeds = 0;
   Spread nearest_excess;
+  // relative gaps (δ_exact − δ_eq14) / δ_exact over states with δ_exact > 0
+  Spread relative_gap;
+  Spread gap_rev1, relative_gap_rev1;  ///< capsules: the first revision's `sound` rows (f = d²)
+  // the certified exact answer
+  Spread certified_gap, bound_evaluations, exact_us;
+  int budget_spent = 0;
 };
+
+/// eq. 14 under the first revision's `sound` rows: the same corner rows with f = d² instead of
+/// d² + 2ρd (SPEC §2), d recovered from the row as √(ρ² + f) − ρ, ρ = cone weight / t_b.
+double eq14_sound_rev1(const Robot& robot, Solver& solver, const CycleInput& in) {
+  CycleOptions options;
+  options.formulation = Formulation::Eq14;
+  options.capsule_rule = CapsuleRule::Sound;
+  options.max_obstacles = std::max(1, in.obstacle_count);
+  SafetyCycle cycle(robot, options, solver);
+  CycleOutput out;
+  cycle.update(in, out);
+  ConstraintSet rows(cycle.rows().size());
+  for (ConstraintRow row : cycle.rows()) {
+    if (row.kind == RowKind::Corner && row.braking_time > 0.0) {
+      const double rho = row.cone_weight / row.braking_time;
+      const double d = std::sqrt(rho * rho + row.f) - rho;
+      row.f = d * d;
+    }
+    rows.push(row);
+  }
+  const OneVariableLp::Result r = solve_eq14(rows, cycle.nominal_point_velocities());
+  return r.status == Status::Optimal ? r.delta : 0.0;
+}
 
 Conservatism measure_conservatism(const StudyOptions& o, bool capsules, std::vector<StateRow>* rows) {
   const Robot robot = study_irb140();
@@ -143,13 +176,23 @@ Conservatism measure_conservatism(const StudyOptions& o, bool capsules, std::vec
       continue;
     }
     c.gap.add(ex.delta - sound.delta);
+    if (ex.delta > 0.0) c.relative_gap.add((ex.delta - sound.delta) / ex.delta);
     if (sound.delta < 1.0) ++c.binding;
+    c.certified_gap.add(ex.certificate.gap);
+    c.bound_evaluations.add(ex.certificate.evaluations);
+    c.exact_us.add(ex.cycle_time_us);
+    if (ex.certificate.budget_spent) ++c.budget_spent;
     StateRow row;
     row.measurement = capsules ? "conservatism capsules" : "conservatism points";
     row.state = k;
     row.eq14_sound = sound.delta;
     row.exact = ex.delta;
+    row.exact_upper = ex.certificate.upper;
+    row.exact_us = ex.cycle_time_us;
     if (capsules) {
+      row.eq14_sound_rev1 = eq14_sound_rev1(robot, *eq14, in);
+      c.gap_rev1.add(ex.delta - row.eq14_sound_rev1);
+      if (ex.delta > 0.0) c.relative_gap_rev1.add((ex.delta - row.eq14_sound_rev1) / ex.delta);
       const CycleOutput nearest = run_cycle(robot, Formulation::Eq14, CapsuleRule::Nearest, *eq14, in);
       if (nearest.status == Status::Optimal) row.eq14_nearest = nearest.delta;
       if (nearest.status == Status::Optimal && nearest.delta > ex.delta + kSameDelta) {
@@ -238,11 +281,12 @@ Redundancy measure_redundancy(const StudyOptions& o, const Robot& robot, TaskSpa
 void write_states_csv(const std::string& path, const std::vector<StateRow>& rows) {
   std::ofstream out(path);
   if (!out) throw UsageError("--states-csv: cannot write '" + path + "'");
-  out << "measurement,state,eq14_sound,eq14_nearest,exact,eq11,eq14\n";
+  out << "measurement,state,eq14_sound,eq14_nearest,exact,eq11,eq14,eq14_sound_rev1,exact_upper,exact_us\n";
   const auto value = [](double x) { return std::isnan(x) ? std::string() : fixed(x, 12); };
   for (const StateRow& r : rows)
     out << '"' << r.measurement << "\"," << r.state << ',' << value(r.eq14_sound) << ',' << value(r.eq14_nearest) << ','
-        << value(r.exact) << ',' << value(r.eq11) << ',' << value(r.eq14) << '\n';
+        << value(r.exact) << ',' << value(r.eq11) << ',' << value(r.eq14) << ',' << value(r.eq14_sound_rev1) << ','
+        << value(r.exact_upper) << ',' << (std::isnan(r.exact_us) ? std::string() : fixed(r.exact_us, 3)) << '\n';
   out.flush();
   if (!out) throw UsageError("--states-csv: write to '" + path + "' failed");
 }
@@ -270,7 +314,8 @@ CLI::App* add_study_command(CLI::App& app, StudyOptions& o) {
   cmd->add_flag("--json", o.json, "print one JSON object instead of a summary");
   cmd->add_option("--states-csv", o.states_csv,
                   "also write every state's delta per measurement to this CSV "
-                  "(measurement,state,eq14_sound,eq14_nearest,exact,eq11,eq14; empty where it does not apply)");
+                  "(measurement,state,eq14_sound,eq14_nearest,exact,eq11,eq14,eq14_sound_rev1,exact_upper,exact_us;\n"
+                  "empty where it does not apply)");
   cmd->footer(
       "States: q uniform in [-pi, pi], qdot within 90% of the data-sheet speed limits, 1-4 obstacles\n"
       "0.02-0.5 m from a random link point and >= 1 mm from the chain. Exit: 0 printed; 2 bad options.\n");
@@ -302,10 +347,20 @@ int run_study(const StudyOptions& o) {
     j["count"] = o.count;
     j["seed"] = o.seed;
     auto conservatism = [](const Conservatism& c) {
-      return nlohmann::ordered_json{{"states", c.states},
-                                    {"delta_exact_minus_eq14", spread_json(c.gap)},
-                                    {"eq14_below_one", c.binding},
-                                    {"stops", c.stops}};
+      nlohmann::ordered_json j{{"states", c.states},
+                               {"delta_exact_minus_eq14", spread_json(c.gap)},
+                               {"relative_gap", spread_json(c.relative_gap)},
+                               {"eq14_below_one", c.binding},
+                               {"stops", c.stops},
+                               {"certified_exact", {{"gap", spread_json(c.certified_gap)},
+                                                    {"bound_evaluations", spread_json(c.bound_evaluations)},
+                                                    {"cycle_us", spread_json(c.exact_us)},
+                                                    {"budget_spent", c.budget_spent}}}};
+      if (c.gap_rev1.count > 0) {
+        j["delta_exact_minus_eq14_rev1"] = spread_json(c.gap_rev1);
+        j["relative_gap_rev1"] = spread_json(c.relative_gap_rev1);
+      }
+      return j;
     };
     j["conservatism"] = {{"robot", study_irb140().name},
                          {"eq14_solver", "closed-form"},
@@ -339,7 +394,17 @@ int run_study(const StudyOptions& o) {
 
   auto conservatism_line = [](const char* what, const Conservatism& c) {
     std::cout << "  " << what << c.gap.count << " states: delta_exact - delta_eq14 mean " << fixed(c.gap.mean())
-              << ", worst " << fixed(c.gap.worst) << " (eq14 < 1 in " << c.binding << "; stops " << c.stops << ")\n";
+              << ", worst " << fixed(c.gap.worst) << ", relative mean " << fixed(c.relative_gap.mean())
+              << " (eq14 < 1 in " << c.binding << "; stops " << c.stops << ")\n";
+    if (c.gap_rev1.count > 0)
+      std::cout << "  capsules, sound rev1 (f = d^2): delta_exact - delta_eq14 mean " << fixed(c.gap_rev1.mean())
+                << ", worst " << fixed(c.gap_rev1.worst) << ", relative mean " << fixed(c.relative_gap_rev1.mean())
+                << "\n";
+    std::cout << "    certified exact: gap mean " << fixed(c.certified_gap.mean(), 6) << ", worst "
+              << fixed(c.certified_gap.worst, 6) << "; bound evaluations mean " << fixed(c.bound_evaluations.mean(), 1)
+              << ", worst " << fixed(c.bound_evaluations.worst, 0) << "; cycle mean "
+              << fixed(c.exact_us.mean(), 1) << " us, worst " << fixed(c.exact_us.worst, 1) << " us; budget spent "
+              << c.budget_spent << "\n";
   };
   std::cout << command << "\n"
             << "conservatism of eq. (7), " << study_irb140().name << ", eq14 closed-form, exact native:\n";
