@@ -103,7 +103,7 @@ TEST(CliStudy, StatesCsvHasEveryStateAndTheTheorysSigns) {
   std::ifstream in(csv);
   std::string line;
   ASSERT_TRUE(std::getline(in, line));
-  EXPECT_EQ(line, "measurement,state,eq14_sound,eq14_nearest,exact,eq11,eq14");
+  EXPECT_EQ(line, "measurement,state,eq14_sound,eq14_nearest,exact,eq11,eq14,eq14_sound_rev1,exact_upper");
   int conservatism = 0, redundancy = 0;
   while (std::getline(in, line)) {
     const size_t close = line.find("\",");
@@ -112,12 +112,18 @@ TEST(CliStudy, StatesCsvHasEveryStateAndTheTheorysSigns) {
     std::vector<std::string> f;
     std::stringstream rest(line.substr(close + 2));
     for (std::string item; std::getline(rest, item, ',');) f.push_back(item);
-    f.resize(6);  // state, eq14_sound, eq14_nearest, exact, eq11, eq14 (trailing empties)
+    f.resize(8);  // state, eq14_sound, eq14_nearest, exact, eq11, eq14, eq14_sound_rev1, exact_upper
     if (measurement.rfind("conservatism", 0) == 0) {
       ++conservatism;
       ASSERT_FALSE(f[1].empty() || f[3].empty()) << line;
       EXPECT_GE(std::stod(f[3]), std::stod(f[1]) - 1e-9) << "exact below eq14 (sound): " << line;
       EXPECT_EQ(f[2].empty(), measurement == "conservatism points") << line;
+      ASSERT_FALSE(f[7].empty()) << line;
+      EXPECT_GE(std::stod(f[7]), std::stod(f[3])) << "the certified exact delta above its own bound: " << line;
+      EXPECT_EQ(f[6].empty(), measurement == "conservatism points") << line;
+      if (!f[6].empty()) {
+        EXPECT_LE(std::stod(f[6]), std::stod(f[1]) + 1e-12) << "f = d^2 rows above the tightened: " << line;
+      }
     } else {
       ++redundancy;
       ASSERT_FALSE(f[4].empty() || f[5].empty()) << line;

@@ -7,8 +7,8 @@
 //    (eq. 7 is sufficient for both, so the difference is ≥ 0); mean and worst. On the
 //    capsule states, how often and by how much eq14 under `nearest` exceeds δ_exact (the
 //    rule is not sufficient, SPEC §2). eq14 by closed-form (eq. 15), exact by native
-//    (certified: never above the exact δ, within 1e-3 of it; its bound, gap, bound
-//    evaluations and cycle time are reported). The capsule states also give eq14 under the
+//    (certified: never above the exact δ, within 1e-3 of it; its bound, gap and bound
+//    evaluations are reported; its time is the benchmarks' business). The capsule states also give eq14 under the
 //    first revision's `sound` rows (f = d², SPEC §2 revision 2), and the gaps relative to exact.
 // 2. Redundancy gain of eq. (11): the KUKA iiwa (7 DOF) with a pose task and the IRB 140
 //    with a position task, x' = J q̇_prog, K ε towards a desired pose near the current one;
@@ -110,7 +110,7 @@ struct StateRow {
   std::string measurement;
   int state = 0;
   double eq14_sound = NAN, eq14_nearest = NAN, exact = NAN, eq11 = NAN, eq14 = NAN;
-  double eq14_sound_rev1 = NAN, exact_upper = NAN, exact_us = NAN;
+  double eq14_sound_rev1 = NAN, exact_upper = NAN;
 };
 
 struct Conservatism {
@@ -125,7 +125,7 @@ struct Conservatism {
   Spread relative_gap;
   Spread gap_rev1, relative_gap_rev1;  ///< capsules: the first revision's `sound` rows (f = d²)
   // the certified exact answer
-  Spread certified_gap, bound_evaluations, exact_us;
+  Spread certified_gap, bound_evaluations;
   int budget_spent = 0;
 };
 
@@ -180,7 +180,6 @@ Conservatism measure_conservatism(const StudyOptions& o, bool capsules, std::vec
     if (sound.delta < 1.0) ++c.binding;
     c.certified_gap.add(ex.certificate.gap);
     c.bound_evaluations.add(ex.certificate.evaluations);
-    c.exact_us.add(ex.cycle_time_us);
     if (ex.certificate.budget_spent) ++c.budget_spent;
     StateRow row;
     row.measurement = capsules ? "conservatism capsules" : "conservatism points";
@@ -188,7 +187,6 @@ Conservatism measure_conservatism(const StudyOptions& o, bool capsules, std::vec
     row.eq14_sound = sound.delta;
     row.exact = ex.delta;
     row.exact_upper = ex.certificate.upper;
-    row.exact_us = ex.cycle_time_us;
     if (capsules) {
       row.eq14_sound_rev1 = eq14_sound_rev1(robot, *eq14, in);
       c.gap_rev1.add(ex.delta - row.eq14_sound_rev1);
@@ -281,12 +279,12 @@ Redundancy measure_redundancy(const StudyOptions& o, const Robot& robot, TaskSpa
 void write_states_csv(const std::string& path, const std::vector<StateRow>& rows) {
   std::ofstream out(path);
   if (!out) throw UsageError("--states-csv: cannot write '" + path + "'");
-  out << "measurement,state,eq14_sound,eq14_nearest,exact,eq11,eq14,eq14_sound_rev1,exact_upper,exact_us\n";
+  out << "measurement,state,eq14_sound,eq14_nearest,exact,eq11,eq14,eq14_sound_rev1,exact_upper\n";
   const auto value = [](double x) { return std::isnan(x) ? std::string() : fixed(x, 12); };
   for (const StateRow& r : rows)
     out << '"' << r.measurement << "\"," << r.state << ',' << value(r.eq14_sound) << ',' << value(r.eq14_nearest) << ','
         << value(r.exact) << ',' << value(r.eq11) << ',' << value(r.eq14) << ',' << value(r.eq14_sound_rev1) << ','
-        << value(r.exact_upper) << ',' << (std::isnan(r.exact_us) ? std::string() : fixed(r.exact_us, 3)) << '\n';
+        << value(r.exact_upper) << '\n';
   out.flush();
   if (!out) throw UsageError("--states-csv: write to '" + path + "' failed");
 }
@@ -314,7 +312,7 @@ CLI::App* add_study_command(CLI::App& app, StudyOptions& o) {
   cmd->add_flag("--json", o.json, "print one JSON object instead of a summary");
   cmd->add_option("--states-csv", o.states_csv,
                   "also write every state's delta per measurement to this CSV "
-                  "(measurement,state,eq14_sound,eq14_nearest,exact,eq11,eq14,eq14_sound_rev1,exact_upper,exact_us;\n"
+                  "(measurement,state,eq14_sound,eq14_nearest,exact,eq11,eq14,eq14_sound_rev1,exact_upper;\n"
                   "empty where it does not apply)");
   cmd->footer(
       "States: q uniform in [-pi, pi], qdot within 90% of the data-sheet speed limits, 1-4 obstacles\n"
@@ -354,7 +352,6 @@ int run_study(const StudyOptions& o) {
                                {"stops", c.stops},
                                {"certified_exact", {{"gap", spread_json(c.certified_gap)},
                                                     {"bound_evaluations", spread_json(c.bound_evaluations)},
-                                                    {"cycle_us", spread_json(c.exact_us)},
                                                     {"budget_spent", c.budget_spent}}}};
       if (c.gap_rev1.count > 0) {
         j["delta_exact_minus_eq14_rev1"] = spread_json(c.gap_rev1);
@@ -402,9 +399,7 @@ int run_study(const StudyOptions& o) {
                 << "\n";
     std::cout << "    certified exact: gap mean " << fixed(c.certified_gap.mean(), 6) << ", worst "
               << fixed(c.certified_gap.worst, 6) << "; bound evaluations mean " << fixed(c.bound_evaluations.mean(), 1)
-              << ", worst " << fixed(c.bound_evaluations.worst, 0) << "; cycle mean "
-              << fixed(c.exact_us.mean(), 1) << " us, worst " << fixed(c.exact_us.worst, 1) << " us; budget spent "
-              << c.budget_spent << "\n";
+              << ", worst " << fixed(c.bound_evaluations.worst, 0) << "; budget spent " << c.budget_spent << "\n";
   };
   std::cout << command << "\n"
             << "conservatism of eq. (7), " << study_irb140().name << ", eq14 closed-form, exact native:\n";
