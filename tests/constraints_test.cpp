@@ -157,12 +157,81 @@ TEST(Constraints, SoundRulesCornerRowsAndPointRows) {
           EXPECT_EQ(row.corner, corner) << what;
           EXPECT_EQ(row.link, i) << what;
           EXPECT_EQ(row.obstacle, o) << what;
-          EXPECT_NEAR(row.f, d > 0 ? d * d : 0.0, 1e-12) << what;
+          EXPECT_NEAR(row.f, d > 0 ? d * d + 2.0 * obs.radius * d : 0.0, 1e-12) << what;  // SPEC §2, rev. 2
           const double expected = tb.link[i] * ((c_k - r_e).dot(v_e) + obs.radius * v_e.norm());
           EXPECT_NEAR(row.lhs(v), v_e.norm() < 1e-12 ? 0.0 : expected, kRowTolerance) << what << " corner " << corner;
         }
       }
     }
+  }
+}
+
+// min over s, u ∈ [0, 1] of ‖c(u) − r_s‖² − ρ², the left side of the ball form (SPEC §2), by
+// a grid that zooms in on its best node: the squared distance is convex in (s, u), and each
+// window keeps ±5 cells of the last grid around its best node. No closest-point formula.
+double grid_min_ball_form(const Vector3& r_a, const Vector3& r_b, const Obstacle& o) {
+  auto g = [&](double s, double u) {
+    return (o.c0 + u * (o.c1 - o.c0) - (r_a + s * (r_b - r_a))).squaredNorm() - o.radius * o.radius;
+  };
+  constexpr int kNodes = 20;
+  double s0 = 0.0, u0 = 0.0, width = 1.0;
+  double best = g(0.0, 0.0), s_best = 0.0, u_best = 0.0;
+  for (int zoom = 0; zoom < 50; ++zoom) {
+    for (int i = 0; i <= kNodes; ++i) {
+      for (int j = 0; j <= kNodes; ++j) {
+        const double s = std::clamp(s0 + width * i / kNodes, 0.0, 1.0);
+        const double u = std::clamp(u0 + width * j / kNodes, 0.0, 1.0);
+        const double value = g(s, u);
+        if (value < best) best = value, s_best = s, u_best = u;
+      }
+    }
+    width *= 0.5;
+    s0 = s_best - 0.5 * width;
+    u0 = u_best - 0.5 * width;
+  }
+  return best;
+}
+
+TEST(Constraints, SoundRowsRightSideIsTheMinimumOfTheBallFormOverLinkAndAxis) {
+  // f_s = d² + 2ρd (SPEC §2, revision 2) re-derived as what it stands for: the smallest
+  // ‖c(u) − r_s‖² − ρ² over the link and the axis when the link is outside the capsule. Not
+  // above it, or the corner rows would not be sufficient; not below it, or they would be
+  // looser than they need to be. Inside the capsule f_s = 0.
+  const int count = test::test_count(150);
+  int outside = 0, inside = 0;
+  for (int c = 0; c < count; ++c) {
+    test::Randomizer rnd("Constraints.SoundRowsRightSideIsTheMinimumOfTheBallForm", c);
+    test::StateOptions options = mixed_options(c % 2 == 0);
+    options.capsule_probability = 0.8;
+    const test::RandomState st = test::random_state(rnd, options);
+    const int m = static_cast<int>(st.obstacles.size());
+    ConstraintSet rows(rows_needed(st.kin.link_count(), m, CapsuleRule::Sound));
+    assemble_rows(st.kin, braking_times(st.robot, 0, 0), st.obstacles.data(), m, CapsuleRule::Sound, rows);
+    int pair_link = -1, pair_obstacle = -1;
+    double grid = 0.0;
+    for (const ConstraintRow& row : rows) {
+      if (row.kind != RowKind::Corner) continue;
+      if (row.link != pair_link || row.obstacle != pair_obstacle) {  // the four corners share f_s
+        pair_link = row.link, pair_obstacle = row.obstacle;
+        grid = grid_min_ball_form(st.kin.point[row.link - 1], st.kin.point[row.link], st.obstacles[row.obstacle]);
+        if (grid > 1e-9) ++outside;
+        if (grid < -1e-9) ++inside;
+      }
+      const std::string what = st.describe(rnd) + "link " + std::to_string(row.link) + " obstacle " +
+                               std::to_string(row.obstacle) + " corner " + std::to_string(row.corner);
+      if (grid < -1e-9) {
+        EXPECT_EQ(row.f, 0.0) << what << " grid minimum " << grid;
+      } else {
+        EXPECT_LE(row.f, std::max(grid, 0.0) + 1e-12) << what;  // the grid can only overestimate
+        EXPECT_NEAR(row.f, std::max(grid, 0.0), 1e-10) << what;
+      }
+    }
+  }
+  if (count >= 50) {  // not vacuous
+    EXPECT_GT(outside, count);
+  }
+  if (count >= 50) {  // not vacuous
+    EXPECT_GT(inside, count / 10);
   }
 }
 

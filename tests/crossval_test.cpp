@@ -265,7 +265,10 @@ double ref_row_excess(const Instance& in, CapsuleRule rule, const JointVector& q
       const Vector3 r_s = r_a + s * (r_b - r_a);
       const Vector3 c = closest_on_segment(o.c0, o.c1, r_s);
       const double d = (r_s - c).norm() - o.radius;
-      const double f = d > 0.0 ? d * d : 0.0;
+      // SPEC §2: d² for the paper's rows; for `sound` corner rows the smallest ‖c(u) − r_s‖² − ρ²,
+      // (d + ρ)² − ρ² with d + ρ the link–axis distance.
+      const bool corner_rows = rule == CapsuleRule::Sound && !o.is_point();
+      const double f = d > 0.0 ? (corner_rows ? (d + o.radius) * (d + o.radius) - o.radius * o.radius : d * d) : 0.0;
       auto consider = [&](double lhs) {
         worst = std::max(worst, lhs - f);
         big = std::max({big, std::abs(lhs), f});
@@ -277,7 +280,7 @@ double ref_row_excess(const Instance& in, CapsuleRule rule, const JointVector& q
         big = std::max({big, std::abs(start), std::abs(end), f});
         return std::max(start, end) - f;
       };
-      if (rule == CapsuleRule::Sound && !o.is_point()) {
+      if (corner_rows) {
         for (const Vector3* ck : {&o.c0, &o.c1}) {
           consider(t_b * ((*ck - r_a).dot(v_a) + o.radius * v_a.norm()));
           consider(t_b * ((*ck - r_b).dot(v_b) + o.radius * v_b.norm()));

@@ -244,7 +244,8 @@ TEST(ExactCriterion, NearestRuleCounterexampleConstructed) {
   // perpendicular to the tip's motion, so both `nearest` rows have E q̇ = 0: δ = 1.
   // But the tip's ball at δ has centre (1, 0.25 δ, 0) and radius 0.25 δ; the axis is
   // 0.3 m from the centre, so eq. (2) needs 0.3 ≥ 0.1 + 0.25 δ: δ ≤ 0.8 (the worst s is 1).
-  // The `sound` rows give δ = f / (t_b [(c1 − r_b)ᵀ v_b + ρ ‖v_b‖]) = 0.04 / 0.3 = 0.133.
+  // The `sound` rows give δ = f_s / (t_b [(c1 − r_b)ᵀ v_b + ρ ‖v_b‖]) with d = 0.2 m,
+  // f_s = d² + 2ρd = 0.08 m² and t_b (0.5 + 0.1) = 0.3 m²: δ = 0.267, below exact.
   Robot robot;
   robot.name = "one-link counterexample";
   DhJoint joint;
@@ -268,7 +269,8 @@ TEST(ExactCriterion, NearestRuleCounterexampleConstructed) {
   EXPECT_NEAR(at_one.margin, -0.05, 1e-9);  // 0.3 − 0.1 − 0.25 at s = 1
   EXPECT_NEAR(at_one.s, 1.0, 1e-9);
   EXPECT_NEAR(exact, 0.8, 1e-9);
-  EXPECT_NEAR(sound, 0.04 / 0.3, 1e-12);
+  EXPECT_NEAR(sound, (0.2 * 0.2 + 2 * 0.1 * 0.2) / 0.3, 1e-12);
+  EXPECT_LT(sound, exact);
   EXPECT_TRUE(st.margin_at(sound).holds());
   // The `exact` formulation's own solver agrees.
   const ExactDelta solved = solve_exact(st.kin, st.v_nom, st.tb, st.obstacles.data(), 1);

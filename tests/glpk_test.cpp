@@ -467,14 +467,19 @@ CycleOutput run_cycle(const Scenario& sc, Formulation f, CapsuleRule rule, Solve
 
 TEST(GlpkSimplex, Eq11RoundingColumnGivesTheLpVerdict) {
   // tests/data/regression/glpk_eq11_rounding_column.json (crossval case 221): IRB 140, position
-  // task; under `sound` the rows cannot be met. Native, NLopt and Ipopt say infeasible; GLPK used to
-  // return `optimal` δ = 0.118 with q̇_6 = 5.2e17 rad/s through J's rounding-sized column 6.
+  // task; under `sound` with f = d² the rows could not be met. Native, NLopt and Ipopt said
+  // infeasible; GLPK used to return `optimal` δ = 0.118 with q̇_6 = 5.2e17 rad/s through J's
+  // rounding-sized column 6. With f_s = d² + 2ρd (SPEC §2, revision 2) the rows can be met:
+  // native's ℓ1 program, the same LP, gives δ = 0.0570807837 (`pathsafe eval
+  // tests/data/regression/glpk_eq11_rounding_column.json --formulation eq11 --solver native
+  // --capsule-rule sound`; NLopt and Ipopt on the cone rows 0.0615), with |q̇| ≤ 2.6 rad/s.
   const Scenario sc = test::regression_scenario("glpk_eq11_rounding_column.json");
   ASSERT_TRUE(sc.task.has_value());
   GlpkSimplexSolver glpk;
   const CycleOutput sound = run_cycle(sc, Formulation::Eq11, CapsuleRule::Sound, glpk);
-  EXPECT_EQ(sound.status, Status::Infeasible) << sound.reason;
-  EXPECT_TRUE(sound.qdot.isZero(0.0));
+  ASSERT_EQ(sound.status, Status::Optimal) << sound.reason;
+  EXPECT_NEAR(sound.delta, 0.0570807837, 1e-9);
+  EXPECT_LE(sound.qdot.cwiseAbs().maxCoeff(), 1e3);
   // Under `nearest` the LP is feasible, and the answer carries no rounding-driven q̇.
   const CycleOutput nearest = run_cycle(sc, Formulation::Eq11, CapsuleRule::Nearest, glpk);
   ASSERT_EQ(nearest.status, Status::Optimal) << nearest.reason;

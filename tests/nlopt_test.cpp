@@ -791,15 +791,16 @@ TEST(Nlopt, Eq11CutRoundThatDoesNotConfirmStillCuts) {
   // answer (row excess 3e-4 m²) back to the feasible set, losing far more than 1e-6: Failed.
   // The unconfirmed point still shows where the cuts are loose: cut there, and two rounds
   // later the cut program converges on a feasible answer. Reference: Ipopt on the same
-  // true-norm program (solvers/ipopt, interior point), δ = 0.0278724862; GLPK's ℓ1 program,
-  // which is sufficient, gives 0.0100616, a lower bound.
+  // true-norm program (solvers/ipopt, interior point), δ = 0.1694364841; GLPK's ℓ1 program,
+  // which is sufficient, gives 0.1427377705, a lower bound (`pathsafe eval` of the file,
+  // eq11, sound; with f = d², before SPEC §2 revision 2, they were 0.0278724862 and 0.0100616).
   const Scenario sc = test::regression_scenario("nlopt_eq11_unconfirmed_cut_round.json");
   ASSERT_TRUE(sc.task.has_value());
   NloptSolver solver;
   // cold: the path of the crossval case
   const CycleOutput out = test::ScenarioCycle(sc, Formulation::Eq11, CapsuleRule::Sound, solver).update();
   EXPECT_EQ(out.status, Status::Optimal) << out.reason;
-  EXPECT_NEAR(out.delta, 0.0278724862, 1e-6);
+  EXPECT_NEAR(out.delta, 0.1694364841, 1e-6);
   EXPECT_LE(out.max_row_violation, NloptSolver::kTolerance);
 }
 
@@ -837,8 +838,9 @@ TEST(Nlopt, Eq11PhaseOneIsInfeasibleOnlyWithACertificate) {
     double delta;  // the optimum of the program nlopt solves (see below)
   };
   // nearest: no cone rows, so GLPK solves the same LP (δ = 0.42695558722944355); sound: Ipopt
-  // on the same true-norm program gives 0.7985311630 (GLPK's ℓ1 program 0.4037453476 ≤ it).
-  const Case cases[] = {{"nlopt_eq11_stalled_phase1_sound.json", CapsuleRule::Sound, 0.7985311630},
+  // on the same true-norm program gives 0.8647257540 (GLPK's ℓ1 program 0.8433765165 ≤ it;
+  // `pathsafe eval` of the file, eq11, sound; 0.7985311630 and 0.4037453476 with f = d²).
+  const Case cases[] = {{"nlopt_eq11_stalled_phase1_sound.json", CapsuleRule::Sound, 0.8647257540},
                         {"nlopt_eq11_stalled_phase1_nearest.json", CapsuleRule::Nearest, 0.42695558722944355}};
   for (const Case& c : cases) {
     const Scenario sc = test::regression_scenario(c.file);

@@ -63,7 +63,7 @@ void push_paper_rows(int link, int obstacle, double t_b, const Vector3& r_a, con
   rows.push(row);
 }
 
-// The `sound` corner rows t_b [(c_k − r_e)ᵀ v_e + ρ ‖v_e‖] ≤ f.
+// The `sound` corner rows t_b [(c_k − r_e)ᵀ v_e + ρ ‖v_e‖] ≤ f_s.
 void push_sound_rows(int link, int obstacle_index, double t_b, const Vector3& r_a, const Vector3& r_b,
                      const Obstacle& obstacle, double f, ConstraintSet& rows) noexcept {
   ConstraintRow row;
@@ -101,11 +101,11 @@ void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, const Obstacle
       const LinkObstacleGeometry g = link_obstacle_geometry(r_a, r_b, obstacle);
       if (g.clearance < rows.clearance.min_clearance) rows.clearance = Clearance{g.clearance, i, o};
       const double d = g.clearance > 0.0 ? g.clearance : 0.0;
-      const double f = d * d;
       if (rule == CapsuleRule::Sound && !obstacle.is_point()) {
-        push_sound_rows(i, o, t_b, r_a, r_b, obstacle, f, rows);
+        // f_s = min over link and axis of ‖c(u) − r_s‖² − ρ² = (d + ρ)² − ρ² (SPEC §2, rev. 2).
+        push_sound_rows(i, o, t_b, r_a, r_b, obstacle, d * (d + 2.0 * obstacle.radius), rows);
       } else {
-        push_paper_rows(i, o, t_b, r_a, r_b, g.r_obst, f, rows);
+        push_paper_rows(i, o, t_b, r_a, r_b, g.r_obst, d * d, rows);
       }
     }
   }

@@ -9,7 +9,8 @@
 // v_b = J_b q̇ without forming E (eq. 14), or expanded into E (eq. 11):
 //   row(q̇) = t_b (g_aᵀ v_a + g_bᵀ v_b) + w ‖v_e‖   ≤ f,
 // where the cone term w ‖v_e‖ (w = t_b ρ) appears only in `sound` capsule rows
-//   t_b [(c_k − r_e)ᵀ v_e + ρ ‖v_e‖] ≤ f,  k ∈ {0, 1}, e ∈ {a, b}.
+//   t_b [(c_k − r_e)ᵀ v_e + ρ ‖v_e‖] ≤ f_s,  k ∈ {0, 1}, e ∈ {a, b},
+// with f_s = d² + 2ρd, the minimum of ‖c(u) − r_s‖² − ρ² over link and axis (d ≥ 0, else 0).
 
 #include <vector>
 
@@ -43,7 +44,7 @@ struct ConstraintRow {
   Vector3 g_b = Vector3::Zero();  ///< coefficient of v_b [m]
   double cone_weight = 0.0;       ///< w = t_b ρ [s·m]; 0 for linear rows
   bool cone_on_b = false;         ///< the norm term acts on v_b (else on v_a)
-  double f = 0.0;                 ///< max(clearance, 0)² [m²]
+  double f = 0.0;                 ///< d², or d² + 2ρd in `sound` corner rows; d = max(clearance, 0) [m²]
 
   /// Linear part t_b (g_aᵀ v_a + g_bᵀ v_b) [m²].
   double linear(const Vector3& v_a, const Vector3& v_b) const noexcept {
