@@ -50,7 +50,7 @@ CLI::App* add_serve_command(CLI::App& app, ServeOptions& o) {
   cmd->add_option("--max-skeleton-age", o.max_skeleton_age, "older skeleton -> 0 % [s]")->capture_default_str();
   cmd->add_option("--t-react", o.t_react, "reaction allowance added to the braking time [s]")->capture_default_str();
   cmd->add_option("--t-comm", o.t_comm, "communication allowance added to the braking time [s]")->capture_default_str();
-  cmd->add_option("--resume-distance", o.resume_distance, "hysteresis: resume once sqrt(min f) >= this [m]")
+  cmd->add_option("--resume-distance", o.resume_distance, "hysteresis: resume once the minimum clearance >= this [m]")
       ->capture_default_str();
   cmd->add_option("--workspace-radius", o.workspace_radius, "skeleton coordinates beyond this are rejected [m]")
       ->capture_default_str();

@@ -12,7 +12,7 @@
 //   the latest joint state is older than max_joint_age or the skeleton older than
 //   max_skeleton_age (ages from arrival, on this PC's monotonic clock),
 //   the cycle's status is not Optimal (infeasible, singular, solver failure, …);
-// and the hysteresis then holds 0 until fresh data shows √(min f) ≥ d_resume. The hysteresis
+// and the hysteresis then holds 0 until fresh data shows a clearance ≥ d_resume. The hysteresis
 // engages on what the controller would receive: a δ below 1 % (SPEED 0) counts as a stop.
 // An input that does not parse, is oversized or out of range is dropped and counted: the
 // previous input stays in force and ages, so a bad input can only lead to a stop.
