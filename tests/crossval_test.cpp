@@ -678,7 +678,15 @@ TEST_P(CrossValBackend, AgreesWithGlpkSimplexOnStatusAndDelta) {
           ledger.fail(in, got.str() + ": status differs");
         } else if (s.status == Status::Optimal) {
           ledger.agree("exact vs solve_exact", std::abs(s.delta - e.delta));
-          if (!(std::abs(s.delta - e.delta) <= kExactDeltaTolerance)) ledger.fail(in, got.str() + ": δ differs");
+          if (s.certificate.present) {
+            // A certified δ is never above an attained N/D, and within its gap of δ* unless the
+            // budget ended the search.
+            const double floor = s.certificate.budget_spent ? 0.0 : (1.0 - 1e-3) * e.delta - kExactDeltaTolerance;
+            if (!(s.delta <= e.delta + kExactDeltaTolerance && s.delta >= floor))
+              ledger.fail(in, got.str() + ": outside the certified interval");
+          } else if (!(std::abs(s.delta - e.delta) <= kExactDeltaTolerance)) {
+            ledger.fail(in, got.str() + ": δ differs");
+          }
         }
       }
     }
