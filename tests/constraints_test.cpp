@@ -241,7 +241,7 @@ TEST(Constraints, SlowLinkPointImposesNothingInSoundRows) {
   row.braking_time = 0.5;
   row.g_a = Vector3(1, 0, 0);
   row.cone_weight = 0.5 * 0.1;
-  row.cone_on_b = false;
+  row.cone_s = 0.0;
   EXPECT_EQ(row.lhs(Vector3(5e-13, 0, 0), Vector3(1, 1, 1)), 0.0);  // below kMinPointSpeed
   EXPECT_NEAR(row.lhs(Vector3(2e-12, 0, 0), Vector3(1, 1, 1)), 0.5 * 2e-12 + 0.05 * 2e-12, 1e-25);
   EXPECT_NEAR(row.lhs(Vector3(0, 2, 0), Vector3(9, 9, 9)), 0.05 * 2, 1e-15);  // cone only

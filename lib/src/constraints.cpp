@@ -9,8 +9,7 @@ namespace pathsafe {
 
 double ConstraintRow::lhs(const Vector3& v_a, const Vector3& v_b) const noexcept {
   if (!has_cone()) return linear(v_a, v_b);
-  const Vector3& v_e = cone_on_b ? v_b : v_a;
-  const double speed = v_e.norm();
+  const double speed = cone_velocity(v_a, v_b).norm();
   if (speed < kMinPointSpeed) return 0.0;  // SPEC §2: a link point this slow imposes nothing
   return linear(v_a, v_b) + cone_weight * speed;
 }
@@ -77,7 +76,7 @@ void push_sound_rows(int link, int obstacle_index, double t_b, const Vector3& r_
     const Vector3& c = k == 0 ? obstacle.c0 : obstacle.c1;
     for (int e = 0; e < 2; ++e) {
       row.corner = 2 * k + e;
-      row.cone_on_b = e == 1;
+      row.cone_s = e;
       row.g_a = e == 0 ? Vector3(c - r_a) : Vector3::Zero();
       row.g_b = e == 1 ? Vector3(c - r_b) : Vector3::Zero();
       rows.push(row);

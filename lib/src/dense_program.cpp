@@ -33,8 +33,8 @@ void DenseProgram::reserve(int max_rows, int dof, int points) {
   beq_.setZero(6);
   lo_.setZero(nx);
   hi_.setZero(nx);
-  P_.setZero(3 * points, nx);
-  p_.setZero(3 * points);
+  P_.setZero(3 * (points + max_rows), nx);
+  p_.setZero(3 * (points + max_rows));
   Q_.setZero(dof, nx);
   q0_.setZero(dof);
 }
@@ -45,12 +45,13 @@ Status DenseProgram::build(const Problem& pb) noexcept {
   formulation_ = pb.formulation;
   n_ = kin.dof;
   points_ = kin.point_count();
+  points_total_ = points_;
   rows_ = 0;
   eq_ = 0;
   cones_ = false;
   if (pb.formulation == Formulation::Exact) return Status::Unsupported;
   nx_ = pb.formulation == Formulation::Eq11 ? 1 + n_ : 1;
-  if (rows.size() > A_.rows() || 3 * points_ > P_.rows() || nx_ > A_.cols()) return Status::InvalidInput;
+  if (rows.size() > A_.rows() || 3 * (points_ + rows.size()) > P_.rows() || nx_ > A_.cols()) return Status::InvalidInput;
 
   // q̇ = Q x + q0 and, per chain point, P_k = J_{P_k} Q, p_k = J_{P_k} q0.
   auto Q = Q_.topLeftCorner(n_, nx_);
@@ -121,11 +122,17 @@ Status DenseProgram::build(const Problem& pb) noexcept {
     // s_k: t_b (‖g_a‖ ‖P_a‖ + ‖g_b‖ ‖P_b‖) (max-norms), the size of the products summed.
     const double g_a = row.g_a.cwiseAbs().maxCoeff(), g_b = row.g_b.cwiseAbs().maxCoeff();
     double scale = g_a * P(a).cwiseAbs().maxCoeff() + g_b * P(b).cwiseAbs().maxCoeff();
-    if (row.has_cone()) scale += row.cone_weight * P(row.cone_on_b ? b : a).cwiseAbs().maxCoeff();
+    int e = row.cone_s == 0.0 ? a : b;
+    if (row.has_cone() && row.cone_s != 0.0 && row.cone_s != 1.0) {  // a link point between a and b
+      e = points_total_++;
+      P_.block(3 * e, 0, 3, nx_) = (1.0 - row.cone_s) * P(a) + row.cone_s * P(b);
+      p_.segment<3>(3 * e) = (1.0 - row.cone_s) * p(a) + row.cone_s * p(b);
+    }
+    if (row.has_cone()) scale += row.cone_weight * P(e).cwiseAbs().maxCoeff();
     row_scale_[k] = 3.0 * row.braking_time * scale;
     if (pb.formulation == Formulation::Eq11) zero_roundoff(A_.row(k).segment(1, n_), row_scale_[k]);
     cone_w_[k] = row.cone_weight;
-    cone_pt_[k] = row.cone_on_b ? b : a;
+    cone_pt_[k] = e;
     cones_ = cones_ || row.has_cone();
   }
   return Status::Optimal;

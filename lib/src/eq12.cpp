@@ -33,7 +33,7 @@ OneVariableLp::Result solve_eq12(const ConstraintSet& rows, const PointVelocitie
     if (!row.has_cone()) {
       lp.add(alpha, -beta, k);
     } else {
-      lp.add(convex_row_interval(alpha, beta, row.cone_weight, row.cone_on_b ? ub : ua, row.cone_on_b ? wb : wa), k);
+      lp.add(convex_row_interval(alpha, beta, row.cone_weight, row.cone_velocity(ua, ub), row.cone_velocity(wa, wb)), k);
     }
   }
   return lp.solve();

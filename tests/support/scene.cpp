@@ -61,7 +61,7 @@ double Scene::violation(const JointVector& qdot, bool l1) const {
     double lhs = row.lhs(v);
     if (l1 && row.has_cone())
       lhs = row.linear(v[row.link - 1], v[row.link]) +
-            row.cone_weight * (row.cone_on_b ? v[row.link] : v[row.link - 1]).lpNorm<1>();
+            row.cone_weight * row.cone_velocity(v[row.link - 1], v[row.link]).lpNorm<1>();
     worst = std::max(worst, lhs - row.f);
   }
   return worst;

@@ -43,7 +43,7 @@ struct ConstraintRow {
   Vector3 g_a = Vector3::Zero();  ///< coefficient of v_a [m]
   Vector3 g_b = Vector3::Zero();  ///< coefficient of v_b [m]
   double cone_weight = 0.0;       ///< w = t_b ρ [s·m]; 0 for linear rows
-  bool cone_on_b = false;         ///< the norm term acts on v_b (else on v_a)
+  double cone_s = 0.0;            ///< the norm term acts on v(s) = (1 − s) v_a + s v_b (0: v_a, 1: v_b)
   double f = 0.0;                 ///< d², or d² + 2ρd in `sound` corner rows; d = max(clearance, 0) [m²]
 
   /// Linear part t_b (g_aᵀ v_a + g_bᵀ v_b) [m²].
@@ -55,6 +55,10 @@ struct ConstraintRow {
   /// Left-hand side at the chain's point velocities.
   double lhs(const PointVelocities& v) const noexcept { return lhs(v[link - 1], v[link]); }
   bool has_cone() const noexcept { return cone_weight > 0.0; }
+  /// The velocity under the norm term, v(cone_s).
+  Vector3 cone_velocity(const Vector3& v_a, const Vector3& v_b) const noexcept {
+    return cone_s == 0.0 ? v_a : cone_s == 1.0 ? v_b : Vector3(v_a + cone_s * (v_b - v_a));
+  }
 };
 
 /// Clearance bookkeeping of one assembly: the smallest clearance and where it is.

@@ -28,7 +28,8 @@ class DenseProgram {
   using Matrix = Eigen::MatrixXd;
   using Vector = Eigen::VectorXd;
 
-  /// Reserves storage for `max_rows` safety rows of a robot with `dof` joints.
+  /// Reserves storage for `max_rows` safety rows of a robot with `dof` joints and `points`
+  /// chain points (and a link point per row for the norm terms).
   void reserve(int max_rows, int dof, int points);
 
   /// Builds the program of problem.formulation. Returns Singular (eq12 with a non-square or
@@ -49,10 +50,13 @@ class DenseProgram {
   Eigen::VectorBlock<const Vector> lower() const noexcept { return lo_.head(nx_); }
   Eigen::VectorBlock<const Vector> upper() const noexcept { return hi_.head(nx_); }
 
-  /// Norm-term weight w_k of row k (0 for linear rows) and its chain point.
+  /// Norm-term weight w_k of row k (0 for linear rows) and its point.
   double cone_weight(int k) const noexcept { return cone_w_[k]; }
   int cone_point(int k) const noexcept { return cone_pt_[k]; }
-  /// P_k (3 × nx) and p_k of chain point k: J_{P_k} q̇ = P_k x + p_k.
+  /// Points with a velocity map: the chain's, then one per row whose norm term acts on a link
+  /// point between two chain points (ConstraintRow::cone_s ∉ {0, 1}).
+  int points() const noexcept { return points_total_; }
+  /// P_k (3 × nx) and p_k of point k: its velocity is P_k x + p_k.
   Eigen::Block<const Matrix> P(int point) const noexcept { return P_.block(3 * point, 0, 3, nx_); }
   Eigen::VectorBlock<const Vector, 3> p(int point) const noexcept { return p_.segment<3>(3 * point); }
 
@@ -73,7 +77,7 @@ class DenseProgram {
 
  private:
   Formulation formulation_ = Formulation::Eq14;
-  int n_ = 0, nx_ = 0, rows_ = 0, eq_ = 0, points_ = 0;
+  int n_ = 0, nx_ = 0, rows_ = 0, eq_ = 0, points_ = 0, points_total_ = 0;
   bool cones_ = false;
   Matrix A_, Aeq_, P_, Q_;
   Vector b_, beq_, lo_, hi_, p_, q0_;

@@ -48,10 +48,12 @@ void Model::prepare(const Robot& robot, int max_rows) {
   points_ = robot.point_count();
   const int n = robot.dof();
   program_.reserve(max_rows_, n, points_);
-  // Non-zeros at most: equalities 6 (1 + n); ℓ1 rows 6 per point, each (1 + n) + 1; safety
+  // Non-zeros at most: equalities 6 (1 + n); ℓ1 rows 6 per point (chain points, and a link point
+  // per row at most: DenseProgram::points()), each (1 + n) + 1; safety
   // rows (1 + n) + 3 each.
   const int nx_max = 1 + n;
-  const size_t nnz = static_cast<size_t>(6 * nx_max + 6 * points_ * (nx_max + 1) + max_rows_ * (nx_max + 3));
+  const size_t nnz =
+      static_cast<size_t>(6 * nx_max + 6 * (points_ + max_rows_) * (nx_max + 1) + max_rows_ * (nx_max + 3));
   ia_.assign(nnz + 1, 0);
   ja_.assign(nnz + 1, 0);
   ar_.assign(nnz + 1, 0.0);
@@ -101,7 +103,7 @@ bool Model::finite_program() const noexcept {
   if (!all_finite(dp.A()) || !all_finite(dp.b()) || !all_finite(dp.A_eq()) || !all_finite(dp.b_eq())) return false;
   for (int j = 0; j < dp.variables(); ++j)
     if (std::isnan(dp.lower()[j]) || std::isnan(dp.upper()[j]) || dp.lower()[j] > dp.upper()[j]) return false;
-  for (int e = 0; e < points_; ++e)
+  for (int e = 0; e < dp.points(); ++e)
     if (!all_finite(dp.P(e)) || !all_finite(dp.p(e))) return false;
   for (int k = 0; k < dp.rows(); ++k)
     if (!std::isfinite(dp.cone_weight(k)) || dp.cone_weight(k) < 0.0) return false;
@@ -135,7 +137,7 @@ Status Model::load(const Problem& problem, const char*& reason) noexcept {
   const DenseProgram& dp = program_;
   const int nx = dp.variables();
   const bool l1 = dp.formulation() != Formulation::Eq14 && dp.has_cones();
-  const Layout layout{dp.formulation(), nx, dp.equalities(), l1 ? points_ : 0};
+  const Layout layout{dp.formulation(), nx, dp.equalities(), l1 ? dp.points() : 0};
   if (layout != layout_) {
     rebuild(layout);
     rebuilt_ = true;

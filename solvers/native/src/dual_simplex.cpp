@@ -48,7 +48,7 @@ void InequalityLp::reserve(int max_rows) {
   scale.setZero(max_rows);
   cone_w.setZero(max_rows);
   cone_pt.setZero(max_rows);
-  V.setZero(3 * kMaxPoints, kMaxDim + 1);
+  V.setZero(3 * kMaxLpPoints, kMaxDim + 1);
 }
 
 void DualSimplex::reserve(int max_rows) {
@@ -59,8 +59,8 @@ void DualSimplex::reserve(int max_rows) {
   Gy_.setZero(max_rows);
   Gd_.setZero(max_rows);
   mark_.setZero(max_rows);
-  pv_.setZero(3 * kMaxPoints);
-  pd_.setZero(3 * kMaxPoints);
+  pv_.setZero(3 * kMaxLpPoints);
+  pd_.setZero(3 * kMaxLpPoints);
 }
 
 bool DualSimplex::materialize(const InequalityLp& lp, int id, SmallVector& g, double& h) const noexcept {

@@ -25,15 +25,21 @@ inline constexpr int kMaxDim = kMaxJoints + 1;  ///< d = 1 + r ≤ 1 + n
 
 using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDim, kMaxDim>;
 using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDim, 1>;
-using PointMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3 * kMaxPoints, kMaxDim + 1>;
-using PointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3 * kMaxPoints, 1>;
+/// Points with a velocity map: the chain's, and link points between two chain points that a norm
+/// term acts on (ConstraintRow::cone_s ∉ {0, 1}), at most this many.
+inline constexpr int kMaxLinkPoints = 128;
+inline constexpr int kMaxLpPoints = kMaxPoints + kMaxLinkPoints;
+/// Sized once in reserve() (too large for fixed-size storage); only blocks are written per cycle.
+using PointMatrix = Eigen::MatrixXd;
+using PointVector = Eigen::VectorXd;
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 /// The LP's data; the caller fills it every cycle within the reserved sizes.
 struct InequalityLp {
   int d = 0;       ///< variables, y = (δ, z)
   int m = 0;       ///< rows
-  int points = 0;  ///< chain points (V has 3·points rows)
+  int points = 0;  ///< chain points, then link points (V has 3·points rows)
+  int link_points = 0;  ///< of them, link points between two chain points (the last ones)
   bool has_cones = false;
   RowMatrix G;             ///< m × d (capacity rows × kMaxDim)
   Eigen::VectorXd h;       ///< right-hand sides

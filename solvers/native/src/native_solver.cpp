@@ -1,6 +1,7 @@
 #include "pathsafe/solvers/native.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <exception>
 
@@ -18,6 +19,7 @@ namespace {
 
 using native::InequalityLp;
 using native::kMaxDim;
+using native::kMaxLpPoints;
 using native::LpStatus;
 
 // Relative tolerance of the task equality after a solve: half the cycle's (cycle.cpp), so
@@ -143,6 +145,10 @@ struct NativeSolver::Impl {
   std::array<int, kMaxDim> basis{};
 
   void solve_eq11(const Problem& pb, Solution& out) noexcept;
+  // The LP point of link `link` at s ∈ (0, 1), made once per build: V's rows (1 − s) V_a + s V_b.
+  std::array<int, native::kMaxLinkPoints> link_point_link{};
+  std::array<double, native::kMaxLinkPoints> link_point_s{};
+  int link_point(int link, double s, int cols) noexcept;
   int build_rows(const Problem& pb, int d, double lo, double hi, int rank, int boxes_from, int boxes_to,
                  int& limited) noexcept;
   bool check_answer(const Problem& pb, int d, Solution& out) noexcept;
@@ -275,8 +281,23 @@ void NativeSolver::solve(const Problem& pb, Solution& out) noexcept {
   }
 }
 
+int NativeSolver::Impl::link_point(int link, double s, int cols) noexcept {
+  const int first = lp.points - lp.link_points;
+  for (int k = 0; k < lp.link_points; ++k)
+    if (link_point_link[static_cast<size_t>(k)] == link && link_point_s[static_cast<size_t>(k)] == s) return first + k;
+  if (lp.link_points >= native::kMaxLinkPoints || lp.points >= kMaxLpPoints) return -1;
+  const int e = lp.points++;
+  link_point_link[static_cast<size_t>(lp.link_points)] = link;
+  link_point_s[static_cast<size_t>(lp.link_points)] = s;
+  ++lp.link_points;
+  auto& V = lp.V;
+  V.block(3 * e, 0, 3, cols) = (1.0 - s) * V.block(3 * (link - 1), 0, 3, cols) + s * V.block(3 * link, 0, 3, cols);
+  return e;
+}
+
 // Fills the LP rows (see the header): δ ≤ hi, −δ ≤ −lo, the speed limits, the boxes of the
-// small singular directions, then every safety row. Returns the row count.
+// small singular directions, then every safety row. Returns the row count (−1: more norm-term
+// link points than the LP holds).
 int NativeSolver::Impl::build_rows(const Problem& pb, int d, double lo, double hi, int rank, int boxes_from,
                                    int boxes_to, int& limited) noexcept {
   const Kinematics& kin = *pb.kin;
@@ -332,6 +353,7 @@ int NativeSolver::Impl::build_rows(const Problem& pb, int d, double lo, double h
   }
   if (kin.has_tool) advance(n + 1, kin.point[static_cast<size_t>(n + 1)] - kin.point[static_cast<size_t>(n)]);
   lp.points = points;
+  lp.link_points = 0;
 
   const ConstraintSet& rows = *pb.rows;
   lp.has_cones = false;
@@ -346,7 +368,9 @@ int NativeSolver::Impl::build_rows(const Problem& pb, int d, double lo, double h
     }
     double scale = G.row(m).head(d).norm();
     if (row.has_cone()) {
-      const int e = row.cone_on_b ? b : a;
+      int e = row.cone_s == 0.0 ? a : b;
+      if (row.cone_s != 0.0 && row.cone_s != 1.0) e = link_point(row.link, row.cone_s, cols);
+      if (e < 0) return -1;
       lp.cone_w[m] = row.cone_weight;
       lp.cone_pt[m] = e;
       scale += row.cone_weight * V.block(3 * e, 0, 3, d).norm();
@@ -436,6 +460,10 @@ void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
 
   int limited = 0;
   const int m = build_rows(pb, d, lo, hi, rank, rank, k, limited);
+  if (m < 0) {
+    stop(out, n, Status::Failed, "native: more norm-term link points than the LP holds");
+    return;
+  }
   stats.lp_rows = m;
 
   if (d == 1) {

@@ -282,7 +282,7 @@ void NloptSolver::Impl::solve_lp(const Problem& pb, Solution& out) {
     return;
   }
   const int nx = dp.variables();
-  const int point_count = pb.kin->point_count();
+  const int point_count = dp.points();
   bool finite = dp.A().allFinite() && dp.b().allFinite() && dp.A_eq().allFinite() && dp.b_eq().allFinite();
   for (int k = 0; k < point_count; ++k) finite = finite && dp.P(k).allFinite() && dp.p(k).allFinite();
   if (!finite) {

@@ -53,8 +53,8 @@ void NloptSolver::Impl::prepare(int n, int max_rows, int point_count) {
   model.b.setZero(capacity + 2 * nx);
   model.w.setZero(capacity);
   model.pt.setZero(capacity);
-  model.P.setZero(3 * points, nx);
-  model.p.setZero(3 * points);
+  model.P.setZero(3 * (points + capacity), nx);  // chain points, and a link point per norm row
+  model.p.setZero(3 * (points + capacity));
   row_tol.reserve(static_cast<size_t>(capacity));
   box_tol.reserve(static_cast<size_t>(2 * nx));
   for (auto* v : {&z0, &zs, &zf, &zp, &y, &lower, &upper}) v->reserve(static_cast<size_t>(nx + 1));
