@@ -25,6 +25,9 @@ constexpr double kEqualityTolerance = 1e-7;
 constexpr double kExactMarginTolerance = 1e-7;
 // Samples of s per link when re-checking an `exact` answer.
 constexpr int kExactCheckSamples = 64;
+// Pieces the exact criterion in eq11 / eq12 may add to one per link–obstacle pair: within the
+// native backend's link points (kMaxLinkPoints), since each split adds at most one.
+constexpr int kRefinementPieces = 120;
 
 // The fail-safe of SPEC §2 for values that bypassed validation: a NaN or Inf anywhere in the
 // cycle's input is a stop, never a δ computed from it. O(n + obstacles), allocation-free.
@@ -70,6 +73,8 @@ void validate(const CycleOptions& options) {
   require(options.max_obstacles >= 0, "max_obstacles", "must be ≥ 0");
   require(finite(options.exact.tolerance) && options.exact.tolerance > 0.0 && options.exact.tolerance < 1.0,
           "exact_tolerance", "must be in (0, 1)");
+  require(options.criterion == Criterion::Rows || needs_task(options.formulation), "criterion",
+          "exact applies to eq11 and eq12 (for eq14 use the formulation exact)");
   require(options.exact.max_evaluations >= 1 && options.exact.max_evaluations <= kMaxExactEvaluations,
           "exact_budget", "must be in [1, " + std::to_string(kMaxExactEvaluations) + "]");
 }
@@ -83,11 +88,20 @@ SafetyCycle::SafetyCycle(Robot robot, CycleOptions options, Solver& solver)
                                 std::string(to_string(options_.formulation)) + "'");
   }
   braking_times_ = pathsafe::braking_times(robot_, options_.t_react, options_.t_comm);
-  const int capacity = rows_needed(robot_.link_count(), options_.max_obstacles, options_.capsule_rule);
+  int capacity = rows_needed(robot_.link_count(), options_.max_obstacles, options_.capsule_rule);
+  if (options_.criterion == Criterion::Exact) {
+    const int pairs = robot_.link_count() * options_.max_obstacles;
+    refinement_ = std::make_unique<ExactRefinement>(pairs, pairs + kRefinementPieces);
+    capacity = std::max(capacity, refinement_->max_rows());
+  }
   rows_.reserve(capacity);
   solver_->prepare(robot_, capacity);
   solution_.qdot = JointVector::Zero(robot_.dof());
 }
+
+SafetyCycle::SafetyCycle(SafetyCycle&&) noexcept = default;
+SafetyCycle& SafetyCycle::operator=(SafetyCycle&&) noexcept = default;
+SafetyCycle::~SafetyCycle() = default;
 
 void SafetyCycle::stop(CycleOutput& out, Status status, const char* reason) const noexcept {
   out.status = status;
@@ -180,7 +194,11 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
   solution_.reason = "";
   solution_.certificate = Certificate{};
   solution_.qdot.setZero(n);
-  solver_->solve(problem, solution_);
+  if (refinement_) {
+    refinement_->solve(problem, *solver_, options_.exact, rows_, solution_);  // rows_: the pieces' rows
+  } else {
+    solver_->solve(problem, solution_);
+  }
   out.certificate = solution_.certificate;
 
   if (solution_.status != Status::Optimal) {

@@ -15,8 +15,10 @@
 // or is not finite, becomes a stop (δ = 0, q̇ = 0, status `Failed`).
 
 #include <limits>
+#include <memory>
 
 #include "pathsafe/constraints.hpp"
+#include "pathsafe/exact_rows.hpp"
 #include "pathsafe/formulation.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/obstacle.hpp"
@@ -34,6 +36,9 @@ struct CycleOptions {
   double t_comm = 0.0;     ///< communication delay estimate [s]
   int max_obstacles = 64;  ///< workspace capacity; more obstacles in one cycle → InvalidInput
   CertifiedExactOptions exact;  ///< certified `exact`: tolerance in (0, 1), budget 1..kMaxExactEvaluations
+  /// eq11, eq12: the paper's rows, or eq. (2) itself through refined pieces (exact_rows.hpp),
+  /// within `exact.tolerance`; its budget counts the solves.
+  Criterion criterion = Criterion::Rows;
 };
 
 struct CycleInput {
@@ -63,6 +68,9 @@ class SafetyCycle {
   /// Validates the robot and options (throws std::invalid_argument with the field named)
   /// and sizes the workspace. The solver must outlive the cycle.
   SafetyCycle(Robot robot, CycleOptions options, Solver& solver);
+  SafetyCycle(SafetyCycle&&) noexcept;
+  SafetyCycle& operator=(SafetyCycle&&) noexcept;
+  ~SafetyCycle();
 
   /// One cycle. Never throws, never allocates (with an allocation-free backend).
   void update(const CycleInput& input, CycleOutput& output) noexcept;
@@ -91,6 +99,7 @@ class SafetyCycle {
   TaskVector xdot_;
   TaskVector feedback_;
   Solution solution_;
+  std::unique_ptr<ExactRefinement> refinement_;  ///< with Criterion::Exact
 };
 
 /// Validation at the edge (STYLE §3): throws std::invalid_argument naming the field.

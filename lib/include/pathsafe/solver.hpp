@@ -65,6 +65,12 @@ class Solver {
   virtual std::string_view name() const noexcept = 0;
   /// Whether the backend can represent this formulation under this capsule rule.
   virtual bool supports(Formulation f, CapsuleRule rule) const noexcept = 0;
+  /// Whether norm rows (`sound` capsules) of formulation f are solved as they are rather than
+  /// through a bound such as ‖v‖₂ ≤ ‖v‖₁ (exact_rows.hpp needs it to relax them safely).
+  virtual bool exact_norm_rows(Formulation f) const noexcept {
+    (void)f;
+    return false;
+  }
   /// Largest row violation [m²] an answer of this backend may show and still be accepted.
   virtual double tolerance() const noexcept { return kRowCheckTolerance; }
   /// Set-up for a robot and a row capacity; may allocate. Called before the first solve.

@@ -14,6 +14,8 @@ class ClosedFormSolver final : public Solver {
  public:
   std::string_view name() const noexcept override { return "closed-form"; }
   bool supports(Formulation f, CapsuleRule rule) const noexcept override;
+  /// eq12's norm rows as their exact convex interval.
+  bool exact_norm_rows(Formulation) const noexcept override { return true; }
   void solve(const Problem& problem, Solution& out) noexcept override;
 
  private:

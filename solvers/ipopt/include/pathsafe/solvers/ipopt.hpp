@@ -102,6 +102,7 @@ class IpoptSolver final : public Solver {
 
   std::string_view name() const noexcept override { return "ipopt"; }
   bool supports(Formulation f, CapsuleRule rule) const noexcept override;
+  bool exact_norm_rows(Formulation) const noexcept override { return true; }
   double tolerance() const noexcept override;
   /// Creates and initialises the IpoptApplication and reserves the program for `max_rows`.
   void prepare(const Robot& robot, int max_rows) override;

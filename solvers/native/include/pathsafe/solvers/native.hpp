@@ -92,6 +92,8 @@ class NativeSolver final : public Solver {
   std::string_view name() const noexcept override { return "native"; }
   /// eq14, eq12, exact: both rules. eq11: both rules (`sound` through the ℓ1 bound).
   bool supports(Formulation f, CapsuleRule rule) const noexcept override;
+  /// Exact in eq12 and eq14; eq11 takes norm rows through their ℓ1 bound.
+  bool exact_norm_rows(Formulation f) const noexcept override { return f != Formulation::Eq11; }
   double tolerance() const noexcept override { return kRowCheckTolerance; }
   /// Sizes every workspace for `robot` and `max_rows` safety rows (allocates).
   void prepare(const Robot& robot, int max_rows) override;

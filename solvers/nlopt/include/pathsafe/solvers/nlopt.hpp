@@ -79,6 +79,7 @@ class NloptSolver final : public Solver {
   std::string_view name() const noexcept override { return "nlopt"; }
   /// eq14, eq12, eq11 and exact, under both capsule rules.
   bool supports(Formulation f, CapsuleRule rule) const noexcept override;
+  bool exact_norm_rows(Formulation) const noexcept override { return true; }
   double tolerance() const noexcept override { return kTolerance; }
   /// Creates the NLopt objects and reserves the dense program (allocates).
   void prepare(const Robot& robot, int max_rows) override;
