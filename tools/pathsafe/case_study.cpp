@@ -43,7 +43,7 @@ using Clock = std::chrono::steady_clock;
 // exists (eq. 14 is eq. 15; eq. 12 is a one-variable LP); eq. 11 needs an LP solver.
 const std::vector<std::string>& standard_law_names() {
   static const std::vector<std::string> names = {"nominal", "zone", "iso-ssm", "eq14-nearest",
-                                                 "eq14-sound", "exact", "eq12", "eq11"};
+                                                 "eq14-sound", "exact", "eq12", "eq12-exact", "eq11", "eq11-exact"};
   return names;
 }
 
@@ -53,10 +53,12 @@ constexpr const char* kEq11Solvers[] = {"glpk-simplex", "native", "ipopt", "nlop
 struct LawSpec {
   std::string name;
   std::string formulation, solver, capsule_rule;  // empty for the baselines
+  Criterion criterion = Criterion::Rows;
 };
 
-LawSpec paper_spec(const std::string& name, const std::string& f, const std::string& s, const std::string& rule) {
-  return LawSpec{name, f, s, rule};
+LawSpec paper_spec(const std::string& name, const std::string& f, const std::string& s, const std::string& rule,
+                   Criterion criterion = Criterion::Rows) {
+  return LawSpec{name, f, s, rule, criterion};
 }
 
 LawSpec standard_spec(const std::string& name) {
@@ -68,6 +70,12 @@ LawSpec standard_spec(const std::string& name) {
     return paper_spec(name, "exact", "native", "sound");
   }
   if (name == "eq12") return paper_spec(name, "eq12", "closed-form", "nearest");
+  // eq. (2) inside eq. 12 and eq. 11 (exact_rows.hpp): the one-variable form, and native's LP.
+  if (name == "eq12-exact") return paper_spec(name, "eq12", "closed-form", "sound", Criterion::Exact);
+  if (name == "eq11-exact") {
+    if (!make_solver("native")) throw UsageError("--law: eq11-exact needs the native backend, which is not in this build");
+    return paper_spec(name, "eq11", "native", "sound", Criterion::Exact);
+  }
   if (name == "eq11") {
     for (const char* s : kEq11Solvers)
       if (make_solver(s)) return paper_spec(name, "eq11", s, "nearest");
@@ -102,6 +110,7 @@ LawInstance make_law(const LawSpec& spec, const Robot& robot, const sim::CaseStu
     options.t_react = sim_options.t_react;
     options.t_comm = sim_options.t_comm;
     options.max_obstacles = max_obstacles;
+    options.criterion = spec.criterion;
     li.solver = std::move(sel.solver);
     li.law = std::make_unique<sim::PaperLaw>(spec.name, robot, options, *li.solver);
   }
@@ -243,7 +252,7 @@ CLI::App* add_case_study_command(CLI::App& app, CaseStudyOptions& o) {
   cmd->add_option("--path", o.path_file, "case-study path file")->capture_default_str();
   cmd->add_option("--law", o.laws,
                   "law(s), repeatable or comma-separated: nominal, zone, iso-ssm, eq14-nearest, eq14-sound, exact, eq12, "
-                  "eq11, all (default: all)");
+                  "eq12-exact, eq11, eq11-exact, all (default: all)");
   cmd->add_option("--formulation", o.formulation, "add a custom paper law: eq11 | eq12 | eq14 (with --solver)");
   cmd->add_option("--solver", o.solver, "solver of the custom law (default closed-form)");
   cmd->add_option("--capsule-rule", o.capsule_rule, "capsule rule of the custom law: nearest | sound")

@@ -21,6 +21,7 @@ struct EvalOptions {
   std::string solver;
   std::string capsule_rule = "nearest";
   double exact_tolerance = CertifiedExactOptions{}.tolerance;
+  std::string criterion = "rows";
   bool json = false;
 };
 CLI::App* add_eval_command(CLI::App& app, EvalOptions& options);

@@ -1,6 +1,7 @@
 // `pathsafe eval`: one cycle of one formulation × solver at a scenario's state (SPEC §4).
 
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -33,6 +34,9 @@ CLI::App* add_eval_command(CLI::App& app, EvalOptions& o) {
   cmd->add_option("--exact-tol", o.exact_tolerance,
                   "certified exact (native): relative gap (upper - delta) / upper at which it stops, in (0, 1)")
       ->capture_default_str();
+  cmd->add_option("--criterion", o.criterion,
+                  "eq11, eq12: rows (eqs. 8-9 under the capsule rule) | exact (eq. 2 itself, refined pieces, within --exact-tol)")
+      ->capture_default_str();
   cmd->add_flag("--json", o.json, "print one JSON object instead of a summary");
   cmd->footer(
       "JSON output (one line): scenario, robot, formulation, solver, capsule_rule,\n"
@@ -42,7 +46,8 @@ CLI::App* add_eval_command(CLI::App& app, EvalOptions& o) {
       "  min_distance   smallest link-obstacle clearance [m], negative when penetrating; null without obstacles\n"
       "  binding        {link, obstacle, row, kind} of the row that set delta, or null\n"
       "  exact_upper, gap, bound_evaluations, budget_spent\n"
-      "                 certified exact (native): delta <= exact delta <= exact_upper, gap = relative gap\n"
+      "                 certified exact (native): delta <= exact delta <= exact_upper, gap = relative gap;\n"
+      "                 with --criterion exact (and criterion: exact): the same bound, bound_evaluations = solves\n"
       "  solve_time_us  one warm cycle: kinematics, rows, solve, check [us]\n"
       "  reason         only when status is not optimal\n"
       "Exit: 0 a result was printed (a stop included); 2 bad input or options (one line on stderr).\n");
@@ -54,6 +59,11 @@ int run_eval(const EvalOptions& o) {
   if (!(o.exact_tolerance > 0.0 && o.exact_tolerance < 1.0)) {
     throw UsageError("--exact-tol: must be in (0, 1), got " + std::to_string(o.exact_tolerance));
   }
+  const std::optional<Criterion> criterion = parse_criterion(o.criterion);
+  if (!criterion) throw UsageError("--criterion: unknown criterion '" + o.criterion + "'; valid: rows, exact");
+  if (*criterion == Criterion::Exact && !needs_task(sel.formulation)) {
+    throw UsageError("--criterion: exact applies to eq11 and eq12 (for eq14 use --formulation exact)");
+  }
   const Scenario sc = load_scenario(o.scenario);
   if (needs_task(sel.formulation) && !sc.task) {
     throw InputError(o.scenario, "task", "missing (required by formulation '" + o.formulation + "')");
@@ -62,6 +72,7 @@ int run_eval(const EvalOptions& o) {
   RunPlan plan;
   plan.warmup = kWarmupCycles;
   plan.exact.tolerance = o.exact_tolerance;
+  plan.criterion = *criterion;
   const PairRun run = run_pair(o.scenario, sc, sel.formulation, sel.capsule_rule, *sel.solver, plan);
   const CycleOutput& out = run.out;
   const bool solved = out.status == Status::Optimal;
@@ -95,7 +106,7 @@ int run_eval(const EvalOptions& o) {
     std::cout << "binding        none\n";
   }
   if (out.certificate.present) {
-    std::cout << "certified      delta <= exact delta <= " << fixed(out.certificate.upper) << " (gap "
+    std::cout << "certified      delta <= exact optimum <= " << fixed(out.certificate.upper) << " (gap "
               << fixed(out.certificate.gap, 6) << ", " << out.certificate.evaluations << " bound evaluations"
               << (out.certificate.budget_spent ? ", budget spent" : "") << ")\n";
   }

@@ -45,6 +45,7 @@ PairRun run_pair(const std::string& scenario_file, const Scenario& sc, Formulati
   options.t_comm = sc.t_comm;
   options.max_obstacles = std::max<int>(1, static_cast<int>(sc.obstacles.size()));
   options.exact = plan.exact;
+  options.criterion = plan.criterion;
 
   std::unique_ptr<SafetyCycle> cycle;
   try {
@@ -66,6 +67,7 @@ PairRun run_pair(const std::string& scenario_file, const Scenario& sc, Formulati
   PairRun run;
   run.formulation = formulation;
   run.capsule_rule = capsule_rule;
+  run.criterion = plan.criterion;
   run.solver = std::string(solver.name());
   run.has_obstacles = !sc.obstacles.empty();
   CycleOutput& out = run.out;
@@ -102,6 +104,7 @@ nlohmann::ordered_json result_json(const PairRun& run) {
   j["formulation"] = std::string(to_string(run.formulation));
   j["solver"] = run.solver;
   j["capsule_rule"] = std::string(to_string(run.capsule_rule));
+  if (run.criterion == Criterion::Exact) j["criterion"] = "exact";
   j["status"] = std::string(to_string(run.out.status));
   j["delta"] = run.out.delta;
   nlohmann::ordered_json qdot = nlohmann::ordered_json::array();

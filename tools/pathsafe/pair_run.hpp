@@ -26,6 +26,7 @@ struct RunPlan {
   int min_repeats = 1;
   double budget_s = 0.0;  ///< [s]
   CertifiedExactOptions exact;  ///< the certified `exact` law's tolerance and budget
+  Criterion criterion = Criterion::Rows;  ///< eq11, eq12: rows or the exact criterion
 };
 
 /// The row that set δ (SPEC §4 `binding`).
@@ -40,6 +41,7 @@ struct PairRun {
   Formulation formulation = Formulation::Eq14;
   CapsuleRule capsule_rule = CapsuleRule::Nearest;
   std::string solver;               ///< Solver::name()
+  Criterion criterion = Criterion::Rows;
   CycleOutput out;                  ///< the last timed cycle
   std::optional<Binding> binding;   ///< of `out`, when a row set δ
   bool has_obstacles = false;
