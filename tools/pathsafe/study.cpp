@@ -17,7 +17,8 @@
 //    Once with K ε and once with ε = 0 (no desired pose: then q̇ = δ q̇_nom is feasible for
 //    eq11 whenever q̇_nom is within the limits, so eq11 ≥ eq14 there). eq11 by glpk-simplex
 //    (the reference) when built, else native; every eq11 answer is also computed by native
-//    and the disagreements counted.
+//    and the disagreements counted. On the same states, eq11 (native) under the `sound` rows and
+//    under the exact criterion (CycleOptions::criterion): what eq. (2) itself gains over the rows.
 
 #include <algorithm>
 #include <cmath>
@@ -72,10 +73,11 @@ struct Spread {
 
 /// One cycle of `formulation` on a fresh SafetyCycle (allocates; the study is not timed).
 CycleOutput run_cycle(const Robot& robot, Formulation formulation, CapsuleRule rule, Solver& solver,
-                      const CycleInput& input) {
+                      const CycleInput& input, Criterion criterion = Criterion::Rows) {
   CycleOptions options;
   options.formulation = formulation;
   options.capsule_rule = rule;
+  options.criterion = criterion;
   options.max_obstacles = std::max(1, input.obstacle_count);
   SafetyCycle cycle(robot, options, solver);
   CycleOutput out;
@@ -213,6 +215,9 @@ struct Redundancy {
   int higher = 0, lower = 0;
   int eq11_stops = 0, eq14_stops = 0;
   int cross_check_differs = 0;  ///< eq11 by native differs from the main solver (status or δ)
+  Spread eq11_sound, eq11_exact;  ///< eq11 (native) under the `sound` rows and the exact criterion
+  Spread exact_gap;               ///< the exact criterion's certified gap (solved states)
+  int exact_closed = 0;           ///< states whose gap closed within the tolerance
 };
 
 Redundancy measure_redundancy(const StudyOptions& o, const Robot& robot, TaskSpace space, bool feedback,
@@ -257,6 +262,15 @@ Redundancy measure_redundancy(const StudyOptions& o, const Robot& robot, TaskSpa
     const CycleOutput s14 = run_cycle(robot, Formulation::Eq14, CapsuleRule::Nearest, *eq14, in);
     const CycleOutput c11 = run_cycle(robot, Formulation::Eq11, CapsuleRule::Nearest, *cross_check, in);
     if (c11.status != s11.status || std::abs(c11.delta - s11.delta) > kSameDelta) ++r.cross_check_differs;
+    const CycleOutput sound11 = run_cycle(robot, Formulation::Eq11, CapsuleRule::Sound, *cross_check, in);
+    const CycleOutput exact11 =
+        run_cycle(robot, Formulation::Eq11, CapsuleRule::Sound, *cross_check, in, Criterion::Exact);
+    r.eq11_sound.add(sound11.delta);
+    r.eq11_exact.add(exact11.delta);
+    if (exact11.status == Status::Optimal) {
+      r.exact_gap.add(exact11.certificate.gap);
+      if (!exact11.certificate.budget_spent) ++r.exact_closed;
+    }
     if (s11.status != Status::Optimal) ++r.eq11_stops;
     if (s14.status != Status::Optimal) ++r.eq14_stops;
     r.eq11.add(s11.delta);
@@ -383,7 +397,12 @@ int run_study(const StudyOptions& o) {
                      {"eq11_higher", r.higher},
                      {"eq11_lower", r.lower},
                      {"eq11_stops", r.eq11_stops},
-                     {"eq14_stops", r.eq14_stops}});
+                     {"eq14_stops", r.eq14_stops},
+                     {"exact_criterion", {{"solver", "native"},
+                                          {"mean_delta_eq11_sound", r.eq11_sound.mean()},
+                                          {"mean_delta_eq11_exact", r.eq11_exact.mean()},
+                                          {"gap", spread_json(r.exact_gap)},
+                                          {"gap_closed", r.exact_closed}}}});
     j["redundancy"] = red;
     std::cout << j.dump() << '\n';
     return kExitOk;
@@ -416,7 +435,10 @@ int run_study(const StudyOptions& o) {
               << fixed(r.eq11.mean()) << ", eq14 " << fixed(r.eq14.mean()) << ", gain " << fixed(r.gain.mean())
               << "; eq11 higher in " << percent(r.higher, r.states) << ", lower in " << percent(r.lower, r.states)
               << "; stops eq11 " << r.eq11_stops << ", eq14 " << r.eq14_stops << "; eq11 by native differs in "
-              << r.cross_check_differs << "\n";
+              << r.cross_check_differs << "\n"
+              << "    exact criterion (native, sound capsules): mean delta eq11 rows " << fixed(r.eq11_sound.mean())
+              << ", eq11 exact " << fixed(r.eq11_exact.mean()) << "; certified gap mean " << fixed(r.exact_gap.mean())
+              << ", worst " << fixed(r.exact_gap.worst) << ", closed in " << r.exact_closed << "\n";
   return kExitOk;
 }
 
