@@ -72,6 +72,7 @@ bool measure_cycle(const StateSequence& seq, int capsules, const CaseSpec& spec,
   CycleOptions options;
   options.formulation = spec.formulation;
   options.capsule_rule = spec.capsule_rule;
+  options.criterion = spec.criterion;
   options.max_obstacles = std::max(capsules, 1);
   SafetyCycle cycle(seq.robot, options, *solver);
 

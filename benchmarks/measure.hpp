@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "pathsafe/constraints.hpp"
+#include "pathsafe/exact_rows.hpp"
 #include "pathsafe/formulation.hpp"
 #include "pathsafe/status.hpp"
 #include "statistics.hpp"
@@ -37,6 +38,11 @@ struct CaseSpec {
   CapsuleRule capsule_rule = CapsuleRule::Nearest;
   std::string solver;
   TaskKind task = TaskKind::Joint;
+  Criterion criterion = Criterion::Rows;  ///< eq11, eq12: the rows or the exact criterion
+  /// "eq11", or "eq11-exact" under the exact criterion.
+  std::string label() const {
+    return std::string(to_string(formulation)) + (criterion == Criterion::Exact ? "-exact" : "");
+  }
 };
 
 struct CaseResult {

@@ -154,6 +154,14 @@ int run_benchmark(const Options& opt) {
   // eq12 needs a square J: the 7-DOF arm gives `singular` by design (SPEC §2), not timed.
   measure_all(iiwa, {Formulation::Eq14, Formulation::Eq11, Formulation::Exact}, TaskKind::Pose, solvers,
               run.main_budget, run.results);
+  // eq. 11 under the exact criterion (exact_rows.hpp), native: the redundant tasks.
+  for (const auto& [seq, task] : {std::pair{&irb140, TaskKind::Position}, std::pair{&iiwa, TaskKind::Pose}}) {
+    CaseResult r;
+    const CaseSpec spec{Formulation::Eq11, CapsuleRule::Sound, "native", task, Criterion::Exact};
+    if (std::find(solvers.begin(), solvers.end(), "native") != solvers.end() &&
+        measure_cycle(*seq, kOperatorCapsules, spec, run.main_budget, r))
+      run.results.push_back(std::move(r));
+  }
   for (const StateSequence* seq : {&irb140, &iiwa}) {
     run.kernel_floors.push_back(
         KernelFloor{seq->robot_label, seq->robot.dof(), kOperatorCapsules, measure_kernel_floor(*seq, kOperatorCapsules, run.main_budget)});

@@ -39,7 +39,8 @@ nlohmann::json optional_json(const std::optional<T>& v) {
 const CaseResult* reference_case(const std::vector<CaseResult>& results, const CaseResult& r) {
   for (const CaseResult& c : results)
     if (c.spec.solver == "glpk-simplex" && c.robot == r.robot && c.task == r.task && c.capsules == r.capsules &&
-        c.spec.formulation == r.spec.formulation && c.spec.capsule_rule == r.spec.capsule_rule)
+        c.spec.formulation == r.spec.formulation && c.spec.capsule_rule == r.spec.capsule_rule &&
+        c.spec.criterion == r.spec.criterion)
       return &c;
   return nullptr;
 }
@@ -70,7 +71,7 @@ void print_machine(std::ostream& out, const Run& run) {
 }
 
 void print_results(std::ostream& out, const std::vector<CaseResult>& results) {
-  out << pad("robot", 8) << pad("task", 9) << pad("caps", 4, true) << pad("form", 5) << pad("solver", 13)
+  out << pad("robot", 8) << pad("task", 9) << pad("caps", 4, true) << pad("form", 11) << pad("solver", 13)
       << pad("median", 8, true) << pad("p99", 8, true) << pad("max", 8, true) << pad("p99/4ms", 8, true)
       << pad("allocs", 7, true) << pad("optimal", 8, true) << pad("n", 5, true) << pad("vs glpk", 8, true)
       << "\n";
@@ -85,7 +86,7 @@ void print_results(std::ostream& out, const std::vector<CaseResult>& results) {
     }
     const double optimal = r.time.samples > 0 ? 100.0 * r.optimal / r.time.samples : 0.0;
     out << pad(r.robot, 8) << pad(to_string(r.task), 9) << pad(std::to_string(r.capsules), 4, true)
-        << pad(std::string(to_string(r.spec.formulation)), 5) << pad(r.spec.solver, 13)
+        << pad(r.spec.label(), 11) << pad(r.spec.solver, 13)
         << pad(micros(r.time.median), 8, true) << pad(micros(r.time.p99), 8, true) << pad(micros(r.time.max), 8, true)
         << pad(fixed(100.0 * r.time.p99 / kBudgetUs, 2) + "%", 8, true) << pad(fixed(r.allocations_per_cycle, 1), 7, true)
         << pad(fixed(optimal, 0) + "%", 8, true) << pad(std::to_string(r.time.samples), 5, true) << pad(diff, 8, true)
@@ -93,7 +94,7 @@ void print_results(std::ostream& out, const std::vector<CaseResult>& results) {
   }
   for (const CaseResult& r : results) {
     if (r.bound_evaluations.samples == 0) continue;
-    out << "  certified " << to_string(r.spec.formulation) << " " << r.spec.solver << " " << r.robot << ", "
+    out << "  certified " << r.spec.label() << " " << r.spec.solver << " " << r.robot << ", "
         << r.capsules << " capsules: bound evaluations per cycle median " << fixed(r.bound_evaluations.median, 0)
         << ", p99 " << fixed(r.bound_evaluations.p99, 0) << ", max " << fixed(r.bound_evaluations.max, 0) << "; "
         << r.budget_spent << " of " << r.bound_evaluations.samples << " cycles ended by the budget\n";
@@ -190,6 +191,7 @@ nlohmann::json to_json(const Run& run) {
                {"delta", diff->delta},
                {"delta_glpk_simplex", diff->delta_reference}};
     results.push_back({{"formulation", to_string(r.spec.formulation)},
+                       {"criterion", to_string(r.spec.criterion)},
                        {"solver", r.spec.solver},
                        {"robot", r.robot},
                        {"dof", r.dof},

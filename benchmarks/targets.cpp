@@ -13,7 +13,8 @@ const CaseResult* find(const std::vector<CaseResult>& results, const std::string
                        const std::string& solver) {
   for (const CaseResult& r : results)
     if (r.robot == robot && r.task == task && r.spec.formulation == f && r.spec.solver == solver &&
-        r.spec.capsule_rule == CapsuleRule::Nearest && r.capsules == kOperatorCapsules)
+        r.spec.capsule_rule == CapsuleRule::Nearest && r.spec.criterion == Criterion::Rows &&
+        r.capsules == kOperatorCapsules)
       return &r;
   return nullptr;
 }
@@ -114,16 +115,27 @@ std::vector<Target> evaluate_targets(const std::vector<CaseResult>& results, con
       out.push_back(t);
     }
   }
-  {
+  for (const auto& [robot, task] : {std::pair{"irb140", TaskKind::Position}, std::pair{"iiwa14", TaskKind::Pose}}) {
     Target t;
-    t.name = "eq11 with the exact criterion vs kernel floor (median)";
-    t.measured_as = "median(native eq11 --criterion exact) / median(kernel floor)";
+    t.name = std::string("eq11 under the exact criterion (native) vs kernel floor, ") + robot + " " + to_string(task);
+    t.measured_as = "median(native eq11-exact cycle) / median(kernel floor)";
     t.comparison = "<=";
     t.required = 5.0;
-    t.detail = "not measured: eq. 11 with the exact criterion is not built yet";
+    const CaseResult* c = nullptr;
+    for (const CaseResult& r : results)
+      if (r.robot == robot && r.task == task && r.spec.formulation == Formulation::Eq11 &&
+          r.spec.criterion == Criterion::Exact && r.spec.solver == "native")
+        c = &r;
+    if (c != nullptr && c->kernel_floor_us > 0.0) {
+      t.measured = c->time.median / c->kernel_floor_us;
+      t.pass = t.measured <= t.required;
+      t.detail = format("%.2f us vs floor %.2f us; solves per cycle median %.0f, p99 %.0f", c->time.median,
+                        c->kernel_floor_us, c->bound_evaluations.median, c->bound_evaluations.p99);
+    } else {
+      t.detail = "not measured in this build";
+    }
     out.push_back(t);
   }
-
   {
     Target t;
     t.name = "heap allocations per cycle, closed-form and native (every case)";
