@@ -18,13 +18,6 @@ constexpr double kAbsoluteGap = 1e-12;
 // through their ℓ1 bound, so that the row stays a relaxation.
 const double kL1Relaxation = 1.0 / std::sqrt(3.0);
 
-void stop(Solution& out, int n, Status status, const char* reason) noexcept {
-  out.status = status;
-  out.delta = 0.0;
-  out.qdot.setZero(n);
-  out.reason = reason;
-}
-
 }  // namespace
 
 void assemble_piece_rows(const Kinematics& kin, const BrakingTimes& tb, const Obstacle* obstacles,
@@ -100,11 +93,11 @@ void ExactRefinement::solve(Problem problem, Solver& solver, const CertifiedExac
     for (int o = 0; o < problem.obstacle_count; ++o) {
       double s = 0.0;
       if (link_penetrates(kin.point[i - 1], kin.point[i], problem.obstacles[o], s)) {
-        stop(out, n, Status::Infeasible, "an obstacle penetrates a link: eq. (2) fails at delta = 0");
+        out.stop(n, Status::Infeasible, "an obstacle penetrates a link: eq. (2) fails at delta = 0");
         return;
       }
       if (count_ >= static_cast<int>(pieces_.size())) {
-        stop(out, n, Status::Failed, "more link-obstacle pairs than the refinement holds");
+        out.stop(n, Status::Failed, "more link-obstacle pairs than the refinement holds");
         return;
       }
       const double u1 = problem.obstacles[o].is_point() ? 0.0 : 1.0;

@@ -56,6 +56,14 @@ struct Solution {
   int binding_row = -1;      ///< the row that limits δ, −1 if none (δ = 1) or unknown
   const char* reason = "";   ///< static string; non-empty when the status is not optimal
   Certificate certificate;   ///< set by a certified `exact` solve
+
+  /// A stop (SPEC §2, fail-safe): δ = 0, q̇ = 0 (`dof` entries), the status and its static reason.
+  void stop(int dof, Status why, const char* text) noexcept {
+    status = why;
+    delta = 0.0;
+    qdot.setZero(dof);
+    reason = text;
+  }
 };
 
 class Solver {

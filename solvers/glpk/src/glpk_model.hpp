@@ -138,11 +138,8 @@ void run_simplex(Model& model, const glp_smcp& parm, double tolerance, int n, So
 
 /// A stop: δ = 0, q̇ = 0 (size n), the status and its static reason.
 inline void stop(Solution& out, int n, Status status, const char* reason) noexcept {
-  out.status = status;
-  out.delta = 0.0;
-  out.qdot.setZero(n);
+  out.stop(n, status, reason);
   out.binding_row = -1;
-  out.reason = reason;
 }
 
 /// Sets the bounds of a column or row from [lo, hi] (±inf allowed) with GLPK's type codes.

@@ -111,13 +111,6 @@ struct Signature {
   }
 };
 
-void stop(Solution& out, int n, Status status, const char* reason) noexcept {
-  out.status = status;
-  out.delta = 0.0;
-  out.qdot.setZero(n);
-  out.reason = reason;
-}
-
 }  // namespace
 
 struct NativeSolver::Impl {
@@ -203,23 +196,23 @@ void NativeSolver::solve(const Problem& pb, Solution& out) noexcept {
   out.reason = "";
   try {
     if (pb.robot == nullptr || pb.kin == nullptr || pb.rows == nullptr || pb.kin->dof != n) {
-      stop(out, n, Status::Failed, "native: incomplete problem");
+      out.stop(n, Status::Failed, "native: incomplete problem");
       return;
     }
     if (s.dof != n || pb.rows->size() > s.max_rows) {
-      stop(out, n, Status::Failed, "native: not prepared for this robot or row count");
+      out.stop(n, Status::Failed, "native: not prepared for this robot or row count");
       return;
     }
     switch (pb.formulation) {
       case Formulation::Eq14: {
         if (pb.qdot_nom == nullptr || pb.v_nom == nullptr || pb.qdot_nom->size() != n) {
-          stop(out, n, Status::Failed, "native: eq14 needs the nominal joint velocity");
+          out.stop(n, Status::Failed, "native: eq14 needs the nominal joint velocity");
           return;
         }
         const OneVariableLp::Result r = solve_eq14(*pb.rows, *pb.v_nom);
         out.binding_row = r.binding;
         if (r.status != Status::Optimal) {
-          stop(out, n, r.status, r.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
+          out.stop(n, r.status, r.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
                                                                   : "non-finite row coefficients");
           return;
         }
@@ -230,11 +223,11 @@ void NativeSolver::solve(const Problem& pb, Solution& out) noexcept {
       }
       case Formulation::Eq12: {
         if (pb.J == nullptr || pb.xdot == nullptr || pb.feedback == nullptr) {
-          stop(out, n, Status::Failed, "native: eq12 needs J, x' and K eps");
+          out.stop(n, Status::Failed, "native: eq12 needs J, x' and K eps");
           return;
         }
         if (eq12_line(*pb.J, *pb.xdot, *pb.feedback, s.u, s.w) != Status::Optimal) {
-          stop(out, n, Status::Singular, "J is not square or is singular (smallest singular value below 1e-6)");
+          out.stop(n, Status::Singular, "J is not square or is singular (smallest singular value below 1e-6)");
           return;
         }
         point_velocities(*pb.kin, s.u, s.v_u);
@@ -242,7 +235,7 @@ void NativeSolver::solve(const Problem& pb, Solution& out) noexcept {
         const OneVariableLp::Result r = solve_eq12(*pb.rows, s.v_u, s.v_w);
         out.binding_row = r.binding;
         if (r.status != Status::Optimal) {
-          stop(out, n, r.status, r.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
+          out.stop(n, r.status, r.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
                                                                   : "non-finite row coefficients");
           return;
         }
@@ -254,14 +247,14 @@ void NativeSolver::solve(const Problem& pb, Solution& out) noexcept {
       case Formulation::Exact: {
         if (pb.qdot_nom == nullptr || pb.v_nom == nullptr || pb.braking_times == nullptr ||
             pb.qdot_nom->size() != n || (pb.obstacle_count > 0 && pb.obstacles == nullptr)) {
-          stop(out, n, Status::Failed, "native: exact needs q'_nom, braking times and obstacles");
+          out.stop(n, Status::Failed, "native: exact needs q'_nom, braking times and obstacles");
           return;
         }
         const CertifiedExactResult r = s.certified.solve(*pb.kin, *pb.v_nom, *pb.braking_times, pb.obstacles,
                                                          pb.obstacle_count, pb.exact);
         out.certificate = Certificate{true, r.upper, r.gap, r.evaluations, r.budget_spent};
         if (r.status != Status::Optimal || !std::isfinite(r.delta)) {
-          stop(out, n, r.status == Status::Optimal ? Status::Failed : r.status,
+          out.stop(n, r.status == Status::Optimal ? Status::Failed : r.status,
                r.status == Status::Infeasible ? "an obstacle penetrates a link: eq. (2) fails at delta = 0"
                                               : "native: exact solve failed");
           return;
@@ -275,9 +268,9 @@ void NativeSolver::solve(const Problem& pb, Solution& out) noexcept {
         s.solve_eq11(pb, out);
         return;
     }
-    stop(out, n, Status::Failed, "native: unknown formulation");
+    out.stop(n, Status::Failed, "native: unknown formulation");
   } catch (...) {
-    stop(out, n, Status::Failed, "native: internal error");
+    out.stop(n, Status::Failed, "native: internal error");
   }
 }
 
@@ -391,7 +384,7 @@ void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
   const Kinematics& kin = *pb.kin;
   const int n = kin.dof;
   if (pb.J == nullptr || pb.xdot == nullptr || pb.feedback == nullptr) {
-    stop(out, n, Status::Failed, "native: eq11 needs J, x' and K eps");
+    out.stop(n, Status::Failed, "native: eq11 needs J, x' and K eps");
     return;
   }
   const TaskJacobian& J = *pb.J;
@@ -399,11 +392,11 @@ void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
   const TaskVector& fb = *pb.feedback;
   const int mt = static_cast<int>(J.rows());
   if (J.cols() != n || xdot.size() != mt || fb.size() != mt || mt < 1) {
-    stop(out, n, Status::Failed, "native: task sizes do not match the robot");
+    out.stop(n, Status::Failed, "native: task sizes do not match the robot");
     return;
   }
   if (!J.allFinite() || !xdot.allFinite() || !fb.allFinite()) {
-    stop(out, n, Status::Failed, "native: non-finite task");
+    out.stop(n, Status::Failed, "native: non-finite task");
     return;
   }
 
@@ -443,7 +436,7 @@ void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
       }
     }
     if (empty) {
-      stop(out, n, Status::Infeasible, "task equality J qdot = delta x' + K eps has no solution (J rank-deficient)");
+      out.stop(n, Status::Infeasible, "task equality J qdot = delta x' + K eps has no solution (J rank-deficient)");
       return;
     }
   }
@@ -461,7 +454,7 @@ void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
   int limited = 0;
   const int m = build_rows(pb, d, lo, hi, rank, rank, k, limited);
   if (m < 0) {
-    stop(out, n, Status::Failed, "native: more norm-term link points than the LP holds");
+    out.stop(n, Status::Failed, "native: more norm-term link points than the LP holds");
     return;
   }
   stats.lp_rows = m;
@@ -488,7 +481,7 @@ void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
     const OneVariableLp::Result res = lp1.solve();
     out.binding_row = res.binding;
     if (res.status != Status::Optimal) {
-      stop(out, n, res.status, res.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
+      out.stop(n, res.status, res.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
                                                                 : "non-finite row coefficients");
       return;
     }
@@ -502,7 +495,7 @@ void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
       if (lp.cone_w[i] > 0.0) constant += lp.cone_w[i] * lp.V.block(3 * lp.cone_pt[i], d, 3, 1).lpNorm<1>();
       if (constant > kZeroRowSlack * (1.0 + std::abs(lp.h[i]))) {
         out.binding_row = source[i];
-        stop(out, n, Status::Infeasible, "a row that no joint velocity changes is violated (K eps)");
+        out.stop(n, Status::Infeasible, "a row that no joint velocity changes is violated (K eps)");
         return;
       }
       lp.scale[i] = 0.0;
@@ -524,9 +517,9 @@ void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
       have_basis = false;
       if (res.status == LpStatus::Infeasible) {
         out.binding_row = res.infeasible_row >= 0 ? source[res.infeasible_row] : -1;
-        stop(out, n, Status::Infeasible, "no delta in [0, 1] and joint velocity satisfy the rows (eq. 11)");
+        out.stop(n, Status::Infeasible, "no delta in [0, 1] and joint velocity satisfy the rows (eq. 11)");
       } else {
-        stop(out, n, Status::Failed, res.reason);
+        out.stop(n, Status::Failed, res.reason);
       }
       return;
     }
@@ -562,26 +555,26 @@ bool NativeSolver::Impl::check_answer(const Problem& pb, int d, Solution& out) n
   out.qdot.noalias() = Mq.leftCols(d) * y.head(d);
   out.qdot += Mq.col(d);
   if (!out.qdot.allFinite() || !std::isfinite(y[0])) {
-    stop(out, n, Status::Failed, "native: non-finite answer");
+    out.stop(n, Status::Failed, "native: non-finite answer");
     return false;
   }
   point_velocities(kin, out.qdot, v_check);
   for (const ConstraintRow& row : *pb.rows) {
     if (!(row.lhs(v_check) - row.f <= kRowCheckTolerance)) {
-      stop(out, n, Status::Failed, "native: answer violates a safety row beyond 1e-9 m^2 (ill-conditioned)");
+      out.stop(n, Status::Failed, "native: answer violates a safety row beyond 1e-9 m^2 (ill-conditioned)");
       return false;
     }
   }
   for (int j = 0; j < n; ++j) {
     const auto& limit = pb.robot->joints[static_cast<size_t>(j)].qdot_max;
     if (limit && !(std::abs(out.qdot[j]) - *limit <= kSpeedCheck * (1.0 + *limit))) {
-      stop(out, n, Status::Failed, "native: answer violates a joint speed limit (ill-conditioned)");
+      out.stop(n, Status::Failed, "native: answer violates a joint speed limit (ill-conditioned)");
       return false;
     }
   }
   target = y[0] * *pb.xdot + *pb.feedback;
   if (!((*pb.J * out.qdot - target).norm() <= kEqualityCheck * (1.0 + target.norm()))) {
-    stop(out, n, Status::Failed, "native: answer violates the task equality (ill-conditioned J)");
+    out.stop(n, Status::Failed, "native: answer violates the task equality (ill-conditioned J)");
     return false;
   }
   return true;

@@ -9,11 +9,8 @@ namespace pathsafe {
 namespace nlopt_backend {
 
 void stop(Solution& out, int n, Status status, const char* reason) noexcept {
-  out.status = status;
-  out.delta = 0.0;
-  out.qdot.setZero(n);
+  out.stop(n, status, reason);
   out.binding_row = -1;
-  out.reason = reason;
 }
 
 }  // namespace nlopt_backend
