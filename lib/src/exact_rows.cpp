@@ -79,39 +79,81 @@ void assemble_piece_rows(const Kinematics& kin, const BrakingTimes& tb, const Ob
 ExactRefinement::ExactRefinement(int max_pairs, int max_pieces)
     : pieces_(static_cast<size_t>(std::max({max_pairs, max_pieces, 1}))),
       row_piece_(4 * pieces_.size()),
-      relaxed_piece_(4 * pieces_.size()),
       binding_(pieces_.size()),
       relaxed_(4 * static_cast<int>(pieces_.size())) {}
 
-void ExactRefinement::solve(Problem problem, Solver& solver, const CertifiedExactOptions& options,
-                            ConstraintSet& rows, Solution& out) noexcept {
+bool ExactRefinement::seed(const Problem& problem, Solution& out) noexcept {
   const Kinematics& kin = *problem.kin;
-  const int n = kin.dof;
-  out.certificate = Certificate{};
   count_ = 0;
   for (int i = 1; i <= kin.link_count(); ++i) {
     for (int o = 0; o < problem.obstacle_count; ++o) {
       double s = 0.0;
       if (link_penetrates(kin.point[i - 1], kin.point[i], problem.obstacles[o], s)) {
-        out.stop(n, Status::Infeasible, "an obstacle penetrates a link: eq. (2) fails at delta = 0");
-        return;
+        out.stop(kin.dof, Status::Infeasible, "an obstacle penetrates a link: eq. (2) fails at delta = 0");
+        return false;
       }
       if (count_ >= static_cast<int>(pieces_.size())) {
-        out.stop(n, Status::Failed, "more link-obstacle pairs than the refinement holds");
-        return;
+        out.stop(kin.dof, Status::Failed, "more link-obstacle pairs than the refinement holds");
+        return false;
       }
       const double u1 = problem.obstacles[o].is_point() ? 0.0 : 1.0;
       pieces_[static_cast<size_t>(count_++)] = ExactPiece{i, o, 0.0, 1.0, 0.0, u1};
     }
   }
-  const bool exact_norms = solver.exact_norm_rows(problem.formulation);
-  const double cone_scale = exact_norms ? 1.0 : kL1Relaxation;
+  return true;
+}
+
+int ExactRefinement::mark(const Kinematics& kin, const ConstraintSet& rows, const JointVector& qdot, bool l1,
+                          double slack, int also_row) noexcept {
+  point_velocities(kin, qdot, v_);
+  int marked = 0;
+  for (int k = 0; k < rows.size(); ++k) {
+    // The row as the backend solved it: its norm term, or that term's ℓ1 bound.
+    const ConstraintRow& row = rows[k];
+    const Vector3& v_a = v_[static_cast<size_t>(row.link - 1)];
+    const Vector3& v_b = v_[static_cast<size_t>(row.link)];
+    const Vector3 v_e = row.cone_velocity(v_a, v_b);
+    const double norm = l1 ? v_e.lpNorm<1>() : v_e.norm();
+    const double lhs = row.linear(v_a, v_b) + (row.has_cone() ? row.cone_weight * norm : 0.0);
+    if (k == also_row || lhs - row.f > -slack * (1.0 + std::abs(row.f))) {
+      char& b = binding_[static_cast<size_t>(row_piece_[static_cast<size_t>(k)])];
+      marked += b == 0;
+      b = 1;
+    }
+  }
+  return marked;
+}
+
+void ExactRefinement::split_marked(const Kinematics& kin, const Obstacle* obstacles) noexcept {
+  const int before = count_;
+  for (int p = 0; p < before && count_ < static_cast<int>(pieces_.size()); ++p) {
+    if (!binding_[static_cast<size_t>(p)]) continue;
+    ExactPiece& piece = pieces_[static_cast<size_t>(p)];
+    const Obstacle& ob = obstacles[piece.obstacle];
+    const double link_length = (piece.s1 - piece.s0) * (kin.point[piece.link] - kin.point[piece.link - 1]).norm();
+    const double axis_length = (piece.u1 - piece.u0) * (ob.c1 - ob.c0).norm();
+    ExactPiece other = piece;
+    if (link_length >= axis_length) {
+      piece.s1 = other.s0 = 0.5 * (piece.s0 + piece.s1);
+    } else {
+      piece.u1 = other.u0 = 0.5 * (piece.u0 + piece.u1);
+    }
+    pieces_[static_cast<size_t>(count_++)] = other;
+  }
+}
+
+void ExactRefinement::solve(Problem problem, Solver& solver, const CertifiedExactOptions& options,
+                            ConstraintSet& rows, Solution& out) noexcept {
+  const Kinematics& kin = *problem.kin;
+  const BrakingTimes& tb = *problem.braking_times;
+  out.certificate = Certificate{};
+  if (!seed(problem, out)) return;
+  const bool l1 = !solver.exact_norm_rows(problem.formulation);
   Certificate& cert = out.certificate;
   cert.present = true;
   double upper = 1.0;
   for (int round = 0;; ++round) {
-    assemble_piece_rows(kin, *problem.braking_times, problem.obstacles, pieces_.data(), count_, false, 1.0, rows,
-                        row_piece_.data());
+    assemble_piece_rows(kin, tb, problem.obstacles, pieces_.data(), count_, false, 1.0, rows, row_piece_.data());
     problem.rows = &rows;
     solver.solve(problem, out);
     ++cert.evaluations;
@@ -119,69 +161,29 @@ void ExactRefinement::solve(Problem problem, Solver& solver, const CertifiedExac
       cert = Certificate{};
       return;
     }
-    point_velocities(kin, out.qdot, v_);
     std::fill(binding_.begin(), binding_.begin() + count_, 0);
-    int binding = 0;
-    for (int k = 0; k < rows.size(); ++k) {
-      // The row as the backend solved it: its norm term, or that term's ℓ1 bound.
-      const ConstraintRow& row = rows[k];
-      const Vector3& v_a = v_[static_cast<size_t>(row.link - 1)];
-      const Vector3& v_b = v_[static_cast<size_t>(row.link)];
-      const Vector3 v_e = row.cone_velocity(v_a, v_b);
-      const double norm = exact_norms ? v_e.norm() : v_e.lpNorm<1>();
-      const double lhs = row.linear(v_a, v_b) + (row.has_cone() ? row.cone_weight * norm : 0.0);
-      if (k == out.binding_row || lhs - row.f >= -kBindingSlack * (1.0 + std::abs(row.f))) {
-        char& b = binding_[static_cast<size_t>(row_piece_[static_cast<size_t>(k)])];
-        binding += b == 0;
-        b = 1;
-      }
-    }
-    if (binding == 0) {  // no row limits δ: the answer is optimal under eq. (2) as well
-      upper = out.delta;
+    if (mark(kin, rows, out.qdot, l1, kBindingSlack, out.binding_row) == 0) {
+      upper = out.delta;  // no row limits δ: the answer is optimal under eq. (2) as well
       break;
     }
-    assemble_piece_rows(kin, *problem.braking_times, problem.obstacles, pieces_.data(), count_, true, cone_scale,
-                        relaxed_, relaxed_piece_.data());
+    assemble_piece_rows(kin, tb, problem.obstacles, pieces_.data(), count_, true, l1 ? kL1Relaxation : 1.0,
+                        relaxed_, nullptr);
     problem.rows = &relaxed_;
-    relaxed_solution_.qdot.setZero(n);
+    relaxed_solution_.qdot.setZero(kin.dof);
     solver.solve(problem, relaxed_solution_);
     ++cert.evaluations;
-    if (relaxed_solution_.status == Status::Optimal) upper = std::min(upper, relaxed_solution_.delta);
+    const bool relaxed_ok = relaxed_solution_.status == Status::Optimal;
+    if (relaxed_ok) upper = std::min(upper, relaxed_solution_.delta);
     upper = std::max(upper, out.delta);
     if (upper - out.delta <= options.tolerance * upper + kAbsoluteGap) break;
-    // The pieces that keep δ from the relaxed answer: their sufficient rows fail at its q̇.
-    if (relaxed_solution_.status == Status::Optimal) {
-      point_velocities(kin, relaxed_solution_.qdot, v_);
-      for (int k = 0; k < rows.size(); ++k) {
-        const ConstraintRow& row = rows[k];
-        if (row.lhs(v_) > row.f) {
-          char& b = binding_[static_cast<size_t>(row_piece_[static_cast<size_t>(k)])];
-          binding += b == 0;
-          b = 1;
-        }
-      }
-    }
+    // Also the pieces that keep δ from the relaxed answer: their rows fail at its q̇.
+    if (relaxed_ok) mark(kin, rows, relaxed_solution_.qdot, false, 0.0, -1);
     if (round + 1 >= kMaxRounds || cert.evaluations + 2 > options.max_evaluations ||
         count_ >= static_cast<int>(pieces_.size())) {
       cert.budget_spent = true;
       break;
     }
-    // Halve the marked pieces along their longer side (metric length), while pieces are left.
-    const int before = count_;
-    for (int p = 0; p < before && count_ < static_cast<int>(pieces_.size()); ++p) {
-      if (!binding_[static_cast<size_t>(p)]) continue;
-      ExactPiece& piece = pieces_[static_cast<size_t>(p)];
-      const Obstacle& ob = problem.obstacles[piece.obstacle];
-      const double link_length = (piece.s1 - piece.s0) * (kin.point[piece.link] - kin.point[piece.link - 1]).norm();
-      const double axis_length = (piece.u1 - piece.u0) * (ob.c1 - ob.c0).norm();
-      ExactPiece other = piece;
-      if (link_length >= axis_length) {
-        piece.s1 = other.s0 = 0.5 * (piece.s0 + piece.s1);
-      } else {
-        piece.u1 = other.u0 = 0.5 * (piece.u0 + piece.u1);
-      }
-      pieces_[static_cast<size_t>(count_++)] = other;
-    }
+    split_marked(kin, problem.obstacles);
   }
   cert.upper = upper;
   cert.gap = upper > 0.0 ? (upper - out.delta) / upper : 0.0;

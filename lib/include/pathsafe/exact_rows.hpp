@@ -12,8 +12,8 @@
 // and both programs solved again, until δ_U − δ_L ≤ tolerance · δ_U, or the rounds or the pieces
 // run out (the answer is δ_L either way, with the gap). Sized once; solve() allocates nothing and throws nothing.
 
-#include <string_view>
 #include <optional>
+#include <string_view>
 #include <vector>
 
 #include "pathsafe/solver.hpp"
@@ -38,7 +38,7 @@ struct ExactPiece {
 };
 
 /// Rows of `pieces` into `rows` (cleared first): `sufficient` rows, or the `relaxed` corner rows
-/// with the norm term scaled by `cone_scale`. `row_piece[k]` is row k's piece.
+/// with the norm term scaled by `cone_scale`. `row_piece[k]` is row k's piece (nullptr: not kept).
 void assemble_piece_rows(const Kinematics& kin, const BrakingTimes& tb, const Obstacle* obstacles,
                          const ExactPiece* pieces, int piece_count, bool relaxed, double cone_scale,
                          ConstraintSet& rows, int* row_piece) noexcept;
@@ -61,8 +61,17 @@ class ExactRefinement {
              Solution& out) noexcept;
 
  private:
+  /// One piece per link–obstacle pair; false (and a stop in `out`) on penetration.
+  bool seed(const Problem& problem, Solution& out) noexcept;
+  /// Marks the pieces of rows within `slack` (relative to 1 + |f|) of their bound or over it at
+  /// `qdot`, the norm as a backend with the ℓ1 bound takes it when `l1`, and row `also_row`.
+  int mark(const Kinematics& kin, const ConstraintSet& rows, const JointVector& qdot, bool l1, double slack,
+           int also_row) noexcept;
+  /// Halves every marked piece along its longer side (metric length) while pieces are left.
+  void split_marked(const Kinematics& kin, const Obstacle* obstacles) noexcept;
+
   std::vector<ExactPiece> pieces_;
-  std::vector<int> row_piece_, relaxed_piece_;
+  std::vector<int> row_piece_;  ///< the piece of each sufficient row
   std::vector<char> binding_;
   ConstraintSet relaxed_;
   Solution relaxed_solution_;
