@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "golden_section.hpp"
 #include "pathsafe/tolerances.hpp"
 
 namespace pathsafe {
@@ -58,19 +59,9 @@ RowInterval convex_row_interval(double alpha, double beta, double c, const Vecto
     return out;
   }
   // Both ends infeasible: feasible only around the minimum of the convex g (golden section).
-  constexpr double kInvPhi = 0.6180339887498949;
-  double lo = 0.0, hi = 1.0;
-  double x1 = hi - kInvPhi * (hi - lo), x2 = lo + kInvPhi * (hi - lo);
-  double g_1 = g(x1), g_2 = g(x2);
-  for (int k = 0; k < 90 && g_1 > 0.0 && g_2 > 0.0; ++k) {
-    if (g_1 < g_2) {
-      hi = x2; x2 = x1; g_2 = g_1;
-      x1 = hi - kInvPhi * (hi - lo); g_1 = g(x1);
-    } else {
-      lo = x1; x1 = x2; g_1 = g_2;
-      x2 = lo + kInvPhi * (hi - lo); g_2 = g(x2);
-    }
-  }
+  const detail::GoldenPair m =
+      detail::golden_section(g, 0.0, 1.0, 90, [](double g1, double g2) { return !(g1 > 0.0 && g2 > 0.0); });
+  const double x1 = m.x1, g_1 = m.f1, x2 = m.x2, g_2 = m.f2;
   double inside;
   if (g_1 <= 0.0) inside = x1;
   else if (g_2 <= 0.0) inside = x2;

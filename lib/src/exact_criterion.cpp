@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "golden_section.hpp"
 #include "pathsafe/geometry.hpp"
 
 namespace pathsafe {
@@ -34,22 +35,11 @@ ExactMargin pair_margin(const Vector3& r_a, const Vector3& r_b, const Vector3& v
       best = k;
     }
   }
-  double lo = std::max(0.0, (best - 1) * h), hi = std::min(1.0, (best + 1) * h);
   double best_s = best * h;
-  constexpr double kInvPhi = 0.6180339887498949;
-  double x1 = hi - kInvPhi * (hi - lo), x2 = lo + kInvPhi * (hi - lo);
-  double m1 = mu(x1), m2 = mu(x2);
-  for (int it = 0; it < 40; ++it) {
-    if (m1 < m2) {
-      hi = x2; x2 = x1; m2 = m1;
-      x1 = hi - kInvPhi * (hi - lo); m1 = mu(x1);
-    } else {
-      lo = x1; x1 = x2; m1 = m2;
-      x2 = lo + kInvPhi * (hi - lo); m2 = mu(x2);
-    }
-  }
-  if (m1 < best_mu) { best_mu = m1; best_s = x1; }
-  if (m2 < best_mu) { best_mu = m2; best_s = x2; }
+  const detail::GoldenPair g =
+      detail::golden_section(mu, std::max(0.0, (best - 1) * h), std::min(1.0, (best + 1) * h), 40);
+  if (g.f1 < best_mu) { best_mu = g.f1; best_s = g.x1; }
+  if (g.f2 < best_mu) { best_mu = g.f2; best_s = g.x2; }
   return ExactMargin{best_mu, 0, -1, best_s};
 }
 

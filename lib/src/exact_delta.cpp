@@ -2,6 +2,7 @@
 #include <cmath>
 #include <limits>
 
+#include "golden_section.hpp"
 #include "pathsafe/exact_criterion.hpp"
 #include "pathsafe/geometry.hpp"
 #include "pathsafe/tolerances.hpp"
@@ -96,16 +97,10 @@ ExactDelta solve_exact(const Kinematics& kin, const PointVelocities& v, const Br
         if (k <= samples && cur < pair_best) { pair_best = cur; pair_s = k * h; }
         // A local minimum of the samples at k−1: refine inside [(k−2) h, k h].
         if (prev < kInf && prev <= prev2 && prev <= cur) {
-          double lo = std::max(0.0, (k - 2) * h), hi = std::min(1.0, k * h);
-          constexpr double kInvPhi = 0.6180339887498949;
-          double x1 = hi - kInvPhi * (hi - lo), x2 = lo + kInvPhi * (hi - lo);
-          double f1 = phi(x1), f2 = phi(x2);
-          for (int it = 0; it < 50; ++it) {
-            if (f1 < f2) { hi = x2; x2 = x1; f2 = f1; x1 = hi - kInvPhi * (hi - lo); f1 = phi(x1); }
-            else { lo = x1; x1 = x2; f1 = f2; x2 = lo + kInvPhi * (hi - lo); f2 = phi(x2); }
-          }
-          if (f1 < pair_best) { pair_best = f1; pair_s = x1; }
-          if (f2 < pair_best) { pair_best = f2; pair_s = x2; }
+          const detail::GoldenPair g =
+              detail::golden_section(phi, std::max(0.0, (k - 2) * h), std::min(1.0, k * h), 50);
+          if (g.f1 < pair_best) { pair_best = g.f1; pair_s = g.x1; }
+          if (g.f2 < pair_best) { pair_best = g.f2; pair_s = g.x2; }
         }
         prev2 = prev;
         prev = cur;
