@@ -103,6 +103,7 @@ if(TARGET pathsafe_core)
 endif()
 
 pathsafe_add_subdirectory_if_present(solvers)
+pathsafe_add_subdirectory_if_present(pc)
 pathsafe_add_subdirectory_if_present(sim)
 pathsafe_add_subdirectory_if_present(bridge)
 if(PATHSAFE_BUILD_TOOLS)
@@ -153,7 +154,7 @@ set(PATHSAFE_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/pathsafe")
 # The exported libraries: the core, the backends, and whatever pathsafe_add_library() made.
 get_property(PATHSAFE_EXPORT_TARGETS GLOBAL PROPERTY PATHSAFE_EXPORT_TARGETS)
 foreach(target pathsafe_core pathsafe_closed_form pathsafe_glpk pathsafe_ipopt
-               pathsafe_nlopt pathsafe_native pathsafe_sim)
+               pathsafe_nlopt pathsafe_native pathsafe_pc pathsafe_sim)
   if(TARGET ${target})
     list(APPEND PATHSAFE_EXPORT_TARGETS ${target})
   endif()

@@ -10,7 +10,7 @@
 #include "pathsafe/sim/case_study_path.hpp"
 #include "pathsafe/sim/joint_path.hpp"
 #include "pathsafe/sim/operator.hpp"
-#include "pathsafe/sim/skeleton.hpp"
+#include "pathsafe/pc/skeleton.hpp"
 
 namespace pathsafe::bench {
 
@@ -69,8 +69,8 @@ StateSequence case_study_sequence(const SequenceOptions& options) {
   const sim::JointPath path = sim::make_joint_path(cs);
   const sim::CellLayout cell;
   const sim::OperatorParameters person;
-  const sim::SkeletonTrajectory operator_motion = sim::animate(person, cell, sim::scripted_operator_keys(cell));
-  const sim::BodyModel body = sim::default_body();
+  const pc::SkeletonTrajectory operator_motion = sim::animate(person, cell, sim::scripted_operator_keys(cell));
+  const pc::BodyModel body = pc::default_body();
   const Robot& robot = path.robot();
   const int n = robot.dof();
 
@@ -79,7 +79,7 @@ StateSequence case_study_sequence(const SequenceOptions& options) {
   seq.robot = robot;
 
   JointVector q(n), qdot(n);
-  sim::SkeletonFrame frame;
+  pc::SkeletonFrame frame;
   const auto make_state = [&](double t) {
     State s;
     s.t = t;

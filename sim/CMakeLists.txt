@@ -1,6 +1,7 @@
 # pathsafe::sim — support for the case study of section IV: the RAPID motion task as a
 # Cartesian path (MoveL segments with trapezoidal speed), its joint path by inverse
-# kinematics (Ceres), the loader of data/case_study/path.json, and the simulation loop.
+# kinematics (Ceres), the loader of data/case_study/path.json, and the simulation loop (its PC
+# cycle is pathsafe::pc's PcStep).
 #
 # Ceres is required (SPEC §3: "Ceres solves inverse kinematics for the case study's
 # Cartesian path"); with PATHSAFE_WITH_CERES=OFF the target is not built.
@@ -16,7 +17,7 @@ file(GLOB PATHSAFE_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src
 if(COMMAND pathsafe_add_library)
   pathsafe_add_library(NAME pathsafe_sim EXPORT_NAME sim
     SOURCES ${PATHSAFE_SIM_SOURCES}
-    PUBLIC_DEPS pathsafe::core Eigen3::Eigen
+    PUBLIC_DEPS pathsafe::core pathsafe::pc Eigen3::Eigen
     PRIVATE_DEPS Ceres::ceres nlohmann_json::nlohmann_json)
 else()
   add_library(pathsafe_sim STATIC ${PATHSAFE_SIM_SOURCES})
@@ -27,7 +28,7 @@ else()
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(pathsafe_sim
-    PUBLIC pathsafe::core Eigen3::Eigen
+    PUBLIC pathsafe::core pathsafe::pc Eigen3::Eigen
     PRIVATE Ceres::ceres nlohmann_json::nlohmann_json)
 endif()
 set_target_properties(pathsafe_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)

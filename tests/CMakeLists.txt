@@ -55,7 +55,7 @@ endif()
 # Header hygiene (STYLE: no header that does not compile on its own): one translation
 # unit per public header (lib/include, solvers/<name>/include, sim/include, bridge/include), generated in
 # the build tree, each including only that header, twice (the second checks the guard).
-set(header_roots "lib/include|pathsafe_core" "sim/include|pathsafe_sim" "bridge/include|pathsafe_bridge")
+set(header_roots "lib/include|pathsafe_core" "pc/include|pathsafe_pc" "sim/include|pathsafe_sim" "bridge/include|pathsafe_bridge")
 file(GLOB backend_dirs LIST_DIRECTORIES true "${PROJECT_SOURCE_DIR}/solvers/*")
 foreach(dir IN LISTS backend_dirs)
   get_filename_component(backend "${dir}" NAME)

@@ -37,8 +37,8 @@
 #include "pathsafe/sim/case_study.hpp"
 #include "pathsafe/sim/case_study_path.hpp"
 #include "pathsafe/sim/operator.hpp"
-#include "pathsafe/sim/scaling_law.hpp"
-#include "pathsafe/sim/speed_link.hpp"
+#include "pathsafe/pc/scaling_law.hpp"
+#include "pathsafe/pc/speed_link.hpp"
 #include "pathsafe/solvers/closed_form.hpp"
 #include "support/backends.hpp"
 #include "support/randomizer.hpp"
@@ -132,10 +132,10 @@ Reference reference(const JointState& joints, const SkeletonMessage& skeleton) {
   CycleOptions o = cycle_options();
   o.max_obstacles = 64;
   SafetyCycle cycle(irb140(), o, solver);
-  const sim::BodyModel body = sim::default_body();
+  const pc::BodyModel body = pc::default_body();
   std::vector<Obstacle> obstacles(static_cast<size_t>(kMaxPersons * body.size()));
   int count = 0;
-  for (int p = 0; p < skeleton.persons; ++p) count += sim::body_obstacles(body, skeleton.person[p], obstacles.data() + count);
+  for (int p = 0; p < skeleton.persons; ++p) count += pc::body_obstacles(body, skeleton.person[p], obstacles.data() + count);
   CycleInput in;
   in.q = joints.q;
   in.qdot_nom = joints.qdot_nom;
@@ -143,7 +143,7 @@ Reference reference(const JointState& joints, const SkeletonMessage& skeleton) {
   in.obstacle_count = count;
   CycleOutput out;
   cycle.update(in, out);
-  return Reference{out.status == Status::Optimal ? sim::speed_percent(out.delta) : 0, out.min_clearance};
+  return Reference{out.status == Status::Optimal ? pc::speed_percent(out.delta) : 0, out.min_clearance};
 }
 
 /// TCP position and direction of motion at the test joint state.
@@ -183,7 +183,7 @@ class ServerThread {
  public:
   using SolverFactory = std::function<std::unique_ptr<Solver>()>;
   explicit ServerThread(ServerOptions options = {}, SolverFactory make_solver = nullptr,
-                        const sim::SkeletonTrajectory* replay = nullptr, CycleOptions cycle = cycle_options()) {
+                        const pc::SkeletonTrajectory* replay = nullptr, CycleOptions cycle = cycle_options()) {
     options.controller_port = options.joint_port = options.skeleton_port = 0;
     std::promise<void> ready;
     std::future<void> started = ready.get_future();
@@ -484,7 +484,7 @@ TEST(BridgeProtocol, JointAndSkeletonDatagramsRoundTrip) {
     ASSERT_EQ(parse_skeleton(sk, sk.size(), 10.0, sback), Rejection::None) << rng.context();
     ASSERT_EQ(sback.persons, m.persons);
     for (int p = 0; p < m.persons; ++p)
-      for (int j = 0; j < sim::kSkeletonJoints; ++j) EXPECT_EQ(sback.person[p].joint[j], m.person[p].joint[j]);
+      for (int j = 0; j < pc::kSkeletonJoints; ++j) EXPECT_EQ(sback.person[p].joint[j], m.person[p].joint[j]);
   }
 }
 
@@ -1004,10 +1004,10 @@ TEST(BridgeCaseStudy, StopsMatchTheInProcessRunWithinTheMessageRate) {
       {3.6, reach, facing, 1.0, cell.touch_point},   {4.2, reach, facing, 0.0, cell.touch_point},
       {5.2, outside, facing, 0.0, cell.touch_point}, {7.0, outside, facing, 0.0, cell.touch_point},
   };
-  const sim::SkeletonTrajectory person = sim::animate(sim::OperatorParameters{}, cell, keys);
+  const pc::SkeletonTrajectory person = sim::animate(sim::OperatorParameters{}, cell, keys);
   const fs::path csv = scratch_dir() / "early_touch.csv";
-  sim::write_skeleton_csv(person, csv.string());
-  const sim::SkeletonTrajectory replay = sim::load_skeleton_csv(csv.string());
+  pc::write_skeleton_csv(person, csv.string());
+  const pc::SkeletonTrajectory replay = pc::load_skeleton_csv(csv.string());
   const double window = 6.5;
 
   // In process.
@@ -1016,9 +1016,9 @@ TEST(BridgeCaseStudy, StopsMatchTheInProcessRunWithinTheMessageRate) {
   sim_options.horizon = window;
   CycleOptions law_options = cycle_options();
   law_options.max_obstacles = 64;
-  sim::PaperLaw law("eq14-nearest", path.robot(), law_options, solver);
+  pc::PaperLaw law("eq14-nearest", path.robot(), law_options, solver);
   std::vector<sim::CaseStudySample> expected_history;
-  sim::simulate(path, &replay, sim::default_body(), law, sim_options, &expected_history);
+  sim::simulate(path, &replay, pc::default_body(), law, sim_options, &expected_history);
   const auto expected = stops_of(
       expected_history, [](const sim::CaseStudySample& s) { return s.t; },
       [](const sim::CaseStudySample& s) { return s.delta_applied; }, 0.0, window);

@@ -34,9 +34,9 @@
 #include "pathsafe/sim/case_study.hpp"
 #include "pathsafe/sim/case_study_path.hpp"
 #include "pathsafe/sim/operator.hpp"
-#include "pathsafe/sim/scaling_law.hpp"
-#include "pathsafe/sim/skeleton.hpp"
-#include "pathsafe/sim/speed_link.hpp"
+#include "pathsafe/pc/scaling_law.hpp"
+#include "pathsafe/pc/skeleton.hpp"
+#include "pathsafe/pc/speed_link.hpp"
 #include "pathsafe/solvers/closed_form.hpp"
 #include "support/randomizer.hpp"
 #include "support/process.hpp"
@@ -77,20 +77,20 @@ const sim::JointPath& short_path() {
 // eq. 14 through the library's cycle, with the latency allowances of the braking time given.
 struct Eq14Law {
   ClosedFormSolver solver;
-  std::unique_ptr<sim::PaperLaw> law;
+  std::unique_ptr<pc::PaperLaw> law;
   Eq14Law(CapsuleRule rule, double t_react, double t_comm, const Robot& robot) {
     CycleOptions o;
     o.formulation = Formulation::Eq14;
     o.capsule_rule = rule;
     o.t_react = t_react;
     o.t_comm = t_comm;
-    o.max_obstacles = sim::default_body().size();
-    law = std::make_unique<sim::PaperLaw>(rule == CapsuleRule::Sound ? "eq14-sound" : "eq14-nearest", robot, o, solver);
+    o.max_obstacles = pc::default_body().size();
+    law = std::make_unique<pc::PaperLaw>(rule == CapsuleRule::Sound ? "eq14-sound" : "eq14-nearest", robot, o, solver);
   }
 };
 
 // An operator holding one pose from t = −1 s (before the PC's pre-roll) to t_end.
-sim::SkeletonTrajectory static_operator(const Eigen::Vector2d& pelvis, double reach, const Vector3& target,
+pc::SkeletonTrajectory static_operator(const Eigen::Vector2d& pelvis, double reach, const Vector3& target,
                                         double t_end) {
   const sim::CellLayout cell;
   const Eigen::Vector2d to(target.x() - pelvis.x(), target.y() - pelvis.y());
@@ -117,10 +117,10 @@ TEST(CaseStudy, NominalFinishesTheCycleInItsAnalyticTime) {
                           steps * trapezoid_time(cs.step, cs.speed, cs.acceleration);
   EXPECT_NEAR(analytic, 47.8, 1e-9);  // data/case_study/README.md, "Nominal cycle time"
 
-  sim::NominalLaw law(full_path().robot());
+  pc::NominalLaw law(full_path().robot());
   CaseStudyOptions o;
   std::vector<CaseStudySample> history;
-  const CaseStudySummary s = sim::simulate(full_path(), nullptr, sim::default_body(), law, o, &history);
+  const CaseStudySummary s = sim::simulate(full_path(), nullptr, pc::default_body(), law, o, &history);
   ASSERT_TRUE(s.finished);
   // τ advances by Δt per cycle at δ = 1: the cycle on which τ reaches the analytic time.
   const double expected = std::ceil(analytic / o.dt - 1e-6) * o.dt;
@@ -139,22 +139,22 @@ TEST(CaseStudy, NoOperatorMeansDeltaOneThroughout) {
   const sim::JointPath& path = short_path();
   const Robot& robot = path.robot();
   const CaseStudyOptions o;
-  sim::NominalLaw nominal(robot);
-  const double nominal_time = sim::simulate(path, nullptr, sim::default_body(), nominal, o).completion_time_s;
+  pc::NominalLaw nominal(robot);
+  const double nominal_time = sim::simulate(path, nullptr, pc::default_body(), nominal, o).completion_time_s;
 
   Eq14Law nearest(CapsuleRule::Nearest, o.t_react, o.t_comm, robot), sound(CapsuleRule::Sound, o.t_react, o.t_comm, robot);
-  sim::ZoneLaw zone(robot, sim::ZoneParameters{});
-  sim::SsmLaw ssm(robot, o.iso);
+  pc::ZoneLaw zone(robot, pc::ZoneParameters{});
+  pc::SsmLaw ssm(robot, o.iso);
   ClosedFormSolver eq12_solver;
   CycleOptions eq12_options;
   eq12_options.formulation = Formulation::Eq12;
   eq12_options.t_react = o.t_react;
   eq12_options.t_comm = o.t_comm;
-  sim::PaperLaw eq12("eq12", robot, eq12_options, eq12_solver);
-  const sim::SkeletonTrajectory nobody;  // empty: the same as nullptr
-  for (sim::ScalingLaw* law : std::vector<sim::ScalingLaw*>{&zone, &ssm, nearest.law.get(), sound.law.get(), &eq12}) {
+  pc::PaperLaw eq12("eq12", robot, eq12_options, eq12_solver);
+  const pc::SkeletonTrajectory nobody;  // empty: the same as nullptr
+  for (pc::ScalingLaw* law : std::vector<pc::ScalingLaw*>{&zone, &ssm, nearest.law.get(), sound.law.get(), &eq12}) {
     std::vector<CaseStudySample> history;
-    const CaseStudySummary s = sim::simulate(path, &nobody, sim::default_body(), *law, o, &history);
+    const CaseStudySummary s = sim::simulate(path, &nobody, pc::default_body(), *law, o, &history);
     ASSERT_TRUE(s.finished) << law->name();
     EXPECT_NEAR(s.completion_time_s, nominal_time + (law->drives_joints() ? std::lround(o.t_comm / o.dt) * o.dt : 0.0),
                 1e-9)
@@ -185,7 +185,7 @@ TEST(CaseStudy, StaticOperatorInThePathStopsBeforeContactAndResumesAtTheResumeDi
                                               {12.0, stand, heading, 1.0, target},
                                               {14.0, back, heading, 0.0, target},
                                               {60.0, back, heading, 0.0, target}};
-  const sim::SkeletonTrajectory person = sim::animate(sim::OperatorParameters{}, sim::CellLayout{}, keys);
+  const pc::SkeletonTrajectory person = sim::animate(sim::OperatorParameters{}, sim::CellLayout{}, keys);
 
   for (const bool zone : {false, true}) {
   double previous_resume = -1.0;
@@ -195,10 +195,10 @@ TEST(CaseStudy, StaticOperatorInThePathStopsBeforeContactAndResumesAtTheResumeDi
     o.resume_distance = resume_distance;
     o.horizon = 40.0;
     Eq14Law eq14(CapsuleRule::Sound, o.t_react, o.t_comm, path.robot());
-    sim::ZoneLaw zone_law(path.robot(), sim::ZoneParameters{});
-    sim::ScalingLaw& law = zone ? static_cast<sim::ScalingLaw&>(zone_law) : *eq14.law;
+    pc::ZoneLaw zone_law(path.robot(), pc::ZoneParameters{});
+    pc::ScalingLaw& law = zone ? static_cast<pc::ScalingLaw&>(zone_law) : *eq14.law;
     std::vector<CaseStudySample> h;
-    const CaseStudySummary s = sim::simulate(path, &person, sim::default_body(), law, o, &h);
+    const CaseStudySummary s = sim::simulate(path, &person, pc::default_body(), law, o, &h);
     SCOPED_TRACE(law.name() + ", resume distance " + std::to_string(resume_distance));
     ASSERT_TRUE(s.finished);
     EXPECT_GE(s.stops, 1);
@@ -261,11 +261,11 @@ TEST(CaseStudy, StaticOperatorWithLatencyEq14SoundNeverViolatesTheCriterion) {
     }
     CaseStudyOptions o;
     o.horizon = 10.0;
-    const sim::SkeletonTrajectory person = static_operator(pelvis, reach, target, o.horizon + 1.0);
+    const pc::SkeletonTrajectory person = static_operator(pelvis, reach, target, o.horizon + 1.0);
 
     Eq14Law sound(CapsuleRule::Sound, o.t_react, o.t_comm, robot);
     std::vector<CaseStudySample> h;
-    const CaseStudySummary s = sim::simulate(path, &person, sim::default_body(), *sound.law, o, &h);
+    const CaseStudySummary s = sim::simulate(path, &person, pc::default_body(), *sound.law, o, &h);
     EXPECT_EQ(s.criterion_violations, 0) << rng.context() << " worst " << s.criterion_worst_margin_m;
     stopped_cases += s.time_stopped_s > 0.0;
 
@@ -274,7 +274,7 @@ TEST(CaseStudy, StaticOperatorWithLatencyEq14SoundNeverViolatesTheCriterion) {
     ignores_t_comm.lookahead = 2.0 / o.message_rate_hz;
     std::vector<CaseStudySample> h_comm;
     const int v_comm =
-        sim::simulate(path, &person, sim::default_body(), *no_comm.law, ignores_t_comm, &h_comm).criterion_violations;
+        sim::simulate(path, &person, pc::default_body(), *no_comm.law, ignores_t_comm, &h_comm).criterion_violations;
     without_t_comm += v_comm;
     const auto worst_margin = [](const std::vector<CaseStudySample>& x) {
       double m = std::numeric_limits<double>::infinity();
@@ -286,7 +286,7 @@ TEST(CaseStudy, StaticOperatorWithLatencyEq14SoundNeverViolatesTheCriterion) {
 
     CaseStudyOptions printed = o;
     printed.lookahead = 0.0;
-    const int v_look = sim::simulate(path, &person, sim::default_body(), *sound.law, printed).criterion_violations;
+    const int v_look = sim::simulate(path, &person, pc::default_body(), *sound.law, printed).criterion_violations;
     without_lookahead += v_look;
     cases << "  case " << k << ": min clearance " << s.min_clearance_m << " m, time " << s.completion_time_s
           << " s, stopped " << s.time_stopped_s << " s, worst margin " << m_with << " m; ignoring t_comm: " << v_comm << " violations, worst margin "
@@ -312,11 +312,11 @@ TEST(CaseStudy, StaticOperatorWithLatencyEq14SoundNeverViolatesTheCriterion) {
 TEST(CaseStudy, MovingOperatorViolationsAreCountedAndReported) {
   const sim::JointPath& path = full_path();
   const sim::CellLayout cell;
-  const sim::SkeletonTrajectory person = sim::animate(sim::OperatorParameters{}, cell, sim::scripted_operator_keys(cell));
+  const pc::SkeletonTrajectory person = sim::animate(sim::OperatorParameters{}, cell, sim::scripted_operator_keys(cell));
   const CaseStudyOptions o;
   Eq14Law sound(CapsuleRule::Sound, o.t_react, o.t_comm, path.robot());
   std::vector<CaseStudySample> h;
-  const CaseStudySummary s = sim::simulate(path, &person, sim::default_body(), *sound.law, o, &h);
+  const CaseStudySummary s = sim::simulate(path, &person, pc::default_body(), *sound.law, o, &h);
   ASSERT_TRUE(s.finished);
   int counted = 0;
   double worst = 0.0;
@@ -329,8 +329,8 @@ TEST(CaseStudy, MovingOperatorViolationsAreCountedAndReported) {
   EXPECT_DOUBLE_EQ(s.criterion_worst_margin_m, worst);
   EXPECT_GT(s.completion_time_s, path.duration()) << "the operator should slow the robot down";
 
-  sim::NominalLaw nominal(path.robot());
-  const CaseStudySummary n = sim::simulate(path, &person, sim::default_body(), nominal, o);
+  pc::NominalLaw nominal(path.robot());
+  const CaseStudySummary n = sim::simulate(path, &person, pc::default_body(), nominal, o);
   EXPECT_GT(n.criterion_violations, s.criterion_violations);
   EXPECT_LT(n.min_clearance_m, 0.0) << "the nominal robot should run into the hand";
   std::cout << "[ report   ] scripted operator: eq14-sound " << s.criterion_violations << " criterion violations (worst "
@@ -350,24 +350,24 @@ TEST(CaseStudy, Eq12AndEq11RunWithoutSingularityAlongThePath) {
   c.formulation = Formulation::Eq12;
   c.t_react = o.t_react;
   c.t_comm = o.t_comm;
-  c.max_obstacles = sim::default_body().size();
-  sim::PaperLaw eq12("eq12", full_path().robot(), c, closed_form);
-  const CaseStudySummary s = sim::simulate(full_path(), nullptr, sim::default_body(), eq12, o);
+  c.max_obstacles = pc::default_body().size();
+  pc::PaperLaw eq12("eq12", full_path().robot(), c, closed_form);
+  const CaseStudySummary s = sim::simulate(full_path(), nullptr, pc::default_body(), eq12, o);
   EXPECT_TRUE(s.finished);
   EXPECT_EQ(s.law_stops, 0);
   EXPECT_NEAR(s.completion_time_s, full_path().duration() + std::lround(o.t_comm / o.dt) * o.dt, o.dt + 1e-9);
 
-  const sim::SkeletonTrajectory person = static_operator({1.1, -0.3}, 0.5, {0.6, 0.0, 0.0}, 20.0);
-  std::vector<sim::ScalingLaw*> laws{&eq12};
+  const pc::SkeletonTrajectory person = static_operator({1.1, -0.3}, 0.5, {0.6, 0.0, 0.0}, 20.0);
+  std::vector<pc::ScalingLaw*> laws{&eq12};
 #if PATHSAFE_HAS_GLPK
   GlpkSimplexSolver glpk;
   CycleOptions c11 = c;
   c11.formulation = Formulation::Eq11;
-  sim::PaperLaw eq11("eq11", short_path().robot(), c11, glpk);
+  pc::PaperLaw eq11("eq11", short_path().robot(), c11, glpk);
   laws.push_back(&eq11);
 #endif
-  for (sim::ScalingLaw* law : laws) {
-    const CaseStudySummary r = sim::simulate(short_path(), &person, sim::default_body(), *law, o);
+  for (pc::ScalingLaw* law : laws) {
+    const CaseStudySummary r = sim::simulate(short_path(), &person, pc::default_body(), *law, o);
     EXPECT_TRUE(r.finished) << law->name();
     EXPECT_EQ(r.law_stops, 0) << law->name();
     EXPECT_GT(r.completion_time_s, short_path().duration()) << law->name() << ": the operator should slow it";
@@ -387,15 +387,15 @@ TEST(SpeedRefresh, QuantizationNeverRoundsUpPastDelta) {
   for (int k = 0; k < count; ++k) deltas.push_back(rng.uniform(0.0, 1.0));
   for (double d : deltas) {
     if (d < 0.0 || d > 1.0) continue;
-    const int p = sim::speed_percent(d);
+    const int p = pc::speed_percent(d);
     ASSERT_GE(p, 0);
     ASSERT_LE(p, 100);
     ASSERT_LE(p / 100.0, d) << "rounded up: δ = " << d << ", p = " << p << ", " << rng.context();
     ASSERT_GT(p / 100.0, d - 0.01 - 1e-12) << "more than 1 % below: δ = " << d << ", p = " << p;
   }
-  EXPECT_EQ(sim::speed_percent(std::nan("")), 0);
-  EXPECT_EQ(sim::speed_percent(-0.5), 0);
-  EXPECT_EQ(sim::speed_percent(1.5), 100);
+  EXPECT_EQ(pc::speed_percent(std::nan("")), 0);
+  EXPECT_EQ(pc::speed_percent(-0.5), 0);
+  EXPECT_EQ(pc::speed_percent(1.5), 100);
 }
 
 // The link over a seeded δ sequence offered every 4 ms: the percent applied at t is at most
@@ -407,15 +407,17 @@ TEST(SpeedRefresh, AppliedPercentIsTheFlooredMinimumOfTheWindowInForce) {
   const int per_message = 25, delay = 25;  // 0.1 s / 4 ms
   for (int c = 0; c < count; ++c) {
     test::Randomizer rng("SpeedRefresh.Window", static_cast<std::uint64_t>(c));
-    sim::SpeedRefreshLink link(rate, t_comm, 0);
+    pc::SpeedSender sender(rate);
+    pc::SpeedDelay wire(t_comm, 0);
     std::vector<double> offered;
     for (int k = 0; k < 2000; ++k) {
       const double t = k * dt;
       // Plateaus, drops to 0 and noise, as a law produces.
       const double d = rng.chance(0.05) ? 0.0 : rng.chance(0.5) ? rng.uniform(0.0, 1.0) : (offered.empty() ? 1.0 : offered.back());
       offered.push_back(d);
-      link.offer(t, d);
-      const int applied = link.applied_percent(t);
+      const int message = sender.offer(t, d);
+      if (message >= 0) wire.push(t, message);
+      const int applied = wire.applied_percent(t);
       const int send = ((k - delay) / per_message) * per_message;  // latest send cycle ≤ k − delay
       if (k - delay < 0) {
         EXPECT_EQ(applied, 0) << "before the first message arrives";
@@ -425,7 +427,7 @@ TEST(SpeedRefresh, AppliedPercentIsTheFlooredMinimumOfTheWindowInForce) {
       for (int j = std::max(0, send - per_message + 1); j <= send; ++j) window_min = std::min(window_min, offered[static_cast<size_t>(j)]);
       if (send == 0) window_min = offered[0];
       ASSERT_LE(applied / 100.0, window_min) << "t = " << t << ", " << rng.context();
-      ASSERT_EQ(applied, sim::speed_percent(window_min)) << "t = " << t << ", " << rng.context();
+      ASSERT_EQ(applied, pc::speed_percent(window_min)) << "t = " << t << ", " << rng.context();
     }
   }
 }
@@ -496,10 +498,10 @@ TEST(CaseStudyCli, WritesSummaryAndHistoriesMatchingTheLibrary) {
   EXPECT_EQ(j["law"], "eq14-sound");
 
   const sim::CellLayout cell;
-  const sim::SkeletonTrajectory person = sim::animate(sim::OperatorParameters{}, cell, sim::scripted_operator_keys(cell));
+  const pc::SkeletonTrajectory person = sim::animate(sim::OperatorParameters{}, cell, sim::scripted_operator_keys(cell));
   const CaseStudyOptions o;
   Eq14Law sound(CapsuleRule::Sound, o.t_react, o.t_comm, full_path().robot());
-  const CaseStudySummary s = sim::simulate(full_path(), &person, sim::default_body(), *sound.law, o);
+  const CaseStudySummary s = sim::simulate(full_path(), &person, pc::default_body(), *sound.law, o);
   EXPECT_EQ(j["criterion_violations"].get<int>(), s.criterion_violations);
   EXPECT_EQ(j["iso_violations"].get<int>(), s.iso_violations);
   EXPECT_EQ(j["stops"].get<int>(), s.stops);
@@ -514,7 +516,7 @@ TEST(CaseStudyCli, WritesSummaryAndHistoriesMatchingTheLibrary) {
   for (std::string line; std::getline(csv, line);) ++rows;
   EXPECT_EQ(rows, s.cycles);
   EXPECT_TRUE(fs::exists(dir / "operator.csv"));
-  EXPECT_NO_THROW(sim::load_skeleton_csv((dir / "operator.csv").string()));
+  EXPECT_NO_THROW(pc::load_skeleton_csv((dir / "operator.csv").string()));
 }
 
 // --monte-carlo on a one-iteration copy of the path: monte_carlo.json with a spread per law.

@@ -1,5 +1,5 @@
 // The operator's skeleton file (issue 4 items 2 and 7): the CSV format of
-// sim/include/pathsafe/sim/skeleton.hpp read and written, bad files rejected with the file,
+// sim/include/pathsafe/pc/skeleton.hpp read and written, bad files rejected with the file,
 // the line and the field (tests/data/skeleton/*.csv, each with its defect in its first line),
 // the zero-order hold the PC reads with, and the body capsules.
 
@@ -15,7 +15,7 @@
 
 #include "pathsafe/io.hpp"
 #include "pathsafe/sim/operator.hpp"
-#include "pathsafe/sim/skeleton.hpp"
+#include "pathsafe/pc/skeleton.hpp"
 #include "support/randomizer.hpp"
 
 namespace pathsafe {
@@ -42,7 +42,7 @@ std::string scratch(const std::string& name) {
 // The message of the InputError a bad file raises ("" when none is raised).
 std::string load_error(const std::string& file) {
   try {
-    sim::load_skeleton_csv(file);
+    pc::load_skeleton_csv(file);
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), file);
     return e.what();
@@ -51,12 +51,12 @@ std::string load_error(const std::string& file) {
 }
 
 TEST(Skeleton, GoodFileReadsEveryJointInOrder) {
-  const sim::SkeletonTrajectory tr = sim::load_skeleton_csv(data_file("good.csv"));
+  const pc::SkeletonTrajectory tr = pc::load_skeleton_csv(data_file("good.csv"));
   ASSERT_EQ(tr.size(), 3);
   EXPECT_NEAR(tr.frames()[1].t, 1.0 / 30.0, 1e-6);  // written with 6 digits
   // good.csv: joint j at (1 + dx + 0.01 j, −0.5 + 0.02 j, −0.9 + 0.1 j), dx = 0.01 per frame.
   for (int f = 0; f < 3; ++f)
-    for (int j = 0; j < sim::kSkeletonJoints; ++j) {
+    for (int j = 0; j < pc::kSkeletonJoints; ++j) {
       const Vector3& p = tr.frames()[static_cast<size_t>(f)].joint[static_cast<size_t>(j)];
       EXPECT_NEAR(p.x(), 1.0 + 0.01 * f + 0.01 * j, 1e-12) << "frame " << f << " joint " << j;
       EXPECT_NEAR(p.y(), -0.5 + 0.02 * j, 1e-12);
@@ -98,21 +98,21 @@ TEST(Skeleton, RoundTripAndZeroOrderHoldOverRandomOperators) {
   for (int k = 0; k < count; ++k) {
     test::Randomizer rng("Skeleton.RoundTrip", static_cast<std::uint64_t>(k));
     const sim::RandomOperator op = sim::random_operator(cell, rng.engine()(), 30.0);
-    const sim::SkeletonTrajectory tr = sim::animate(op.person, cell, op.keys);
+    const pc::SkeletonTrajectory tr = sim::animate(op.person, cell, op.keys);
     ASSERT_GT(tr.size(), 10) << rng.context();
     const std::string file = scratch("skeleton_roundtrip.csv");
-    sim::write_skeleton_csv(tr, file);
-    const sim::SkeletonTrajectory back = sim::load_skeleton_csv(file);
+    pc::write_skeleton_csv(tr, file);
+    const pc::SkeletonTrajectory back = pc::load_skeleton_csv(file);
     ASSERT_EQ(back.size(), tr.size()) << rng.context();
     for (int f = 0; f < tr.size(); f += 7)
-      for (int j = 0; j < sim::kSkeletonJoints; ++j)
+      for (int j = 0; j < pc::kSkeletonJoints; ++j)
         EXPECT_LT((back.frames()[static_cast<size_t>(f)].joint[static_cast<size_t>(j)] -
                    tr.frames()[static_cast<size_t>(f)].joint[static_cast<size_t>(j)]).norm(), 1e-7)
             << rng.context();
     EXPECT_EQ(tr.latest(tr.start_time() - 1e-3), nullptr);
     for (int s = 0; s < 20; ++s) {
       const double t = rng.uniform(tr.start_time(), tr.end_time() + 1.0);
-      const sim::SkeletonFrame* f = tr.latest(t);
+      const pc::SkeletonFrame* f = tr.latest(t);
       ASSERT_NE(f, nullptr);
       EXPECT_LE(f->t, t);
       if (f != &tr.frames().back()) {
@@ -128,12 +128,12 @@ TEST(Skeleton, RoundTripAndZeroOrderHoldOverRandomOperators) {
 TEST(Skeleton, ScriptedOperatorStandsOnTheCellFloor) {
   const sim::CellLayout cell;
   const sim::OperatorParameters person;
-  const sim::SkeletonTrajectory tr = sim::animate(person, cell, sim::scripted_operator_keys(cell));
-  for (const sim::BodyCapsule& c : sim::default_body().capsules) EXPECT_GT(c.radius, 0.0) << c.name;
-  const sim::SkeletonFrame& f = tr.frames().front();
+  const pc::SkeletonTrajectory tr = sim::animate(person, cell, sim::scripted_operator_keys(cell));
+  for (const pc::BodyCapsule& c : pc::default_body().capsules) EXPECT_GT(c.radius, 0.0) << c.name;
+  const pc::SkeletonFrame& f = tr.frames().front();
   // The tracked foot joint is the ankle: 0.039 H above the floor (Winter 2009, Fig. 4.1).
-  EXPECT_NEAR(f[sim::SkeletonJoint::LeftFoot].z() - cell.floor_z, 0.039 * person.stature, 0.01);
-  EXPECT_NEAR(f[sim::SkeletonJoint::Head].z() - cell.floor_z, 0.936 * person.stature, 0.02);
+  EXPECT_NEAR(f[pc::SkeletonJoint::LeftFoot].z() - cell.floor_z, 0.039 * person.stature, 0.01);
+  EXPECT_NEAR(f[pc::SkeletonJoint::Head].z() - cell.floor_z, 0.936 * person.stature, 0.02);
 }
 
 }  // namespace

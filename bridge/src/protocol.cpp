@@ -144,14 +144,22 @@ Rejection parse_joint_state(std::string_view text, std::size_t size, const Joint
   if (!parse_integer(tokens.next(), seq) || !parse_integer(tokens.next(), n)) return Rejection::Malformed;
   if (n != range.q_min.size()) return Rejection::WrongSize;
   std::array<double, 2 * kMaxJoints> values{};
-  const Rejection numbers = read_numbers(tokens, values.data(), 2 * n);
-  if (numbers == Rejection::Malformed || !tokens.at_end()) return Rejection::Malformed;
+  Rejection numbers = read_numbers(tokens, values.data(), 2 * n);
+  if (numbers == Rejection::Malformed) return Rejection::Malformed;
+  double tau = std::numeric_limits<double>::quiet_NaN();
+  if (!tokens.at_end()) {  // the optional path time: "T <τ>"
+    if (tokens.next() != "T") return Rejection::Malformed;
+    const Rejection t = read_numbers(tokens, &tau, 1);
+    if (t == Rejection::Malformed || !tokens.at_end()) return Rejection::Malformed;
+    if (t != Rejection::None || tau < 0.0) numbers = Rejection::OutOfRange;
+  }
   if (numbers != Rejection::None) return numbers;
   for (int i = 0; i < n; ++i) {
     const double q = values[static_cast<std::size_t>(i)], qdot = values[static_cast<std::size_t>(n + i)];
     if (q < range.q_min[i] || q > range.q_max[i] || std::abs(qdot) > range.qdot_max[i]) return Rejection::OutOfRange;
   }
   out.seq = seq;
+  out.tau = tau;
   out.q.resize(n);
   out.qdot_nom.resize(n);
   for (int i = 0; i < n; ++i) {
@@ -171,6 +179,10 @@ std::string format_joint_state(const JointState& state) {
     out += ' ';
     append_number(out, state.qdot_nom[i]);
   }
+  if (std::isfinite(state.tau)) {
+    out += " T ";
+    append_number(out, state.tau);
+  }
   out += '\n';
   return out;
 }
@@ -186,7 +198,7 @@ Rejection parse_skeleton(std::string_view text, std::size_t size, double workspa
   int persons = 0;
   if (!parse_integer(tokens.next(), seq) || !parse_integer(tokens.next(), persons)) return Rejection::Malformed;
   if (persons < 0 || persons > kMaxPersons) return Rejection::WrongSize;
-  constexpr int kPerPerson = 3 * sim::kSkeletonJoints;
+  constexpr int kPerPerson = 3 * pc::kSkeletonJoints;
   std::array<double, kPerPerson * kMaxPersons> values{};
   const Rejection numbers = read_numbers(tokens, values.data(), kPerPerson * persons);
   if (numbers == Rejection::Malformed || !tokens.at_end()) return Rejection::Malformed;
@@ -197,7 +209,7 @@ Rejection parse_skeleton(std::string_view text, std::size_t size, double workspa
   out.seq = seq;
   out.persons = persons;
   for (int p = 0; p < persons; ++p) {
-    for (int j = 0; j < sim::kSkeletonJoints; ++j) {
+    for (int j = 0; j < pc::kSkeletonJoints; ++j) {
       const std::size_t k = static_cast<std::size_t>(p * kPerPerson + 3 * j);
       out.person[static_cast<std::size_t>(p)].joint[static_cast<std::size_t>(j)] =
           Vector3(values[k], values[k + 1], values[k + 2]);

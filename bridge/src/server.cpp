@@ -11,7 +11,7 @@
 #include <ostream>
 #include <stdexcept>
 
-#include "pathsafe/sim/speed_link.hpp"
+#include "pathsafe/pc/speed_link.hpp"
 
 namespace pathsafe::bridge {
 
@@ -66,24 +66,38 @@ long ServerStats::skeleton_rejected_total() const noexcept {
   return n;
 }
 
+namespace {
+
+CycleOptions with_room_for_persons(CycleOptions o) {
+  o.max_obstacles = std::max(o.max_obstacles, kMaxPersons * pc::default_body().size());
+  return o;
+}
+
+pc::PcStepOptions step_options(const ServerOptions& o, const CycleOptions& cycle) {
+  pc::PcStepOptions p;
+  p.message_rate_hz = o.message_rate_hz;
+  p.t_comm = cycle.t_comm;
+  p.resume_distance = o.resume_distance;
+  p.lookahead = o.lookahead_s;
+  p.lookahead_step = o.lookahead_step_s;
+  p.stream_joints = false;  // Fig. 5: the bridge sends δ only
+  return p;
+}
+
+}  // namespace
+
 Server::Server(Robot robot, CycleOptions cycle_options, Solver& solver, ServerOptions options, std::ostream* log,
-               const sim::SkeletonTrajectory* replay)
+               const pc::SkeletonTrajectory* replay, const pc::PathPreview* path)
     : robot_(std::move(robot)),
       options_(std::move(options)),
-      safety_(robot_,
-              [&] {
-                // Room for every person a frame may carry.
-                cycle_options.max_obstacles =
-                    std::max(cycle_options.max_obstacles, kMaxPersons * sim::default_body().size());
-                return cycle_options;
-              }(),
-              solver),
-      body_(sim::default_body()),
+      body_(pc::default_body()),
       log_(log),
       replay_(replay),
       range_(joint_range(robot_)),
       controller_framer_(kMaxSpeedLine),
-      hysteresis_(options_.resume_distance) {
+      law_("serve", robot_, with_room_for_persons(cycle_options), solver),
+      step_(law_, path, step_options(options_, cycle_options), robot_.dof()) {
+  if (path != nullptr && path->dof() != robot_.dof()) throw std::invalid_argument("path: its joint count is not the robot's");
   require_positive(options_.cycle_s, "cycle");
   require_positive(options_.message_rate_hz, "rate");
   require_positive(options_.max_joint_age_s, "max joint age");
@@ -111,6 +125,17 @@ Server::Server(Robot robot, CycleOptions cycle_options, Solver& solver, ServerOp
   task_.xdot = TaskVector::Zero(6);
   task_.K = TaskVector::Ones(6);  // unused: no desired pose, ε = 0
   output_.qdot = JointVector::Zero(n);
+  start_ = Clock::now();
+}
+
+void Server::start(Clock::time_point origin) { start_ = origin; }
+
+void Server::receive(Clock::time_point now) {
+  accept_controller(now);
+  receive_joints(now);
+  if (skeleton_socket_) receive_skeleton(now);
+  if (controller_) read_controller(now);
+  if (controller_) flush(now);
 }
 
 ServerStats Server::stats() const {
@@ -119,8 +144,7 @@ ServerStats Server::stats() const {
 }
 
 void Server::run(const std::atomic<bool>& stop) {
-  start_ = Clock::now();
-  next_send_ = start_;
+  start(Clock::now());
   const auto cycle = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.cycle_s));
   const auto end = start_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.duration_s));
   Clock::time_point next_cycle = start_;
@@ -187,7 +211,7 @@ void Server::accept_controller(Clock::time_point now) {
   }
   if (log_) *log_ << std::fixed << seconds(now) << " controller connected\n";
   // Resend at once: the current value, without waiting for the next period.
-  send_speed(now, sim::speed_percent(std::min(window_min_, held_)), "on connect");
+  send_speed(now, step_.current_percent(), "on connect");
 }
 
 void Server::read_controller(Clock::time_point now) {
@@ -319,59 +343,55 @@ void Server::receive_skeleton(Clock::time_point now) {
 
 // --- the cycle ------------------------------------------------------------------------
 
-void Server::cycle(Clock::time_point now, Clock::time_point scheduled) {
-  const double lateness_us = std::chrono::duration<double, std::micro>(now - scheduled).count();
-  const double t = seconds(now);
-  SafetyState state = SafetyState::Running;
-  int count = 0;
-  if (!have_joints_) {
-    state = SafetyState::NoInput;
-  } else if (t - seconds(joints_time_) > options_.max_joint_age_s) {
-    state = SafetyState::StaleInput;
-  } else if (replay_ != nullptr) {
+// The inputs of this cycle: whether they can be trusted, and the person as obstacles.
+SafetyState Server::observe(double t, int& count) {
+  count = 0;
+  if (!have_joints_) return SafetyState::NoInput;
+  if (t - seconds(joints_time_) > options_.max_joint_age_s) return SafetyState::StaleInput;
+  if (replay_ != nullptr) {
     // The recording is the sensor; before its first frame the cell is empty, as in `pathsafe case-study`.
-    const sim::SkeletonFrame* f = replay_started_ ? replay_->latest(t - seconds(replay_origin_)) : nullptr;
-    if (f != nullptr) {
-      count = sim::body_obstacles(body_, *f, obstacles_.data());
-    }
-  } else if (!have_skeleton_) {
-    state = SafetyState::NoInput;
-  } else if (t - seconds(skeleton_time_) > options_.max_skeleton_age_s) {
-    state = SafetyState::StaleInput;
-  } else {
-    for (int p = 0; p < skeleton_.persons; ++p) {
-      count += sim::body_obstacles(body_, skeleton_.person[static_cast<std::size_t>(p)], obstacles_.data() + count);
-    }
+    const pc::SkeletonFrame* f = replay_started_ ? replay_->latest(t - seconds(replay_origin_)) : nullptr;
+    if (f != nullptr) count = pc::body_obstacles(body_, *f, obstacles_.data());
+    return SafetyState::Running;
   }
-
-  double delta = 0.0;
-  double clearance = 0.0;  // unknown: the hysteresis holds until fresh data shows the distance
-  if (state == SafetyState::Running) {
-    input_.q = joints_.q;
-    input_.qdot_nom = joints_.qdot_nom;
-    input_.obstacles = obstacles_.data();
-    input_.obstacle_count = count;
-    input_.task = nullptr;
-    if (needs_task(safety_.options().formulation)) {
-      forward_kinematics(robot_, joints_.q, kin_);
-      task_jacobian(kin_, false, J_);
-      task_.xdot.noalias() = J_ * joints_.qdot_nom;
-      input_.task = &task_;
-    }
-    safety_.update(input_, output_);
-    clearance = output_.min_clearance;
-    if (output_.status == Status::Optimal) {
-      delta = output_.delta;
-    } else {
-      state = SafetyState::SolverStop;
-    }
+  if (!have_skeleton_) return SafetyState::NoInput;
+  if (t - seconds(skeleton_time_) > options_.max_skeleton_age_s) return SafetyState::StaleInput;
+  for (int p = 0; p < skeleton_.persons; ++p) {
+    count += pc::body_obstacles(body_, skeleton_.person[static_cast<std::size_t>(p)], obstacles_.data() + count);
   }
-  // The hysteresis acts on what the controller receives: a δ that rounds to 0 % is a stop, so
-  // the robot does not chatter between 0 % and 1 % while the person is close.
-  held_ = hysteresis_.apply(sim::speed_percent(delta) == 0 ? 0.0 : delta, clearance);
-  if (state == SafetyState::Running && hysteresis_.holding()) state = SafetyState::Holding;
-  window_min_ = std::min(window_min_, held_);
+  return SafetyState::Running;
+}
 
+void Server::cycle(Clock::time_point now, Clock::time_point scheduled) {
+  const double t = seconds(now);
+  int count = 0;
+  SafetyState state = observe(t, count);
+  input_.t = t;
+  input_.input_status = state == SafetyState::Running ? Status::Optimal : Status::StaleInput;
+  input_.q = &joints_.q;
+  input_.qdot_nom = &joints_.qdot_nom;
+  input_.tau = joints_.tau;
+  input_.obstacles = obstacles_.data();
+  input_.obstacle_count = count;
+  input_.task = nullptr;
+  if (state == SafetyState::Running && law_.drives_joints()) {
+    forward_kinematics(robot_, joints_.q, kin_);
+    task_jacobian(kin_, false, J_);
+    task_.xdot.noalias() = J_ * joints_.qdot_nom;
+    input_.task = &task_;
+  }
+  step_.update(input_, output_);
+  if (state == SafetyState::Running && output_.status != Status::Optimal) state = SafetyState::SolverStop;
+  if (state == SafetyState::Running && output_.holding) state = SafetyState::Holding;
+  if (log_ && state == SafetyState::Running && step_.lookahead() > 0.0 && !std::isfinite(joints_.tau) && !warned_no_tau_) {
+    *log_ << std::fixed << t << " joint states carry no path time (T tau): no look-ahead\n";
+    warned_no_tau_ = true;
+  }
+  record(t, state, std::chrono::duration<double, std::micro>(now - scheduled).count());
+  if (output_.message >= 0) send_speed(now, output_.message, "period");
+}
+
+void Server::record(double t, SafetyState state, double lateness_us) {
   SafetyState previous;
   {
     std::lock_guard<std::mutex> lock(stats_mutex_);
@@ -381,31 +401,25 @@ void Server::cycle(Clock::time_point now, Clock::time_point scheduled) {
     stats_.max_lateness_us = std::max(stats_.max_lateness_us, lateness_us);
     ++stats_.lateness_histogram[static_cast<std::size_t>(latency_bin(std::max(lateness_us, 0.0)))];
     if (state == SafetyState::Running || state == SafetyState::Holding || state == SafetyState::SolverStop) {
-      stats_.max_cycle_us = std::max(stats_.max_cycle_us, output_.cycle_time_us);
+      stats_.max_cycle_us = std::max(stats_.max_cycle_us, output_.compute_us);
     }
+    if (output_.lookahead_states > 0) ++stats_.lookahead_cycles;
     if (state == SafetyState::NoInput) ++stats_.stop_cycles_no_input;
     if (state == SafetyState::StaleInput) ++stats_.stop_cycles_stale;
     if (state == SafetyState::SolverStop) ++stats_.stop_cycles_solver;
     stats_.state = state;
-    stats_.last_delta = held_;
+    stats_.last_delta = output_.held;
   }
-  if (log_ && state != previous) {
-    *log_ << std::fixed << t << " state " << to_string(state);
-    if (state == SafetyState::SolverStop) *log_ << " (" << to_string(output_.status) << ": " << output_.reason << ')';
-    if (state == SafetyState::StaleInput) {
-      *log_ << " (joint age " << t - seconds(joints_time_) << " s"
-            << (replay_ ? std::string() : ", skeleton age " + std::to_string(t - seconds(skeleton_time_)) + " s") << ')';
-    }
-    *log_ << '\n';
+  if (!log_ || state == previous) return;
+  *log_ << std::fixed << t << " state " << to_string(state);
+  if (state == SafetyState::SolverStop) {
+    *log_ << " (" << to_string(output_.status) << ": " << output_.reason << ')';
   }
-
-  if (now >= next_send_) {
-    send_speed(now, sim::speed_percent(window_min_), "period");
-    window_min_ = 1.0;
-    const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options_.message_rate_hz));
-    next_send_ += period;
-    if (next_send_ <= now) next_send_ = now + period;
+  if (state == SafetyState::StaleInput) {
+    *log_ << " (joint age " << t - seconds(joints_time_) << " s"
+          << (replay_ ? std::string() : ", skeleton age " + std::to_string(t - seconds(skeleton_time_)) + " s") << ')';
   }
+  *log_ << '\n';
 }
 
 }  // namespace pathsafe::bridge

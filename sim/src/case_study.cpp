@@ -7,7 +7,8 @@
 #include "pathsafe/exact_criterion.hpp"
 #include "pathsafe/geometry.hpp"
 #include "pathsafe/hysteresis.hpp"
-#include "pathsafe/sim/speed_link.hpp"
+#include "pathsafe/pc/pc_step.hpp"
+#include "pathsafe/pc/speed_link.hpp"
 
 namespace pathsafe::sim {
 
@@ -50,7 +51,7 @@ TruthCheck check_truth(const Kinematics& kin, const PointVelocities& v, const Br
         const Vector3 v_s = v[i - 1] + ss.s * (v[i] - v[i - 1]);
         v_toward = std::max({n.dot(v[i - 1]), n.dot(v[i]), n.dot(v_s), 0.0});
       }
-      if (v_toward > kMovingSpeed) out.iso_margin = std::min(out.iso_margin, d - protective_separation(options.iso, v_toward));
+      if (v_toward > kMovingSpeed) out.iso_margin = std::min(out.iso_margin, d - pc::protective_separation(options.iso, v_toward));
     }
   }
   if (out.moving) {
@@ -59,209 +60,221 @@ TruthCheck check_truth(const Kinematics& kin, const PointVelocities& v, const Br
   return out;
 }
 
-// The look-ahead times in (τ, τ + H]: a coarse grid, τ + H itself, and every end of an
-// acceleration phase and start of a braking phase in between. The TCP speed is piecewise
-// linear in τ with breakpoints there, so its maximum over [τ, τ + H] is among these and τ.
-int lookahead_times(const CartesianPath& path, double tau, double horizon, double step, double* out, int capacity) {
-  int n = 0;
-  const double end = std::min(tau + horizon, path.duration());
-  for (double t = tau + step; t < end - 1e-12 && n < capacity - 1; t += step) out[n++] = t;
-  if (end > tau && n < capacity) out[n++] = end;
-  const std::vector<MoveLSegment>& segs = path.segments();
-  for (size_t k = static_cast<size_t>(path.segment_at(tau)); k < segs.size() && segs[k].t_start < end; ++k) {
-    for (double t : {segs[k].t_start + segs[k].ramp_time, segs[k].t_start + segs[k].ramp_time + segs[k].cruise_time})
-      if (t > tau && t < end && n < capacity) out[n++] = t;
+// The closed loop of one run: the PC (PcStep), the link or the streamed q, the robot, the truth.
+class Run {
+ public:
+  Run(const JointPath& path, const pc::SkeletonTrajectory* person, const pc::BodyModel& body, pc::ScalingLaw& law,
+      const CaseStudyOptions& options, std::vector<CaseStudySample>* history);
+  CaseStudySummary run();
+
+ private:
+  void pc_cycle(double t);
+  double robot_cycle(double t);
+  void check(double t, double applied);
+  bool advance(double t, double applied);
+
+  const JointPath& path_;
+  const pc::SkeletonTrajectory* person_;
+  const pc::BodyModel& body_;
+  const CaseStudyOptions& options_;
+  std::vector<CaseStudySample>* history_;
+  const Robot& robot_;
+  const int n_;
+  const double T_, dt_;
+  const bool fig4_, safety_;
+  const BrakingTimes in_force_;  // from the PC's decision to standstill (section III end)
+  pc::PcStep pc_;
+  pc::SpeedDelay wire_;          // Fig. 5: SpeedRefresh messages take effect t_comm after sending
+  // Fig. 4: the PC streams its own q; the robot follows it delay_cycles later (at rest at q(0) before).
+  const long delay_cycles_;
+  std::vector<JointVector> q_sent_, qdot_sent_;
+  long streamed_ = 0;
+
+  std::vector<Obstacle> seen_, truth_;
+  pc::SkeletonFrame frame_;
+  Kinematics kin_;
+  PointVelocities v_{};
+  JointVector q_, qdot_nom_, qdot_, q_cmd_;
+  Task task_;
+  pc::PcStepInput in_;
+  pc::PcStepOutput out_;
+  const JointVector* q_robot_ = nullptr;
+  const JointVector* qdot_robot_ = nullptr;
+  double tau_ = 0.0, previous_applied_ = 1.0;
+  std::vector<double> compute_us_;
+  CaseStudySummary sum_;
+};
+
+pc::PcStepOptions pc_options(const CaseStudyOptions& o, bool fig4) {
+  pc::PcStepOptions p;
+  p.stream_joints = fig4;
+  p.message_rate_hz = o.message_rate_hz;
+  p.t_comm = o.t_comm;
+  p.resume_distance = o.resume_distance;
+  p.lookahead = o.lookahead;
+  p.lookahead_step = o.lookahead_step;
+  return p;
+}
+
+Run::Run(const JointPath& path, const pc::SkeletonTrajectory* person, const pc::BodyModel& body, pc::ScalingLaw& law,
+         const CaseStudyOptions& options, std::vector<CaseStudySample>* history)
+    : path_(path),
+      person_(person != nullptr && !person->empty() ? person : nullptr),
+      body_(body),
+      options_(options),
+      history_(history),
+      robot_(path.robot()),
+      n_(robot_.dof()),
+      T_(path.duration()),
+      dt_(options.dt),
+      fig4_(law.drives_joints()),
+      safety_(law.is_safety_law()),
+      in_force_(braking_times(robot_, options.t_react, options.t_comm)),
+      pc_(law, &path, pc_options(options, law.drives_joints()), robot_.dof()),
+      wire_(options.t_comm, 0),
+      delay_cycles_(fig4_ ? std::lround(std::max(options.t_comm, 0.0) / options.dt) : 0),
+      seen_(static_cast<size_t>(body.size())),
+      truth_(static_cast<size_t>(body.size())),
+      q_(n_), qdot_nom_(n_), qdot_(n_), q_cmd_(n_) {
+  path.evaluate(0.0, q_, qdot_nom_);
+  q_sent_.assign(static_cast<size_t>(delay_cycles_ + 1), q_);
+  qdot_sent_.assign(static_cast<size_t>(delay_cycles_ + 1), JointVector::Zero(n_));
+  task_.space = TaskSpace::Pose;
+  task_.K = TaskVector::Constant(6, options.feedback_gain);
+  task_.x_des = DesiredPose{};
+  task_.x_des->orientation = path.cartesian().orientation();
+  out_.qdot = JointVector::Zero(n_);
+  compute_us_.reserve(static_cast<size_t>(std::min(options.horizon, 4.0 * T_ + 120.0) / dt_) + 16);
+  sum_.law = law.name();
+  sum_.min_clearance_m = std::numeric_limits<double>::infinity();
+  if (history_) history_->clear();
+}
+
+// What the PC sees (the latest tracker frame) and what it decides.
+void Run::pc_cycle(double t) {
+  int seen_count = 0;
+  if (person_) {
+    if (const pc::SkeletonFrame* f = person_->latest(t)) seen_count = pc::body_obstacles(body_, *f, seen_.data());
   }
-  return n;
+  const double tau = std::min(tau_, T_);
+  task_.xdot = path_.cartesian().twist(tau);
+  task_.x_des->position = path_.cartesian().sample(tau).position;
+  in_.t = t;
+  in_.q = &q_;
+  in_.qdot_nom = &qdot_nom_;
+  in_.tau = tau;
+  in_.obstacles = seen_.data();
+  in_.obstacle_count = seen_count;
+  in_.task = &task_;
+  pc_.update(in_, out_);
+  if (out_.status != Status::Optimal && t >= 0.0) ++sum_.law_stops;
+  if (t >= 0.0) compute_us_.push_back(out_.compute_us);
+}
+
+// What the robot does with it; returns the δ it runs at and points q_robot_ at its state.
+double Run::robot_cycle(double t) {
+  if (!fig4_ && out_.message >= 0) wire_.push(t, out_.message);
+  double applied = !safety_ ? 1.0 : fig4_ ? out_.held : wire_.applied_percent(t) / 100.0;
+  if (t < 0.0) applied = 0.0;  // the motion task has not started
+  if (fig4_) {
+    qdot_ = t >= 0.0 ? out_.qdot : JointVector::Zero(n_);
+  } else {
+    qdot_ = applied * qdot_nom_;
+  }
+  q_robot_ = &q_;
+  qdot_robot_ = &qdot_;
+  if (fig4_ && t >= 0.0) {
+    const long slots = delay_cycles_ + 1;
+    q_sent_[static_cast<size_t>(streamed_ % slots)] = q_;
+    qdot_sent_[static_cast<size_t>(streamed_ % slots)] = qdot_;
+    const size_t oldest = static_cast<size_t>((streamed_ + 1) % slots);  // sent delay_cycles ago
+    q_robot_ = &q_sent_[oldest];
+    qdot_robot_ = &qdot_sent_[oldest];
+    ++streamed_;
+  }
+  return applied;
+}
+
+// Truth: the person where they really are now, the robot as it really moves now.
+void Run::check(double t, double applied) {
+  int truth_count = 0;
+  if (person_ && person_->interpolate(t, frame_)) truth_count = pc::body_obstacles(body_, frame_, truth_.data());
+  forward_kinematics(robot_, *q_robot_, kin_);
+  point_velocities(kin_, *qdot_robot_, v_);
+  if (t < 0.0) return;
+  const TruthCheck tc = check_truth(kin_, v_, in_force_, truth_.data(), truth_count, options_);
+  sum_.min_clearance_m = std::min(sum_.min_clearance_m, tc.min_clearance);
+  if (tc.moving && tc.criterion_margin < 0.0) {
+    ++sum_.criterion_violations;
+    sum_.criterion_worst_margin_m = std::min(sum_.criterion_worst_margin_m, tc.criterion_margin);
+  }
+  if (tc.iso_margin < 0.0) {
+    ++sum_.iso_violations;
+    sum_.iso_worst_margin_m = std::min(sum_.iso_worst_margin_m, tc.iso_margin);
+  }
+  if (applied <= 0.0) {
+    sum_.time_stopped_s += dt_;
+    if (previous_applied_ > 0.0) ++sum_.stops;
+  }
+  previous_applied_ = applied;
+  ++sum_.cycles;
+  if (history_ && options_.record_history) {
+    CaseStudySample s;
+    s.t = t;
+    s.tau = tau_;
+    s.delta_computed = out_.held;
+    s.delta_applied = applied;
+    s.min_clearance = tc.min_clearance;
+    s.criterion_margin = tc.moving ? tc.criterion_margin : std::numeric_limits<double>::infinity();
+    s.tcp = kin_.tcp();
+    s.q = *q_robot_;
+    history_->push_back(s);
+  }
+}
+
+// Eq. (13) for τ; the controller follows q(τ), or the PC integrates its own q̇. True when done.
+bool Run::advance(double t, double applied) {
+  if (t < 0.0) return false;
+  tau_ += dt_ * applied;
+  if (fig4_) {
+    q_ += dt_ * qdot_;
+    path_.evaluate(std::min(tau_, T_), q_cmd_, qdot_nom_);
+  } else {
+    path_.evaluate(std::min(tau_, T_), q_, qdot_nom_);
+  }
+  if (!path_.finished(tau_)) return false;
+  sum_.finished = true;
+  // Fig. 4: the robot reaches the end one link delay after the PC's own q does.
+  sum_.completion_time_s = t + dt_ + (fig4_ ? static_cast<double>(delay_cycles_) * dt_ : 0.0);
+  return true;
+}
+
+CaseStudySummary Run::run() {
+  // Pre-roll: the PC and the link run before the robot starts, so the first message has arrived
+  // by t = 0 (as on a real cell, where the watcher runs before the motion task).
+  const double pre_roll = 1.0 / options_.message_rate_hz + options_.t_comm + dt_;
+  for (long k = -static_cast<long>(std::ceil(pre_roll / dt_));; ++k) {
+    const double t = static_cast<double>(k) * dt_;
+    pc_cycle(t);
+    const double applied = robot_cycle(t);
+    check(t, applied);
+    if (advance(t, applied)) break;
+    if (t + dt_ > options_.horizon) {
+      sum_.completion_time_s = options_.horizon;
+      break;
+    }
+  }
+  sum_.compute_us_median = percentile(compute_us_, 0.5);
+  sum_.compute_us_p99 = percentile(compute_us_, 0.99);
+  sum_.compute_us_max = compute_us_.empty() ? 0.0 : *std::max_element(compute_us_.begin(), compute_us_.end());
+  return sum_;
 }
 
 }  // namespace
 
-CaseStudySummary simulate(const JointPath& path, const SkeletonTrajectory* person, const BodyModel& body,
-                          ScalingLaw& law, const CaseStudyOptions& options, std::vector<CaseStudySample>* history) {
-  const Robot& robot = path.robot();
-  const int n = robot.dof();
-  const double T = path.duration();
-  const double dt = options.dt;
-  const bool fig4 = law.drives_joints();
-  const bool safety = law.is_safety_law();
-  // The braking time in force: from the PC's decision to standstill (SPEC §2, section III end).
-  const BrakingTimes in_force = braking_times(robot, options.t_react, options.t_comm);
-  // Fig. 5 laws: the δ computed now is in force until the message after next has arrived.
-  const double lookahead = fig4 || !safety ? 0.0 : options.lookahead >= 0.0 ? options.lookahead
-                                                 : options.t_comm + 2.0 / options.message_rate_hz;
-  constexpr int kMaxLookahead = 64;
-  std::array<double, kMaxLookahead> ahead_tau{};
-  const double ahead_step = std::max(options.lookahead_step, lookahead / (kMaxLookahead / 2));
-  if (person != nullptr && person->empty()) person = nullptr;
-
-  CaseStudySummary sum;
-  sum.law = law.name();
-  sum.min_clearance_m = std::numeric_limits<double>::infinity();
-
-  std::vector<Obstacle> seen(static_cast<size_t>(body.size())), truth(static_cast<size_t>(body.size()));
-  SkeletonFrame frame;
-  Kinematics kin;
-  PointVelocities v{};
-  JointVector q(n), qdot_nom(n), qdot(n), q_cmd(n), q_ahead(n), qdot_ahead(n);
-  path.evaluate(0.0, q, qdot_nom);
-  Task task;
-  task.space = TaskSpace::Pose;
-  task.K = TaskVector::Constant(6, options.feedback_gain);
-  task.x_des = DesiredPose{};
-  task.x_des->orientation = path.cartesian().orientation();
-
-  SpeedRefreshLink link(options.message_rate_hz, options.t_comm, 0);
-  Hysteresis hysteresis(options.resume_distance);
-  LawInput in;
-  LawOutput out, out_ahead;
-  out.qdot = JointVector::Zero(n);
-  out_ahead.qdot = JointVector::Zero(n);
-  // Fig. 4: the PC streams its own q to the controller, which follows it t_comm later; the
-  // robot's true state is the PC's state delay_cycles ago (at rest at q(0) before that).
-  const long delay_cycles = fig4 ? std::lround(std::max(options.t_comm, 0.0) / dt) : 0;
-  std::vector<JointVector> q_sent(static_cast<size_t>(delay_cycles + 1), q);
-  std::vector<JointVector> qdot_sent(static_cast<size_t>(delay_cycles + 1), JointVector::Zero(n));
-  long cycle = 0;
-  std::vector<double> compute_us;
-  compute_us.reserve(static_cast<size_t>(std::min(options.horizon, 4.0 * T + 120.0) / dt) + 16);
-  if (history) history->clear();
-
-  // Pre-roll: the PC and the link run before the robot starts, so the first message has arrived
-  // by t = 0 (as on a real cell, where the watcher runs before the motion task).
-  const double pre_roll = 1.0 / options.message_rate_hz + options.t_comm + dt;
-  const long first = -static_cast<long>(std::ceil(pre_roll / dt));
-  double tau = 0.0;
-  double previous_applied = 1.0;
-  for (long k = first;; ++k) {
-    const double t = k * dt;
-    // What the PC sees: the latest tracker frame.
-    int seen_count = 0;
-    if (person) {
-      if (const SkeletonFrame* f = person->latest(t)) seen_count = body_obstacles(body, *f, seen.data());
-    }
-    const PathSample ps = path.cartesian().sample(std::min(tau, T));
-    task.xdot = path.cartesian().twist(std::min(tau, T));
-    task.x_des->position = ps.position;
-    in.t = t;
-    in.q = &q;
-    in.qdot_nom = &qdot_nom;
-    in.obstacles = seen.data();
-    in.obstacle_count = seen_count;
-    in.task = &task;
-    law.compute(in, out);
-    double cycle_us = out.compute_us;
-    if (out.status != Status::Optimal && t >= 0.0) ++sum.law_stops;
-    double computed = out.status == Status::Optimal ? out.delta : 0.0;
-    // Look-ahead (Fig. 5 laws): the same law at the path's states (q, q̇_nom)(τ + j·h) that the
-    // robot may reach while this δ is on its way or in force, the person as seen now; δ is the
-    // smallest (a stop if any evaluation fails).
-    const int ahead = lookahead > 0.0 ? lookahead_times(path.cartesian(), std::min(tau, T), lookahead, ahead_step,
-                                                        ahead_tau.data(), kMaxLookahead)
-                                      : 0;
-    for (int j = 0; j < ahead && computed > 0.0; ++j) {
-      path.evaluate(ahead_tau[static_cast<size_t>(j)], q_ahead, qdot_ahead);
-      in.q = &q_ahead;
-      in.qdot_nom = &qdot_ahead;
-      law.compute(in, out_ahead);
-      cycle_us += out_ahead.compute_us;
-      computed = std::min(computed, out_ahead.status == Status::Optimal ? out_ahead.delta : 0.0);
-    }
-    if (t >= 0.0) compute_us.push_back(cycle_us);
-    // Fig. 5: the hysteresis acts on what the controller would get (SpeedRefresh 0 is a stop).
-    const double offered = fig4 ? computed : speed_percent(computed) / 100.0;
-    const double held = safety ? hysteresis.apply(offered, out.min_clearance) : computed;
-
-    // What the robot does.
-    double applied;
-    if (!safety) {
-      applied = 1.0;
-    } else if (fig4) {
-      applied = held;
-    } else {
-      link.offer(t, held);
-      applied = link.applied(t);
-    }
-    if (t < 0.0) applied = 0.0;  // the motion task has not started
-    if (fig4) {
-      qdot = held > 0.0 && t >= 0.0 ? out.qdot : JointVector::Zero(n);
-    } else {
-      qdot = applied * qdot_nom;
-    }
-
-    // Truth: the person where they really are now, the robot as it really moves now.
-    int truth_count = 0;
-    if (person && person->interpolate(t, frame)) truth_count = body_obstacles(body, frame, truth.data());
-    const JointVector* q_robot = &q;
-    const JointVector* qdot_robot = &qdot;
-    if (fig4 && t >= 0.0) {
-      const long slots = delay_cycles + 1;
-      q_sent[static_cast<size_t>(cycle % slots)] = q;
-      qdot_sent[static_cast<size_t>(cycle % slots)] = qdot;
-      const size_t oldest = static_cast<size_t>((cycle + 1) % slots);  // sent delay_cycles ago
-      q_robot = &q_sent[oldest];
-      qdot_robot = &qdot_sent[oldest];
-      ++cycle;
-    }
-    forward_kinematics(robot, *q_robot, kin);
-    point_velocities(kin, *qdot_robot, v);
-    if (t >= 0.0) {
-      const TruthCheck tc = check_truth(kin, v, in_force, truth.data(), truth_count, options);
-      sum.min_clearance_m = std::min(sum.min_clearance_m, tc.min_clearance);
-      if (tc.moving && tc.criterion_margin < 0.0) {
-        ++sum.criterion_violations;
-        sum.criterion_worst_margin_m = std::min(sum.criterion_worst_margin_m, tc.criterion_margin);
-      }
-      if (tc.iso_margin < 0.0) {
-        ++sum.iso_violations;
-        sum.iso_worst_margin_m = std::min(sum.iso_worst_margin_m, tc.iso_margin);
-      }
-      if (applied <= 0.0) {
-        sum.time_stopped_s += dt;
-        if (previous_applied > 0.0) ++sum.stops;
-      }
-      previous_applied = applied;
-      ++sum.cycles;
-      if (history && options.record_history) {
-        CaseStudySample s;
-        s.t = t;
-        s.tau = tau;
-        s.delta_computed = held;
-        s.delta_applied = applied;
-        s.min_clearance = tc.min_clearance;
-        s.criterion_margin = tc.moving ? tc.criterion_margin : std::numeric_limits<double>::infinity();
-        s.tcp = kin.tcp();
-        s.q = *q_robot;
-        history->push_back(s);
-      }
-    }
-
-    // Advance: eq. (13) for τ; the controller follows q(τ), or the PC integrates its own q̇.
-    if (t >= 0.0) {
-      tau += dt * applied;
-      if (fig4) {
-        q += dt * qdot;
-        path.evaluate(std::min(tau, T), q_cmd, qdot_nom);
-      } else {
-        path.evaluate(std::min(tau, T), q, qdot_nom);
-      }
-    }
-    if (t >= 0.0 && path.finished(tau)) {
-      sum.finished = true;
-      // Fig. 4: the robot reaches the end one link delay after the PC's own q does.
-      sum.completion_time_s = t + dt + (fig4 ? static_cast<double>(delay_cycles) * dt : 0.0);
-      break;
-    }
-    if (t + dt > options.horizon) {
-      sum.completion_time_s = options.horizon;
-      break;
-    }
-  }
-  sum.compute_us_median = percentile(compute_us, 0.5);
-  sum.compute_us_p99 = percentile(compute_us, 0.99);
-  sum.compute_us_max = compute_us.empty() ? 0.0 : *std::max_element(compute_us.begin(), compute_us.end());
-  if (!std::isfinite(sum.min_clearance_m)) sum.min_clearance_m = std::numeric_limits<double>::infinity();
-  return sum;
+CaseStudySummary simulate(const JointPath& path, const pc::SkeletonTrajectory* person, const pc::BodyModel& body,
+                          pc::ScalingLaw& law, const CaseStudyOptions& options, std::vector<CaseStudySample>* history) {
+  return Run(path, person, body, law, options, history).run();
 }
 
 }  // namespace pathsafe::sim

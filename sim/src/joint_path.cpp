@@ -161,6 +161,19 @@ JointPath::JointPath(const Robot& robot, CartesianPath path, const JointVector& 
   rep.mean_iterations = N > 0 ? static_cast<double>(total_iterations) / N : 0.0;
 }
 
+int JointPath::lookahead_times(double tau, double horizon, double step, double* out, int capacity) const noexcept {
+  int n = 0;
+  const double end = std::min(tau + horizon, path_.duration());
+  for (double t = tau + step; t < end - 1e-12 && n < capacity - 1; t += step) out[n++] = t;
+  if (end > tau && n < capacity) out[n++] = end;
+  const std::vector<MoveLSegment>& segs = path_.segments();
+  for (size_t k = static_cast<size_t>(path_.segment_at(tau)); k < segs.size() && segs[k].t_start < end; ++k) {
+    for (double t : {segs[k].t_start + segs[k].ramp_time, segs[k].t_start + segs[k].ramp_time + segs[k].cruise_time})
+      if (t > tau && t < end && n < capacity) out[n++] = t;
+  }
+  return n;
+}
+
 void JointPath::evaluate(double tau, JointVector& q, JointVector& qdot) const noexcept {
   const double T = path_.duration();
   if (!(tau > 0.0)) tau = 0.0;

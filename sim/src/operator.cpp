@@ -41,15 +41,15 @@ double smoothstep(double x) {
 
 }  // namespace
 
-SkeletonFrame pose_skeleton(const OperatorParameters& person, const CellLayout& cell, const Eigen::Vector2d& pelvis,
+pc::SkeletonFrame pose_skeleton(const OperatorParameters& person, const CellLayout& cell, const Eigen::Vector2d& pelvis,
                             double heading, double gait_phase, double reach, const Vector3& hand_target) {
-  using J = SkeletonJoint;
+  using J = pc::SkeletonJoint;
   const double H = person.stature;
   const Vector3 up = Vector3::UnitZ();
   const Vector3 fwd(std::cos(heading), std::sin(heading), 0.0);
   const Vector3 left(-std::sin(heading), std::cos(heading), 0.0);
   const Vector3 P(pelvis.x(), pelvis.y(), cell.floor_z + kHipHeight * H);
-  SkeletonFrame f;
+  pc::SkeletonFrame f;
 
   // Legs: hip flexion swings with the gait phase (0 amplitude when standing still).
   const double swing = gait_phase == 0.0 ? 0.0 : kGaitAmplitude * std::sin(gait_phase);
@@ -96,10 +96,10 @@ SkeletonFrame pose_skeleton(const OperatorParameters& person, const CellLayout& 
   return f;
 }
 
-SkeletonTrajectory animate(const OperatorParameters& person, const CellLayout& cell,
+pc::SkeletonTrajectory animate(const OperatorParameters& person, const CellLayout& cell,
                            const std::vector<OperatorKey>& keys) {
-  std::vector<SkeletonFrame> frames;
-  if (keys.empty()) return SkeletonTrajectory(std::move(frames));
+  std::vector<pc::SkeletonFrame> frames;
+  if (keys.empty()) return pc::SkeletonTrajectory(std::move(frames));
   const double dt = 1.0 / person.rate_hz;
   const double t0 = keys.front().t, t1 = keys.back().t;
   double phase = 0.0;
@@ -121,11 +121,11 @@ SkeletonTrajectory animate(const OperatorParameters& person, const CellLayout& c
     const double walked = (pelvis - previous).norm();
     previous = pelvis;
     phase = walked > 1e-6 ? phase + 2.0 * M_PI * walked / kStrideLength : 0.0;
-    SkeletonFrame f = pose_skeleton(person, cell, pelvis, heading, phase, reach, target);
+    pc::SkeletonFrame f = pose_skeleton(person, cell, pelvis, heading, phase, reach, target);
     f.t = t;
     frames.push_back(f);
   }
-  return SkeletonTrajectory(std::move(frames));
+  return pc::SkeletonTrajectory(std::move(frames));
 }
 
 namespace {

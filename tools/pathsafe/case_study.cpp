@@ -28,8 +28,8 @@
 #include "pathsafe/sim/case_study.hpp"
 #include "pathsafe/sim/case_study_path.hpp"
 #include "pathsafe/sim/operator.hpp"
-#include "pathsafe/sim/scaling_law.hpp"
-#include "pathsafe/sim/skeleton.hpp"
+#include "pathsafe/pc/scaling_law.hpp"
+#include "pathsafe/pc/skeleton.hpp"
 #include "registry.hpp"
 
 namespace pathsafe::cli {
@@ -89,7 +89,7 @@ LawSpec standard_spec(const std::string& name) {
 struct LawInstance {
   LawSpec spec;
   std::unique_ptr<Solver> solver;
-  std::unique_ptr<sim::ScalingLaw> law;
+  std::unique_ptr<pc::ScalingLaw> law;
 };
 
 LawInstance make_law(const LawSpec& spec, const Robot& robot, const sim::CaseStudyOptions& sim_options,
@@ -97,11 +97,11 @@ LawInstance make_law(const LawSpec& spec, const Robot& robot, const sim::CaseStu
   LawInstance li;
   li.spec = spec;
   if (spec.name == "nominal") {
-    li.law = std::make_unique<sim::NominalLaw>(robot);
+    li.law = std::make_unique<pc::NominalLaw>(robot);
   } else if (spec.name == "zone") {
-    li.law = std::make_unique<sim::ZoneLaw>(robot, sim::ZoneParameters{});
+    li.law = std::make_unique<pc::ZoneLaw>(robot, pc::ZoneParameters{});
   } else if (spec.name == "iso-ssm") {
-    li.law = std::make_unique<sim::SsmLaw>(robot, sim_options.iso);
+    li.law = std::make_unique<pc::SsmLaw>(robot, sim_options.iso);
   } else {
     Selection sel = select(spec.formulation, spec.solver, spec.capsule_rule);
     CycleOptions options;
@@ -112,7 +112,7 @@ LawInstance make_law(const LawSpec& spec, const Robot& robot, const sim::CaseStu
     options.max_obstacles = max_obstacles;
     options.criterion = spec.criterion;
     li.solver = std::move(sel.solver);
-    li.law = std::make_unique<sim::PaperLaw>(spec.name, robot, options, *li.solver);
+    li.law = std::make_unique<pc::PaperLaw>(spec.name, robot, options, *li.solver);
   }
   return li;
 }
@@ -314,10 +314,10 @@ int run_case_study(const CaseStudyOptions& o) {
   // The files, read and checked before the IK runs.
   const sim::CaseStudyPath cs = sim::load_case_study_path(o.path_file);
   const sim::CellLayout cell;
-  const sim::BodyModel body = sim::default_body();
-  sim::SkeletonTrajectory person;
+  const pc::BodyModel body = pc::default_body();
+  pc::SkeletonTrajectory person;
   if (!o.operator_file.empty()) {
-    person = sim::load_skeleton_csv(o.operator_file);
+    person = pc::load_skeleton_csv(o.operator_file);
     log("operator " + o.operator_file + ": " + std::to_string(person.size()) + " frames");
   } else {
     person = sim::animate(sim::OperatorParameters{}, cell, sim::scripted_operator_keys(cell));
@@ -328,7 +328,7 @@ int run_case_study(const CaseStudyOptions& o) {
   log("path " + o.path_file + ": " + std::to_string(path.grid_tau().size()) + " IK samples, T = " +
       fmt("%.3f", path.duration()) + " s, min sigma_min " + fmt("%.3f", path.report().min_sigma_min) + " (" +
       fmt("%.1f", seconds(t_ik)) + " s)");
-  sim::write_skeleton_csv(person, o.out + "/operator.csv");
+  pc::write_skeleton_csv(person, o.out + "/operator.csv");
 
   sim::CaseStudyOptions sim_options;
   sim_options.t_comm = o.t_comm;
@@ -341,7 +341,7 @@ int run_case_study(const CaseStudyOptions& o) {
   std::vector<LawInstance> laws;
   for (const LawSpec& s : specs) laws.push_back(make_law(s, path.robot(), sim_options, body.size()));
   // Productivity is against the nominal law: run it once (without a person it is the same).
-  sim::NominalLaw nominal(path.robot());
+  pc::NominalLaw nominal(path.robot());
   sim::CaseStudyOptions nominal_options = sim_options;
   nominal_options.record_history = false;
   const double nominal_time = sim::simulate(path, nullptr, body, nominal, nominal_options).completion_time_s;
@@ -380,7 +380,7 @@ int run_case_study(const CaseStudyOptions& o) {
     for (int r = 0; r < o.monte_carlo; ++r) {
       const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(r);
       const sim::RandomOperator op = sim::random_operator(cell, seed, path.duration());
-      const sim::SkeletonTrajectory mc_person = sim::animate(op.person, cell, op.keys);
+      const pc::SkeletonTrajectory mc_person = sim::animate(op.person, cell, op.keys);
       for (size_t l = 0; l < laws.size(); ++l) {
         const sim::CaseStudySummary s = sim::simulate(path, &mc_person, body, *laws[l].law, mc_options);
         Samples& x = per_law[l];

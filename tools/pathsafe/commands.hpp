@@ -85,6 +85,8 @@ struct ServeOptions {
   std::string address = "127.0.0.1";
   int port = 5515, joint_port = 5516, skeleton_port = 5517;
   std::string replay;                 ///< skeleton CSV replacing the skeleton feed
+  std::string path;                   ///< case-study path JSON for the look-ahead; empty: none
+  double lookahead = -1.0;            ///< H [s]; negative: t_comm + 2/rate; 0: none
   std::string log;                    ///< log file; empty: stdout
   double rate = 10.0;                 ///< [Hz]
   double cycle = 0.004;               ///< [s]

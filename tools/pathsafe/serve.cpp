@@ -20,9 +20,15 @@
 
 #include "pathsafe/bridge/server.hpp"
 #include "pathsafe/io.hpp"
-#include "pathsafe/sim/skeleton.hpp"
+#include "pathsafe/pc/skeleton.hpp"
 #include "registry.hpp"
 
+#endif
+
+#if defined(PATHSAFE_CLI_WITH_BRIDGE) && defined(PATHSAFE_CLI_WITH_SIM)
+#include <memory>
+
+#include "pathsafe/sim/case_study_path.hpp"
 #endif
 
 namespace pathsafe::cli {
@@ -44,6 +50,11 @@ CLI::App* add_serve_command(CLI::App& app, ServeOptions& o) {
       ->check(CLI::Range(0, 65535));
   cmd->add_option("--replay", o.replay, "skeleton CSV (skeleton.hpp) replayed instead of the skeleton feed; "
                                         "its t = 0 is the first accepted joint state");
+  cmd->add_option("--path", o.path, "the programmed path (case-study path JSON): with it, and joint states that carry "
+                                    "'T tau', each cycle also checks the states the robot may reach before its SPEED "
+                                    "takes effect (look-ahead)");
+  cmd->add_option("--lookahead", o.lookahead, "look-ahead horizon [s]; negative: t-comm + 2/rate; 0: none")
+      ->capture_default_str();
   cmd->add_option("--rate", o.rate, "SPEED messages per second [Hz]")->capture_default_str();
   cmd->add_option("--cycle", o.cycle, "PC cycle [s]")->capture_default_str();
   cmd->add_option("--max-joint-age", o.max_joint_age, "older joint state -> 0 % [s]")->capture_default_str();
@@ -59,7 +70,7 @@ CLI::App* add_serve_command(CLI::App& app, ServeOptions& o) {
   cmd->footer(
       "Wire formats (docs/bridge.md):\n"
       "  to the controller (TCP)  SPEED <p> <seq>\\n        p = floor(100 delta) in [0, 100]\n"
-      "  joints (UDP)             JOINTS <seq> <n> q_1..q_n qdot_1..qdot_n   [rad, rad/s]\n"
+      "  joints (UDP)             JOINTS <seq> <n> q_1..q_n qdot_1..qdot_n [T tau]   [rad, rad/s, s]\n"
       "  skeleton (UDP)           SKELETON <seq> <m> x y z x15 xm            [m], m = 0: nobody\n"
       "Fail-safe: no input since start, stale input, or a stop status -> 0 %. Research software, not a safety function.\n"
       "Exit: 0 after --duration or a signal; 2 bad input, bad option or a port that cannot be bound.\n");
@@ -74,13 +85,28 @@ namespace {
 std::atomic<bool> serve_stop{false};
 extern "C" void serve_on_signal(int) { serve_stop.store(true); }
 
+// The programmed path, solved by inverse kinematics (pathsafe::sim); its robot must be --robot's.
+std::unique_ptr<const pc::PathPreview> load_path(const std::string& file, const Robot& robot) {
+#ifdef PATHSAFE_CLI_WITH_SIM
+  const sim::CaseStudyPath cs = sim::load_case_study_path(file);
+  if (cs.robot.dof() != robot.dof()) throw InputError(file, "robot", "the path's robot has another joint count than --robot");
+  return std::make_unique<sim::JointPath>(sim::make_joint_path(cs));
+#else
+  (void)robot;
+  throw UsageError("serve --path " + file + ": this build has no pathsafe::sim (Ceres) to solve the path");
+#endif
+}
+
 }  // namespace
 
 int run_serve(const ServeOptions& o) {
   Selection sel = select(o.formulation, o.solver, o.capsule_rule);
   const Robot robot = load_robot(o.robot);
-  std::optional<sim::SkeletonTrajectory> replay;
-  if (!o.replay.empty()) replay = sim::load_skeleton_csv(o.replay);
+  std::optional<pc::SkeletonTrajectory> replay;
+  if (!o.replay.empty()) replay = pc::load_skeleton_csv(o.replay);
+
+  std::unique_ptr<const pc::PathPreview> path;
+  if (!o.path.empty()) path = load_path(o.path, robot);
 
   std::ofstream log_file;
   if (!o.log.empty()) {
@@ -106,10 +132,11 @@ int run_serve(const ServeOptions& o) {
   options.resume_distance = o.resume_distance;
   options.workspace_radius = o.workspace_radius;
   options.duration_s = o.duration;
+  options.lookahead_s = o.lookahead;
 
   std::optional<bridge::Server> server;
   try {
-    server.emplace(robot, cycle, *sel.solver, options, &log, replay ? &*replay : nullptr);
+    server.emplace(robot, cycle, *sel.solver, options, &log, replay ? &*replay : nullptr, path.get());
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("serve: ") + e.what());
   } catch (const std::system_error& e) {

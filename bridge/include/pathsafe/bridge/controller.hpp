@@ -3,13 +3,12 @@
 // the bridge, receives `SPEED p seq` lines however the bytes arrive, applies the latest valid p
 // as `SpeedRefresh p`, and stops the robot itself (p = 0) when no valid message has arrived for
 // `watchdog_s` (the PC can fail silently) or before the first one. Its motion task is the
-// case-study path: every cycle it advances the path time by eq. (13),
-// τ ← τ + Δt · p / 100 (Δt the wall time since the previous cycle), and sends its joint state
-// q(τ), q̇_nom(τ) to the bridge (JOINTS datagrams), as the controller of Fig. 5 would.
+// programmed path: every cycle it advances the path time by eq. (13), τ ← τ + Δt · p / 100
+// (Δt the time since the previous cycle), and sends its joint state q(τ), q̇_nom(τ) and τ to
+// the bridge (JOINTS datagrams), as the controller of Fig. 5 would.
 // A lost connection is retried every `reconnect_s`; the robot stays stopped meanwhile (watchdog).
 // With `apply_delay_s` a message takes effect that long after its arrival (the IRC5's latency).
 
-#include <array>
 #include <atomic>
 #include <cstdint>
 #include <mutex>
@@ -18,7 +17,8 @@
 
 #include "pathsafe/bridge/net.hpp"
 #include "pathsafe/bridge/protocol.hpp"
-#include "pathsafe/sim/joint_path.hpp"
+#include "pathsafe/pc/path_preview.hpp"
+#include "pathsafe/pc/speed_link.hpp"
 
 namespace pathsafe::bridge {
 
@@ -33,6 +33,7 @@ struct ControllerOptions {
   /// SpeedRefresh latency (the paper's t_comm = 0.1 s includes it). 0: at once.
   double apply_delay_s = 0.0;
   double horizon_s = 600.0;           ///< give up after this long [s]
+  double motion_start_s = 0.0;        ///< the motion task starts at this controller time [s]
 };
 
 struct ControllerSample {
@@ -60,11 +61,22 @@ struct ControllerStats {
 class SimulatedController {
  public:
   /// The path must outlive the controller.
-  SimulatedController(const sim::JointPath& path, ControllerOptions options);
+  SimulatedController(const pc::PathPreview& path, ControllerOptions options);
 
-  /// Runs until the path is finished, `stop` becomes true or the horizon passes. Records one
-  /// sample per cycle into `history` when given (reserve it; the loop appends).
+  /// Runs on the wall clock until the path is finished, `stop` becomes true or the horizon
+  /// passes. Records one sample per cycle into `history` when given (reserve it; the loop appends).
   void run(const std::atomic<bool>& stop, std::vector<ControllerSample>* history = nullptr);
+
+  /// One cycle in its parts, for a caller that owns the clock (t [s] on the controller's clock):
+  /// keep the connection up and read the SPEED lines that have arrived, …
+  void receive(double t);
+  /// … report q(τ), q̇_nom(τ) and τ (true when the datagram left), …
+  bool send_state();
+  /// … and advance τ by eq. (13) over dt with the SpeedRefresh in force at t; true once finished.
+  bool advance(double t, double dt, std::vector<ControllerSample>* history = nullptr);
+
+  double tau() const noexcept { return tau_; }
+  bool connected() const noexcept { return connected_; }
 
   /// Closes the connection abortively (RST), as a controller losing power would.
   void set_abortive_close(bool abortive) noexcept { abortive_ = abortive; }
@@ -73,24 +85,21 @@ class SimulatedController {
 
  private:
   void poll_connection(double t);
-  void receive(double t);
+  void read_lines(double t);
   void lose_connection(double t);
 
-  const sim::JointPath& path_;
+  const pc::PathPreview& path_;
   ControllerOptions options_;
   Socket tcp_, udp_;
   bool connecting_ = false, connected_ = false;
   double next_connect_ = 0.0;
-  double last_message_ = -1.0;  ///< −1: none yet
+  double last_message_ = -1e300;  ///< none yet
   LineFramer framer_;
   bool abortive_ = false;
-  struct Pending {
-    double apply_at;
-    int percent;
-  };
-  static constexpr int kPending = 256;  // 25 s of messages at 10 Hz
-  std::array<Pending, kPending> pending_{};
-  int pending_head_ = 0, pending_count_ = 0;
+  pc::SpeedDelay pending_;        ///< messages take effect apply_delay_s after arrival
+  JointState state_;
+  double tau_ = 0.0;
+  bool watchdog_ = false;
 
   mutable std::mutex mutex_;
   ControllerStats stats_;

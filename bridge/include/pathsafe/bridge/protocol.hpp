@@ -5,7 +5,8 @@
 //   PC → controller, TCP stream, one ASCII line per message:
 //     SPEED <p> <seq>\n           p = ⌊100 δ⌋ ∈ [0, 100] (RAPID `SpeedRefresh p`), seq ∈ [0, 2³²)
 //   joint state → PC, one UDP datagram per message (ASCII, an optional final "\n" or "\r\n"):
-//     JOINTS <seq> <n> q_1 … q_n q̇_1 … q̇_n        [rad], programmed q̇_nom at δ = 1 [rad/s]
+//     JOINTS <seq> <n> q_1 … q_n q̇_1 … q̇_n [T τ]  [rad], programmed q̇_nom at δ = 1 [rad/s],
+//                                                 optionally the path time τ ≥ 0 [s] (look-ahead)
 //   skeleton → PC, one UDP datagram per tracker frame:
 //     SKELETON <seq> <m> x y z ×15 ×m            m persons (0: the tracker sees nobody),
 //                                                 OpenNI joint order (skeleton.hpp) [m], base frame
@@ -17,11 +18,12 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <string_view>
 
 #include "pathsafe/robot.hpp"
-#include "pathsafe/sim/skeleton.hpp"
+#include "pathsafe/pc/skeleton.hpp"
 #include "pathsafe/types.hpp"
 
 namespace pathsafe::bridge {
@@ -120,6 +122,7 @@ struct JointState {
   std::uint64_t seq = 0;
   JointVector q;           ///< [rad]
   JointVector qdot_nom;    ///< [rad/s]
+  double tau = std::numeric_limits<double>::quiet_NaN();  ///< path time [s]; NaN: not sent
 };
 
 /// Parses one datagram; on success fills `out` (no allocation). `size` is the datagram's
@@ -133,7 +136,7 @@ std::string format_joint_state(const JointState& state);
 struct SkeletonMessage {
   std::uint64_t seq = 0;
   int persons = 0;
-  std::array<sim::SkeletonFrame, kMaxPersons> person{};
+  std::array<pc::SkeletonFrame, kMaxPersons> person{};
 };
 
 /// Parses one datagram; every coordinate must be finite with |x|, |y|, |z| ≤ workspace_radius.

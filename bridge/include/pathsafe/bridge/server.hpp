@@ -1,23 +1,20 @@
 #pragma once
 // The external PC of Figs. 5–6 as a server over real sockets (`pathsafe serve`, docs/bridge.md).
 //
-// Every cycle (4 ms) it takes the latest accepted joint state (q, q̇_nom) and skeleton frame,
-// computes δ with SafetyCycle (any formulation × solver), applies the hysteresis of
-// section IV-A and offers the result to the link; every 1/rate s it sends
-// `SPEED ⌊100 δ_min⌋ seq` with δ_min the smallest δ offered since the previous message
-// (a drop between two messages is never lost; the floor never rounds up past δ).
+// Every cycle (4 ms) it takes the latest accepted joint state (q, q̇_nom, τ) and skeleton
+// frame and runs pc::PcStep — the paper's law through SafetyCycle (any formulation × solver),
+// its look-ahead over the programmed path when one is given and the joint state carries τ,
+// the hysteresis of section IV-A and the SpeedRefresh sender — the same step the simulation
+// runs. Every 1/rate s it sends `SPEED ⌊100 δ_min⌋ seq`, δ_min the smallest δ since the
+// previous message.
 //
-// Fail-safe (issue 7): δ = 0 when
-//   no valid joint state or skeleton has arrived since start,
-//   the latest joint state is older than max_joint_age or the skeleton older than
-//   max_skeleton_age (ages from arrival, on this PC's monotonic clock),
-//   the cycle's status is not Optimal (infeasible, singular, solver failure, …);
-// and the hysteresis then holds 0 until fresh data shows a clearance ≥ d_resume. The hysteresis
-// engages on what the controller would receive: a δ below 1 % (SPEED 0) counts as a stop.
-// An input that does not parse, is oversized or out of range is dropped and counted: the
-// previous input stays in force and ages, so a bad input can only lead to a stop.
-// A controller disconnect does not stop the loop; a new connection replaces the old one and
-// is sent the current value at once.
+// Fail-safe: δ = 0 (status stale_input) when no valid joint state or skeleton has arrived
+// since start, or the latest is older than its max age (ages from arrival, on this PC's
+// clock); δ = 0 when the law's status is not Optimal; the hysteresis then holds 0 until fresh
+// data shows a clearance ≥ d_resume. An input that does not parse, is oversized or out of
+// range is dropped and counted: the previous input stays in force and ages, so a bad input
+// can only lead to a stop. A controller disconnect does not stop the loop; a new connection
+// replaces the old one and is sent the current value at once.
 //
 // For eq. 11 and eq. 12 the task is the controller's own motion (Fig. 5): x' = J(q) q̇_nom and
 // no desired pose (ε = 0); the bridge outputs δ only.
@@ -34,8 +31,10 @@
 #include "pathsafe/bridge/net.hpp"
 #include "pathsafe/bridge/protocol.hpp"
 #include "pathsafe/cycle.hpp"
-#include "pathsafe/hysteresis.hpp"
-#include "pathsafe/sim/skeleton.hpp"
+#include "pathsafe/pc/path_preview.hpp"
+#include "pathsafe/pc/pc_step.hpp"
+#include "pathsafe/pc/scaling_law.hpp"
+#include "pathsafe/pc/skeleton.hpp"
 #include "pathsafe/task.hpp"
 
 namespace pathsafe::bridge {
@@ -53,6 +52,8 @@ struct ServerOptions {
   double workspace_radius = 10.0;     ///< |coordinate| bound of a skeleton joint [m]
   double duration_s = 0.0;            ///< run() returns after this long (0: until stopped)
   std::size_t max_outbound_bytes = 4096;  ///< unsent bytes to a controller that does not read → disconnect
+  double lookahead_s = -1.0;          ///< look-ahead H [s] (with a path); negative: t_comm + 2/rate; 0: none
+  double lookahead_step_s = 0.1;      ///< grid step of the look-ahead [s]
 };
 
 /// Why the last cycle's δ is what it is.
@@ -67,7 +68,8 @@ struct ServerStats {
   long late_cycles = 0;                   ///< started more than one cycle after their time
   double max_lateness_us = 0.0;
   std::array<long, kLatencyBins> lateness_histogram{};
-  double max_cycle_us = 0.0;              ///< slowest SafetyCycle::update [µs]
+  double max_cycle_us = 0.0;              ///< slowest PC step, look-ahead included [µs]
+  long lookahead_cycles = 0;              ///< cycles whose δ includes the look-ahead
   long messages_sent = 0;
   long messages_unsent = 0;               ///< due while no controller was connected
   long connections = 0;
@@ -89,29 +91,38 @@ struct ServerStats {
 
 class Server {
  public:
+  using Clock = std::chrono::steady_clock;
+
   /// Validates the options (std::invalid_argument naming the field) and binds every socket
   /// (std::system_error naming address:port). `replay` (may be null) replaces the skeleton
   /// feed: its time 0 is the first accepted joint state whose q differs from the first one
-  /// (the robot starts its motion, as the operator of `pathsafe case-study` starts with the
-  /// motion task); before that, and before its first frame, the cell is empty. The solver,
-  /// the log and the replay must outlive the server. Construct, run and destroy the server in
-  /// one thread: some backends (GLPK) keep thread-local state.
+  /// (the robot starts its motion); before that, and before its first frame, the cell is
+  /// empty. `path` (may be null) is the programmed path for the look-ahead. The solver, the
+  /// log, the replay and the path must outlive the server. Construct, run and destroy the
+  /// server in one thread: some backends (GLPK) keep thread-local state.
   Server(Robot robot, CycleOptions cycle_options, Solver& solver, ServerOptions options,
-         std::ostream* log = nullptr, const sim::SkeletonTrajectory* replay = nullptr);
+         std::ostream* log = nullptr, const pc::SkeletonTrajectory* replay = nullptr,
+         const pc::PathPreview* path = nullptr);
 
   int controller_port() const noexcept { return controller_port_; }
   int joint_port() const noexcept { return joint_port_; }
   int skeleton_port() const noexcept { return skeleton_port_; }
 
-  /// The loop; returns when `stop` becomes true or after options.duration_s. Never throws
-  /// for anything the network does.
+  /// The loop on the wall clock; returns when `stop` becomes true or after options.duration_s.
+  /// Never throws for anything the network does.
   void run(const std::atomic<bool>& stop);
+
+  /// The loop's parts, for a caller that owns the clock (tests): `start` sets t = 0 at
+  /// `origin`; `receive` takes every input that has arrived (a connection, datagrams);
+  /// `cycle` runs one PC cycle at `now` and sends the SPEED message when one is due.
+  void start(Clock::time_point origin);
+  void receive(Clock::time_point now);
+  void cycle(Clock::time_point now, Clock::time_point scheduled);
 
   /// Thread-safe snapshot of the counters.
   ServerStats stats() const;
 
  private:
-  using Clock = std::chrono::steady_clock;
   double seconds(Clock::time_point t) const noexcept { return std::chrono::duration<double>(t - start_).count(); }
 
   void accept_controller(Clock::time_point now);
@@ -119,17 +130,17 @@ class Server {
   void drop_controller(Clock::time_point now, const char* why);
   void receive_joints(Clock::time_point now);
   void receive_skeleton(Clock::time_point now);
-  void cycle(Clock::time_point now, Clock::time_point scheduled);
+  SafetyState observe(double t, int& count);
+  void record(double t, SafetyState state, double lateness_us);
   void send_speed(Clock::time_point now, int percent, const char* why);
   void flush(Clock::time_point now);
   void note_rejection(Clock::time_point now, const char* feed, Rejection r, std::size_t bytes);
 
   Robot robot_;
   ServerOptions options_;
-  SafetyCycle safety_;
-  sim::BodyModel body_;
+  pc::BodyModel body_;
   std::ostream* log_;
-  const sim::SkeletonTrajectory* replay_;
+  const pc::SkeletonTrajectory* replay_;
   JointRange range_;
 
   Socket listener_, controller_, joints_socket_, skeleton_socket_;
@@ -146,17 +157,17 @@ class Server {
   Clock::time_point joints_time_{}, skeleton_time_{}, replay_origin_{};
 
   // The cycle's workspace.
-  CycleInput input_;
-  CycleOutput output_;
+  pc::PaperLaw law_;
+  pc::PcStep step_;
+  pc::PcStepInput input_;
+  pc::PcStepOutput output_;
   std::vector<Obstacle> obstacles_;
   Task task_;
   Kinematics kin_;
   TaskJacobian J_;
-  Hysteresis hysteresis_;
-  double window_min_ = 1.0;
-  double held_ = 0.0;
+  bool warned_no_tau_ = false;
   std::uint32_t seq_ = 0;
-  Clock::time_point start_{}, next_send_{};
+  Clock::time_point start_{};
 
   mutable std::mutex stats_mutex_;
   ServerStats stats_;

@@ -11,17 +11,8 @@
 // t_comm earlier (rounded to whole cycles) and finishes t_comm after the PC's τ does.
 // The end of the path is JointPath::finished(τ) (eq. 13's sum lands ~1e-11 s short of T).
 //
-// Look-ahead (Fig. 5 laws). A δ computed at cycle t joins the next message (≤ 1/rate later),
-// arrives t_comm after that and stays in force one more period: up to H = t_comm + 2/rate.
-// The paper evaluates eq. (15) at the current programmed velocity only, which is unsound on
-// the trapezoid ramps (δ = 1 computed at a standstill is still applied 0.2 s later at
-// 0.2 m/s), and it ignores that the robot moves on, at the δ already sent, until the new δ
-// takes effect. So the PC also evaluates the law at the path's states (q, q̇_nom)(τ') for
-// τ' ∈ (τ, τ + H] — a coarse grid of step h, τ + H, and every ramp end in between, where the
-// piecewise-linear programmed speed peaks — (τ advances at most H in H seconds), against the
-// person as seen now, and offers the smallest δ: wherever the robot is when the message takes
-// effect, and at whatever programmed speed, δ was safe there. `lookahead = 0` is the paper's
-// loop as printed.
+// The PC's cycle — the law, its look-ahead over the path, the hysteresis and the SpeedRefresh
+// sender — is pc::PcStep (pathsafe/pc/pc_step.hpp), the same one the bridge runs.
 //
 // Safety is checked against the person's TRUE pose (interpolated between frames) at every
 // cycle: the paper's criterion, eq. (2) at every s of every link in its ball form with the
@@ -34,9 +25,9 @@
 #include <string>
 #include <vector>
 
+#include "pathsafe/pc/scaling_law.hpp"
+#include "pathsafe/pc/skeleton.hpp"
 #include "pathsafe/sim/joint_path.hpp"
-#include "pathsafe/sim/scaling_law.hpp"
-#include "pathsafe/sim/skeleton.hpp"
 
 namespace pathsafe::sim {
 
@@ -54,7 +45,7 @@ struct CaseStudyOptions {
   /// h [s] of the look-ahead's coarse grid; the ends of every ramp inside the horizon are
   /// sampled too, where the programmed speed peaks (q̇_nom from the 4 ms IK grid).
   double lookahead_step = 0.1;
-  SsmParameters iso;             ///< parameters of the ISO protective distance check
+  pc::SsmParameters iso;             ///< parameters of the ISO protective distance check
   bool record_history = true;
 };
 
@@ -87,8 +78,8 @@ struct CaseStudySummary {
 };
 
 /// Runs one law over the path with one operator (nullptr or empty: nobody in the cell).
-CaseStudySummary simulate(const JointPath& path, const SkeletonTrajectory* person, const BodyModel& body,
-                          ScalingLaw& law, const CaseStudyOptions& options,
+CaseStudySummary simulate(const JointPath& path, const pc::SkeletonTrajectory* person, const pc::BodyModel& body,
+                          pc::ScalingLaw& law, const CaseStudyOptions& options,
                           std::vector<CaseStudySample>* history = nullptr);
 
 }  // namespace pathsafe::sim

@@ -24,6 +24,7 @@
 #include <iosfwd>
 #include <vector>
 
+#include "pathsafe/pc/path_preview.hpp"
 #include "pathsafe/robot.hpp"
 #include "pathsafe/sim/cartesian_path.hpp"
 #include "pathsafe/sim/inverse_kinematics.hpp"
@@ -60,18 +61,23 @@ struct JointPathReport {
   int max_speed_ratio_joint = -1;
 };
 
-class JointPath {
+class JointPath final : public pc::PathPreview {
  public:
   /// Solves and checks the whole path (see above). Throws std::invalid_argument for a robot
   /// without 6 joints, a q_seed of the wrong size or bad options; std::runtime_error when a
   /// sample fails a check.
   JointPath(const Robot& robot, CartesianPath path, const JointVector& q_seed, JointPathOptions options = {});
 
-  double duration() const noexcept { return path_.duration(); }
-  bool finished(double tau) const noexcept { return path_.finished(tau); }
+  int dof() const noexcept override { return robot_.dof(); }
+  double duration() const noexcept override { return path_.duration(); }
+  bool finished(double tau) const noexcept override { return path_.finished(tau); }
 
   /// q(τ) and q̇(τ) at δ = 1 [rad, rad/s], τ clamped to [0, duration]. No allocation.
-  void evaluate(double tau, JointVector& q, JointVector& qdot) const noexcept;
+  void evaluate(double tau, JointVector& q, JointVector& qdot) const noexcept override;
+  /// The look-ahead times (path_preview.hpp): the grid, the window's end, and the end of every
+  /// acceleration and start of every braking phase inside it, where the TCP speed, piecewise
+  /// linear in τ, peaks.
+  int lookahead_times(double tau, double horizon, double step, double* out, int capacity) const noexcept override;
   JointVector q(double tau) const noexcept;
   JointVector qdot(double tau) const noexcept;
 

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "pathsafe/sim/skeleton.hpp"
+#include "pathsafe/pc/skeleton.hpp"
 #include "pathsafe/types.hpp"
 
 namespace pathsafe::sim {
@@ -45,12 +45,12 @@ struct OperatorParameters {
 
 /// Pose of a standing/walking person: pelvis (x, y) on the floor, heading, gait phase [rad]
 /// (0 when standing), right-hand reach toward `hand_target` (0..1).
-SkeletonFrame pose_skeleton(const OperatorParameters& person, const CellLayout& cell, const Eigen::Vector2d& pelvis,
+pc::SkeletonFrame pose_skeleton(const OperatorParameters& person, const CellLayout& cell, const Eigen::Vector2d& pelvis,
                             double heading, double gait_phase, double reach, const Vector3& hand_target);
 
 /// Samples the key poses at the tracker rate (pelvis, heading and reach interpolated; gait
 /// phase advanced by the distance walked).
-SkeletonTrajectory animate(const OperatorParameters& person, const CellLayout& cell,
+pc::SkeletonTrajectory animate(const OperatorParameters& person, const CellLayout& cell,
                            const std::vector<OperatorKey>& keys);
 
 /// The default scripted operator: outside until t_enter, walks from the door to the inspection

@@ -15,7 +15,7 @@
 #include "pathsafe/obstacle.hpp"
 #include "pathsafe/types.hpp"
 
-namespace pathsafe::sim {
+namespace pathsafe::pc {
 
 /// OpenNI / NiTE joint order (XN_SKEL_* without the unused ones).
 enum class SkeletonJoint : int {
@@ -86,4 +86,4 @@ class SkeletonTrajectory {
 SkeletonTrajectory load_skeleton_csv(const std::string& path);
 void write_skeleton_csv(const SkeletonTrajectory& trajectory, const std::string& path);
 
-}  // namespace pathsafe::sim
+}  // namespace pathsafe::pc

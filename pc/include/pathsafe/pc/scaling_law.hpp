@@ -19,7 +19,7 @@
 #include "pathsafe/robot.hpp"
 #include "pathsafe/task.hpp"
 
-namespace pathsafe::sim {
+namespace pathsafe::pc {
 
 /// What the external PC knows at one cycle (all pointers valid for the call).
 struct LawInput {
@@ -37,6 +37,7 @@ struct LawOutput {
   JointVector qdot;                    ///< commanded q̇ (Fig. 4 laws only)
   double min_clearance = std::numeric_limits<double>::infinity();  ///< [m]
   double compute_us = 0.0;             ///< time spent in the law [µs]
+  const char* reason = "";             ///< why, when the status is not Optimal
 };
 
 class ScalingLaw {
@@ -129,4 +130,4 @@ class PaperLaw final : public ScalingLaw {
   CycleOutput output_;
 };
 
-}  // namespace pathsafe::sim
+}  // namespace pathsafe::pc

@@ -1,4 +1,4 @@
-#include "pathsafe/sim/scaling_law.hpp"
+#include "pathsafe/pc/scaling_law.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -7,7 +7,7 @@
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/geometry.hpp"
 
-namespace pathsafe::sim {
+namespace pathsafe::pc {
 
 namespace {
 
@@ -107,6 +107,7 @@ void PaperLaw::compute(const LawInput& in, LawOutput& out) noexcept {
   out.qdot = output_.qdot;
   out.min_clearance = output_.min_clearance;
   out.compute_us = output_.cycle_time_us;
+  out.reason = output_.reason;
 }
 
-}  // namespace pathsafe::sim
+}  // namespace pathsafe::pc

@@ -1,4 +1,4 @@
-#include "pathsafe/sim/skeleton.hpp"
+#include "pathsafe/pc/skeleton.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -8,7 +8,7 @@
 
 #include "pathsafe/io.hpp"
 
-namespace pathsafe::sim {
+namespace pathsafe::pc {
 
 const std::array<const char*, kSkeletonJoints>& skeleton_joint_names() noexcept {
   static const std::array<const char*, kSkeletonJoints> names = {
@@ -153,4 +153,4 @@ void write_skeleton_csv(const SkeletonTrajectory& trajectory, const std::string&
   }
 }
 
-}  // namespace pathsafe::sim
+}  // namespace pathsafe::pc
