@@ -37,17 +37,9 @@ if(PATHSAFE_TEST_SOURCES AND TARGET pathsafe::core)
     add_dependencies(pathsafe_tests pathsafe)
   endif()
 
-  # The bridge's loopback tests measure wall-clock reaction times and message intervals (50 ms
-  # margins): they run alone, so that a parallel ctest's other tests do not load the 2 cores
-  # under them. Everything else runs in parallel.
   gtest_discover_tests(pathsafe_tests
-    TEST_FILTER "-BridgeServer.*:BridgeCaseStudy.*:BridgeCli.*"
     DISCOVERY_TIMEOUT 60
     PROPERTIES TIMEOUT 600)
-  gtest_discover_tests(pathsafe_tests
-    TEST_FILTER "BridgeServer.*:BridgeCaseStudy.*:BridgeCli.*"
-    DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 else()
   message(STATUS "pathsafe: no tests/*_test.cpp (or no pathsafe::core) yet, pathsafe_tests not built")
 endif()

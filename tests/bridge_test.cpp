@@ -1,8 +1,9 @@
-// The external-PC bridge (issue 7, docs/bridge.md) over loopback sockets, bounded in time:
-// the wire formats and their rejections, the fail-safe rules (no input, stale input, solver
-// failure), controller reconnects, the robot-side watchdog, a seeded fuzz of every input, a
-// load test that prints the latency distribution, and the case study through real sockets
-// against the in-process simulation. Ports are ephemeral; every wait has a timeout.
+// The external-PC bridge (docs/bridge.md) over loopback sockets on a virtual clock
+// (support/bridge_rig.hpp): the wire formats and their rejections, the fail-safe rules (no
+// input, stale input, solver failure), controller reconnects, the robot-side watchdog, a
+// seeded fuzz of every input, a flood of inputs, and the case study through real sockets,
+// which gives the in-process simulation's δ sequence exactly. Ports are ephemeral; the only
+// real-time bound is on loopback delivery.
 
 #include <gtest/gtest.h>
 #include <poll.h>
@@ -41,6 +42,8 @@
 #include "pathsafe/pc/speed_link.hpp"
 #include "pathsafe/solvers/closed_form.hpp"
 #include "support/backends.hpp"
+#include "support/case_study_paths.hpp"
+#include "support/bridge_rig.hpp"
 #include "support/randomizer.hpp"
 #include "support/process.hpp"
 
@@ -53,38 +56,6 @@ using pathsafe::test::cli_path;
 using pathsafe::test::source_dir;
 using CliRun = pathsafe::test::ProcessRun;
 fs::path scratch_dir() { return pathsafe::test::scratch_dir("bridge_test"); }
-using Clock = std::chrono::steady_clock;
-
-double since(Clock::time_point t0, Clock::time_point t = Clock::now()) {
-  return std::chrono::duration<double>(t - t0).count();
-}
-
-void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
-
-/// Waits until `done()` or the timeout; true when done.
-bool wait_for(const std::function<bool()>& done, double timeout_s) {
-  const Clock::time_point t0 = Clock::now();
-  while (since(t0) < timeout_s) {
-    if (done()) return true;
-    sleep_s(0.0005);
-  }
-  return done();
-}
-
-struct Quantiles {
-  double median = 0, p90 = 0, p99 = 0, max = 0;
-};
-Quantiles quantiles(std::vector<double> v) {
-  Quantiles q;
-  if (v.empty()) return q;
-  std::sort(v.begin(), v.end());
-  const auto at = [&](double p) { return v[std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())))]; };
-  q.median = at(0.5);
-  q.p90 = at(0.9);
-  q.p99 = at(0.99);
-  q.max = v.back();
-  return q;
-}
 
 // ---------------------------------------------------------------- fixtures
 
@@ -119,7 +90,12 @@ SkeletonMessage person_at(const Vector3& c) {
   return m;
 }
 
-SkeletonMessage nobody() { return SkeletonMessage{}; }
+SkeletonMessage nobody() {
+  SkeletonMessage m;
+  for (pc::SkeletonFrame& p : m.person)
+    for (Vector3& j : p.joint) j.setZero();
+  return m;
+}
 
 /// The percent the bridge must send for this input, computed in-process (same robot, options,
 /// body model and quantisation), and the clearance.
@@ -176,211 +152,6 @@ SkeletonMessage near_person() {
   const auto [tcp, dir] = tcp_motion(test_joints());
   return person_at(tcp + 0.05 * dir);
 }
-
-/// The bridge in a thread, on ephemeral ports. The server and its solver are made, run and
-/// destroyed in that thread: some backends (GLPK) keep thread-local state.
-class ServerThread {
- public:
-  using SolverFactory = std::function<std::unique_ptr<Solver>()>;
-  explicit ServerThread(ServerOptions options = {}, SolverFactory make_solver = nullptr,
-                        const pc::SkeletonTrajectory* replay = nullptr, CycleOptions cycle = cycle_options()) {
-    options.controller_port = options.joint_port = options.skeleton_port = 0;
-    std::promise<void> ready;
-    std::future<void> started = ready.get_future();
-    thread_ = std::thread([this, options, cycle, replay, make_solver, &ready] {
-      std::unique_ptr<Solver> solver = make_solver ? make_solver() : std::make_unique<ClosedFormSolver>();
-      try {
-        server_ = std::make_unique<Server>(irb140(), cycle, *solver, options, &log_, replay);
-      } catch (...) {
-        ready.set_exception(std::current_exception());
-        return;
-      }
-      controller_port_ = server_->controller_port();
-      joint_port_ = server_->joint_port();
-      skeleton_port_ = server_->skeleton_port();
-      ready.set_value();
-      server_->run(stop_);
-      final_stats_ = server_->stats();
-      server_.reset();
-    });
-    started.get();
-  }
-  ~ServerThread() { stop(); }
-  void stop() {
-    stop_ = true;
-    if (thread_.joinable()) thread_.join();
-  }
-  int controller_port() const { return controller_port_; }
-  int joint_port() const { return joint_port_; }
-  int skeleton_port() const { return skeleton_port_; }
-  /// Called from the test's thread only: while running, or after stop().
-  ServerStats stats() const { return thread_.joinable() ? server_->stats() : final_stats_; }
-  std::string log() {
-    stop();
-    return log_.str();
-  }
-
- private:
-  std::ostringstream log_;
-  std::atomic<bool> stop_{false};
-  std::unique_ptr<Server> server_;
-  ServerStats final_stats_;
-  int controller_port_ = 0, joint_port_ = 0, skeleton_port_ = 0;
-  std::thread thread_;
-};
-
-/// A controller-side TCP client that reads SPEED lines with their arrival times.
-class SpeedClient {
- public:
-  struct Received {
-    SpeedMessage message;
-    Clock::time_point at;
-  };
-  bool connect(int port, double timeout_s = 1.0) {
-    const Clock::time_point t0 = Clock::now();
-    while (since(t0) < timeout_s) {
-      socket_ = start_connect("127.0.0.1", port);
-      pollfd p{socket_.fd(), POLLOUT, 0};
-      if (socket_ && ::poll(&p, 1, 100) > 0 && connect_finished(socket_) == 1) {
-        connected_at_ = Clock::now();
-        return true;
-      }
-      sleep_s(0.01);
-    }
-    return false;
-  }
-  /// The next message, or nullopt after the timeout or when the bridge closed the connection.
-  std::optional<Received> next(double timeout_s) {
-    const Clock::time_point t0 = Clock::now();
-    while (pending_.empty()) {
-      const double left = timeout_s - since(t0);
-      if (left <= 0 || !socket_) return std::nullopt;
-      pollfd p{socket_.fd(), POLLIN, 0};
-      if (::poll(&p, 1, static_cast<int>(std::ceil(left * 1000))) <= 0) continue;
-      char buffer[512];
-      const ssize_t n = ::recv(socket_.fd(), buffer, sizeof buffer, MSG_DONTWAIT);
-      if (n == 0) {
-        socket_.close();
-        return std::nullopt;
-      }
-      if (n < 0) continue;
-      const Clock::time_point at = Clock::now();
-      framer_.feed(
-          buffer, static_cast<size_t>(n),
-          [&](std::string_view line) {
-            SpeedMessage m;
-            const Rejection r = parse_speed(line, m);
-            EXPECT_EQ(r, Rejection::None) << "the bridge sent '" << line << "'";
-            if (r == Rejection::None) pending_.push_back(Received{m, at});
-          },
-          [] { ADD_FAILURE() << "the bridge sent an over-long line"; });
-    }
-    Received r = pending_.front();
-    pending_.pop_front();
-    return r;
-  }
-  /// Reads until a message with `pred(percent)`; its arrival, or nullopt.
-  std::optional<Received> until(const std::function<bool(int)>& pred, double timeout_s) {
-    const Clock::time_point t0 = Clock::now();
-    while (since(t0) < timeout_s) {
-      const auto r = next(timeout_s - since(t0));
-      if (!r) return std::nullopt;
-      if (pred(r->message.percent)) return r;
-    }
-    return std::nullopt;
-  }
-  Socket& socket() { return socket_; }
-  Clock::time_point connected_at() const { return connected_at_; }
-
- private:
-  Socket socket_;
-  LineFramer framer_{kMaxSpeedLine};
-  std::deque<Received> pending_;
-  Clock::time_point connected_at_{};
-};
-
-/// Feeds JOINTS at 250 Hz and SKELETON at 30 Hz (or as fast as it can, `flood`), with
-/// switchable content; records when each feed last sent.
-class Feeder {
- public:
-  Feeder(int joint_port, int skeleton_port, SkeletonMessage skeleton, bool flood = false, bool skeleton_first = true)
-      : joint_port_(joint_port), skeleton_port_(skeleton_port), skeleton_(std::move(skeleton)), flood_(flood) {
-    skeleton_on = skeleton_first;
-    thread_ = std::thread([this] { loop(); });
-  }
-  ~Feeder() {
-    stop_ = true;
-    thread_.join();
-  }
-  std::atomic<bool> joints_on{true}, skeleton_on{true};
-  void set_skeleton(const SkeletonMessage& m) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    skeleton_ = m;
-    switched_ = false;
-  }
-  /// When the first datagram of the current skeleton content was sent.
-  std::optional<Clock::time_point> switched_at() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (!switched_) return std::nullopt;
-    return switched_at_;
-  }
-  Clock::time_point last_joint() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return last_joint_;
-  }
-  Clock::time_point last_skeleton() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return last_skeleton_;
-  }
-  long sent_joints() const { return sent_joints_; }
-  long sent_skeletons() const { return sent_skeletons_; }
-
- private:
-  void loop() {
-    Socket udp = udp_sender();
-    JointState joints = test_joints();
-    SkeletonMessage skeleton;
-    Clock::time_point next_joint = Clock::now(), next_skeleton = Clock::now();
-    while (!stop_) {
-      const Clock::time_point now = Clock::now();
-      if (joints_on && (flood_ || now >= next_joint)) {
-        ++joints.seq;
-        if (send_datagram(udp, "127.0.0.1", joint_port_, format_joint_state(joints))) ++sent_joints_;
-        std::lock_guard<std::mutex> lock(mutex_);
-        last_joint_ = Clock::now();
-        next_joint += std::chrono::milliseconds(4);
-      }
-      if (skeleton_on && (flood_ || now >= next_skeleton)) {
-        std::string text;
-        {
-          std::lock_guard<std::mutex> lock(mutex_);
-          skeleton = skeleton_;
-        }
-        skeleton.seq = ++skeleton_seq_;
-        text = format_skeleton(skeleton);
-        if (send_datagram(udp, "127.0.0.1", skeleton_port_, text)) ++sent_skeletons_;
-        std::lock_guard<std::mutex> lock(mutex_);
-        last_skeleton_ = Clock::now();
-        if (!switched_) {
-          switched_ = true;
-          switched_at_ = last_skeleton_;
-        }
-        next_skeleton += std::chrono::microseconds(33333);
-      }
-      if (!flood_) std::this_thread::sleep_for(std::chrono::microseconds(500));
-    }
-  }
-  int joint_port_, skeleton_port_;
-  SkeletonMessage skeleton_;
-  bool flood_;
-  std::uint64_t skeleton_seq_ = 0;
-  std::mutex mutex_;
-  bool switched_ = false;
-  Clock::time_point switched_at_{}, last_joint_{}, last_skeleton_{};
-  std::atomic<long> sent_joints_{0}, sent_skeletons_{0};
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
 
 /// A backend that always fails: the fail-safe path.
 class FailingSolver final : public Solver {
@@ -576,127 +347,130 @@ TEST(BridgeProtocol, FuzzedBytesNeverYieldAnOutOfRangeValue) {
   }
 }
 
-// ---------------------------------------------------------------- fail-safe
+// ---------------------------------------------------------------- the server, on a virtual clock
 
-TEST(BridgeServer, NoValidInputSinceStartSendsZero) {
-  ServerThread bridge;
-  SpeedClient client;
-  ASSERT_TRUE(client.connect(bridge.controller_port()));
-  for (int k = 0; k < 3; ++k) {
-    const auto r = client.next(0.5);
-    ASSERT_TRUE(r);
-    EXPECT_EQ(r->message.percent, 0) << "no input yet";
-  }
-  // Joints alone are not enough: nobody has said the cell is empty.
-  Feeder feed(bridge.joint_port(), bridge.skeleton_port(), nobody(), false, /*skeleton_first=*/false);
-  sleep_s(0.15);
-  for (int k = 0; k < 2; ++k) {
-    const auto r = client.next(0.5);
-    ASSERT_TRUE(r);
-    EXPECT_EQ(r->message.percent, 0) << "no skeleton yet";
-  }
-  feed.skeleton_on = true;  // "nobody there", said explicitly
-  const auto full = client.until([](int p) { return p > 0; }, 1.0);
-  ASSERT_TRUE(full);
-  EXPECT_EQ(full->message.percent, reference(test_joints(), nobody()).percent);
-  EXPECT_GT(bridge.stats().stop_cycles_no_input, 0);
+using test::SteppedBridge;
+
+std::unique_ptr<Solver> closed_form() { return std::make_unique<ClosedFormSolver>(); }
+
+int full_percent() { return reference(test_joints(), nobody()).percent; }
+
+/// The joint state and the skeleton, both sent before every cycle.
+std::function<void()> feed(SteppedBridge& b, const SkeletonMessage& skeleton) {
+  return [&b, skeleton] {
+    b.send_joints(test_joints());
+    b.send_skeleton(skeleton);
+  };
 }
 
-TEST(BridgeServer, SensorFeedCutStopsWithinTheConfiguredAge) {
+TEST(BridgeServer, NoValidInputSinceStartSendsZero) {
+  SteppedBridge b(irb140(), cycle_options(), closed_form());
+  b.connect_client();
+  b.run_until(0.3);
+  ASSERT_EQ(b.received().size(), 4u) << "on connect, then at 0, 0.1 and 0.2 s";
+  for (const auto& r : b.received()) EXPECT_EQ(r.message.percent, 0) << "no input yet, t = " << r.t;
+  // Joints alone are not enough: nobody has said the cell is empty.
+  b.run_until(0.6, [&] { b.send_joints(test_joints()); });
+  for (const auto& r : b.received()) EXPECT_EQ(r.message.percent, 0) << "no skeleton yet, t = " << r.t;
+  EXPECT_EQ(b.stats().state, SafetyState::NoInput);
+  b.received().clear();
+  b.run_until(0.8, feed(b, nobody()));  // "nobody there", said explicitly
+  ASSERT_EQ(b.received().size(), 2u);
+  EXPECT_EQ(b.received()[0].message.percent, 0) << "at 0.6 s: the window since 0.5 s held stops";
+  EXPECT_EQ(b.received()[1].message.percent, full_percent()) << "the first message whose window had the feeds whole";
+  EXPECT_EQ(b.stats().state, SafetyState::Running);
+  EXPECT_EQ(b.stats().stop_cycles_no_input, 150);
+}
+
+// A cut feed stops δ at the first cycle at which its latest input is older than the max age,
+// the next message carries it, and the bridge resumes once the feed is back.
+TEST(BridgeServer, SensorFeedCutStopsAtTheConfiguredAge) {
   ServerOptions options;
   options.max_joint_age_s = 0.06;
   options.max_skeleton_age_s = 0.15;
-  ServerThread bridge(options);
-  SpeedClient client;
-  ASSERT_TRUE(client.connect(bridge.controller_port()));
-  Feeder feed(bridge.joint_port(), bridge.skeleton_port(), nobody());
-  const int full = reference(test_joints(), nobody()).percent;
+  SteppedBridge b(irb140(), cycle_options(), closed_form(), options);
+  b.connect_client();
+  const int full = full_percent();
   ASSERT_GT(full, 0);
-
   struct Cut {
-    const char* feed;
+    bool skeleton;
     double age;
   };
-  for (const Cut cut : {Cut{"skeleton", options.max_skeleton_age_s}, Cut{"joints", options.max_joint_age_s}}) {
-    ASSERT_TRUE(client.until([&](int p) { return p == full; }, 1.5)) << cut.feed;
-    std::atomic<bool>& on = cut.feed[0] == 's' ? feed.skeleton_on : feed.joints_on;
-    on = false;
-    sleep_s(0.002);
-    const Clock::time_point last = cut.feed[0] == 's' ? feed.last_skeleton() : feed.last_joint();
-    ASSERT_TRUE(wait_for([&] { return bridge.stats().last_delta == 0.0; }, 2.0)) << cut.feed;
-    const double to_delta = since(last);
-    const auto zero = client.until([](int p) { return p == 0; }, 1.0);
-    ASSERT_TRUE(zero) << cut.feed;
-    const double to_message = since(last, zero->at);
-    std::printf("[ bridge   ] %s feed cut: delta 0 after %.1f ms, SPEED 0 after %.1f ms (age %.0f ms, %.0f ms period)\n",
-                cut.feed, 1e3 * to_delta, 1e3 * to_message, 1e3 * cut.age, 1e3 / options.message_rate_hz);
-    EXPECT_GE(to_delta, cut.age - 0.001) << cut.feed << ": stopped before the input was stale";
-    // Scheduling slack on a shared machine: a few cycles.
-    EXPECT_LE(to_delta, cut.age + options.cycle_s + 0.05) << cut.feed;
-    EXPECT_LE(to_message, cut.age + 1.0 / options.message_rate_hz + options.cycle_s + 0.05) << cut.feed;
-    on = true;
+  for (const Cut cut : {Cut{true, options.max_skeleton_age_s}, Cut{false, options.max_joint_age_s}}) {
+    b.run_until(b.t() + 0.2, feed(b, nobody()));
+    ASSERT_EQ(b.stats().last_delta, full / 100.0) << "running before the cut";
+    const double last_input = b.t() - b.cycle_s();  // the cut feed's last datagram arrived then
+    double zero_at = -1.0;
+    b.received().clear();
+    while (b.t() < last_input + 1.0) {
+      if (cut.skeleton) {
+        b.send_joints(test_joints());
+      } else {
+        b.send_skeleton(nobody());
+      }
+      const double t = b.t();
+      b.cycle();
+      if (zero_at < 0.0 && b.stats().last_delta == 0.0) zero_at = t;
+    }
+    ASSERT_GT(zero_at, 0.0) << (cut.skeleton ? "skeleton" : "joints") << " cut never stopped";
+    EXPECT_GT(zero_at - last_input, cut.age - 1e-9) << "stopped before the input was stale";
+    EXPECT_LE(zero_at - last_input, cut.age + b.cycle_s() + 1e-9) << "stopped later than the first stale cycle";
+    const auto zero = std::find_if(b.received().begin(), b.received().end(), [](const auto& r) { return r.message.percent == 0; });
+    ASSERT_NE(zero, b.received().end());
+    EXPECT_LE(zero->t - zero_at, 1.0 / options.message_rate_hz) << "the stop waited more than one message period";
+    EXPECT_EQ(b.stats().state, SafetyState::StaleInput);
   }
-  EXPECT_GT(bridge.stats().stop_cycles_stale, 0);
-  ASSERT_TRUE(client.until([&](int p) { return p == full; }, 1.5)) << "resumes once the feeds are back";
+  EXPECT_GT(b.stats().stop_cycles_stale, 0);
+  b.received().clear();
+  b.run_until(b.t() + 0.2, feed(b, nobody()));
+  ASSERT_FALSE(b.received().empty());
+  EXPECT_EQ(b.received().back().message.percent, full) << "resumes once the feeds are back";
 }
 
 TEST(BridgeServer, SolverFailureStopsAndIsLogged) {
-  ServerThread bridge({}, [] { return std::make_unique<FailingSolver>(); });
-  SpeedClient client;
-  ASSERT_TRUE(client.connect(bridge.controller_port()));
-  Feeder feed(bridge.joint_port(), bridge.skeleton_port(), person_at(Vector3(3, 0, 0)));
-  ASSERT_TRUE(wait_for([&] { return bridge.stats().stop_cycles_solver > 20; }, 2.0));
-  for (int k = 0; k < 3; ++k) {
-    const auto r = client.next(0.5);
-    ASSERT_TRUE(r);
-    EXPECT_EQ(r->message.percent, 0);
-  }
-  const std::string log = bridge.log();
-  EXPECT_NE(log.find("state solver_stop (failed: test backend always fails)"), std::string::npos) << log;
+  SteppedBridge b(irb140(), cycle_options(), std::make_unique<FailingSolver>());
+  b.connect_client();
+  b.run_until(0.3, feed(b, person_at(Vector3(3, 0, 0))));
+  EXPECT_EQ(b.stats().stop_cycles_solver, 75);
+  for (const auto& r : b.received()) EXPECT_EQ(r.message.percent, 0) << "t = " << r.t;
+  EXPECT_NE(b.log().find("state solver_stop (failed: test backend always fails)"), std::string::npos) << b.log();
 }
 
 TEST(BridgeServer, ControllerKilledAndRestartedIsResentAtOnce) {
-  ServerThread bridge;
-  Feeder feed(bridge.joint_port(), bridge.skeleton_port(), nobody());
-  const int full = reference(test_joints(), nobody()).percent;
-  std::vector<double> resend_ms;
+  SteppedBridge b(irb140(), cycle_options(), closed_form());
+  const int full = full_percent();
   for (int round = 0; round < 3; ++round) {
-    SpeedClient client;
-    ASSERT_TRUE(client.connect(bridge.controller_port()));
-    const auto first = client.next(0.5);
-    ASSERT_TRUE(first);
-    resend_ms.push_back(1e3 * since(client.connected_at(), first->at));
+    const double connect_at = b.t();
+    b.connect_client();
+    ASSERT_FALSE(b.received().empty());
+    EXPECT_EQ(b.received().front().t, connect_at) << "on connect, in the same cycle";
     if (round > 0) {
-      EXPECT_EQ(first->message.percent, full) << "the current value, at once";
+      EXPECT_EQ(b.received().front().message.percent, full) << "the current value";
     }
-    ASSERT_TRUE(client.until([&](int p) { return p == full; }, 1.0));
-    set_abortive_close(client.socket());  // killed: RST, no goodbye
-    client.socket().close();
-    const long cycles = bridge.stats().cycles;
-    sleep_s(0.25);
-    EXPECT_GT(bridge.stats().cycles, cycles + 30) << "keeps computing while disconnected";
+    b.run_until(b.t() + 0.15, feed(b, nobody()));
+    EXPECT_EQ(b.received().back().message.percent, full);
+    b.kill_client();
+    const long cycles = b.stats().cycles;
+    b.run_until(b.t() + 0.25, feed(b, nobody()));
+    EXPECT_EQ(b.stats().cycles, cycles + 63) << "keeps computing while disconnected";
   }
-  const ServerStats s = bridge.stats();
+  const ServerStats s = b.stats();
   EXPECT_EQ(s.connections, 3);
   EXPECT_EQ(s.disconnects, 3);
   EXPECT_GT(s.messages_unsent, 0);
-  std::printf("[ bridge   ] first SPEED after (re)connect: %.2f, %.2f, %.2f ms\n", resend_ms[0], resend_ms[1], resend_ms[2]);
-  for (double ms : resend_ms) EXPECT_LT(ms, 50.0) << "resent at once, not at the next 100 ms period";
-
   // A new connection while the old one is still open replaces it (a rebooted controller whose
   // old socket never saw a reset).
-  SpeedClient a, b;
-  ASSERT_TRUE(a.connect(bridge.controller_port()));
-  ASSERT_TRUE(a.next(0.5));
-  ASSERT_TRUE(b.connect(bridge.controller_port()));
-  ASSERT_TRUE(b.next(0.5));
-  ASSERT_TRUE(wait_for([&] { return bridge.stats().disconnects == 4; }, 1.0));
+  b.connect_client();
+  Socket old = std::move(b.client_socket());
+  b.connect_client();
+  EXPECT_EQ(b.stats().disconnects, 4);
+  EXPECT_NE(b.log().find("controller disconnected: replaced by a new connection"), std::string::npos);
 }
 
-// The robot side: SafetyWatcher's watchdog stops the robot when the PC goes silent.
+// The robot side: SafetyWatcher's watchdog stops the robot when the PC goes silent, exactly at
+// the first cycle more than watchdog_s after the last valid line.
 TEST(BridgeController, WatchdogStopsTheRobotWhenThePcFallsSilent) {
-  const sim::CaseStudyPath cs = sim::load_case_study_path(source_dir() + "/data/case_study/path.json");
-  const sim::JointPath path = sim::make_joint_path(cs);
+  const sim::JointPath& path = test::full_case_study_path();
   Socket listener = listen_tcp("127.0.0.1", 0);
   Socket joints = bind_udp("127.0.0.1", 0);
   ControllerOptions options;
@@ -704,47 +478,55 @@ TEST(BridgeController, WatchdogStopsTheRobotWhenThePcFallsSilent) {
   options.joint_port = local_port(joints);
   options.watchdog_s = 0.2;
   SimulatedController controller(path, options);
-  std::atomic<bool> stop{false};
-  std::vector<ControllerSample> history;
-  history.reserve(2000);
-  std::thread robot([&] { controller.run(stop, &history); });
-  struct Joiner {
-    std::atomic<bool>& stop;
-    std::thread& thread;
-    ~Joiner() {
-      stop = true;
-      if (thread.joinable()) thread.join();
+  const auto until = [&](double t, const std::function<bool()>& done) {
+    for (int k = 0; k < 40000 && !done(); ++k) {
+      std::this_thread::sleep_for(std::chrono::microseconds(50));
+      controller.receive(t);
     }
-  } joiner{stop, robot};
-
-  // A fake PC: accepts, sends 80 % five times at 10 Hz in split writes, then hangs silently.
+    return done();
+  };
+  // A fake PC: accepts, sends 80 % five times at 10 Hz in split writes, then falls silent.
+  controller.receive(0.0);
   pollfd p{listener.fd(), POLLIN, 0};
   ASSERT_EQ(::poll(&p, 1, 2000), 1);
   Socket pc(::accept(listener.fd(), nullptr, nullptr));
   ASSERT_TRUE(pc);
-  for (int k = 0; k < 5; ++k) {
-    const std::string line = "SPEED 80 " + std::to_string(k) + "\n";
-    ASSERT_EQ(::send(pc.fd(), line.data(), 4, MSG_NOSIGNAL), 4);
-    sleep_s(0.01);
-    ASSERT_EQ(::send(pc.fd(), line.data() + 4, line.size() - 4, MSG_NOSIGNAL), static_cast<ssize_t>(line.size() - 4));
-    sleep_s(0.09);
+  ASSERT_TRUE(until(0.0, [&] { return controller.connected(); }));
+  const double dt = options.cycle_s;
+  std::vector<ControllerSample> history;
+  double last_line = -1.0;
+  for (long k = 0; k * dt < 1.2; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    const long sent = controller.stats().messages;
+    if (k >= 10 && k % 25 == 10 && sent < 5) {
+      const std::string line = "SPEED 80 " + std::to_string(sent) + "\n";
+      ASSERT_EQ(::send(pc.fd(), line.data(), 4, MSG_NOSIGNAL), 4);
+      controller.receive(t);  // half a line: nothing applied yet
+      ASSERT_EQ(::send(pc.fd(), line.data() + 4, line.size() - 4, MSG_NOSIGNAL), static_cast<ssize_t>(line.size() - 4));
+      ASSERT_TRUE(until(t, [&] { return controller.stats().messages == sent + 1; }));
+      last_line = t;
+    } else {
+      controller.receive(t);
+    }
+    controller.advance(t, dt, &history);
   }
-  const Clock::time_point silent = Clock::now();
-  ASSERT_TRUE(wait_for([&] { return controller.stats().watchdog_trips >= 2; }, 1.0)) << "first trip: before the first message";
-  const double tripped_after = since(silent);
-  sleep_s(0.05);
-  stop = true;
-  robot.join();
-  EXPECT_EQ(controller.stats().messages, 5);
-  EXPECT_EQ(controller.stats().percent, 80);
-  EXPECT_GE(tripped_after, options.watchdog_s - 0.1 - 0.01);  // the last message came ≤ 0.1 s before
-  EXPECT_LE(tripped_after, options.watchdog_s + 0.05);
-  ASSERT_FALSE(history.empty());
+  const ControllerStats s = controller.stats();
+  EXPECT_EQ(s.messages, 5);
+  EXPECT_EQ(s.watchdog_trips, 2) << "before the first line, and when the PC fell silent";
+  double tripped = -1.0;
+  for (const ControllerSample& h : history) {
+    if (h.t > last_line && h.watchdog) {
+      tripped = h.t;
+      break;
+    }
+    if (h.t >= 10 * dt) {
+      EXPECT_EQ(h.percent, 80) << "t = " << h.t;
+    }
+  }
+  EXPECT_GT(tripped - last_line, options.watchdog_s);
+  EXPECT_LE(tripped - last_line, options.watchdog_s + dt + 1e-9);
   EXPECT_EQ(history.back().percent, 0) << "stopped by the watchdog";
-  EXPECT_TRUE(history.back().watchdog);
-  bool moved = false;
-  for (const ControllerSample& s : history) moved = moved || s.percent == 80;
-  EXPECT_TRUE(moved);
+  EXPECT_EQ(history.front().percent, 0) << "stopped before the first line";
 }
 
 // Any formulation runs in the bridge. With x' = J(q) q̇_nom and ε = 0, eq. (12) is eq. (14)
@@ -762,123 +544,149 @@ TEST(BridgeServer, Eq12AndEq11RunWithTheControllersOwnMotionAsTask) {
     if (backend == nullptr) continue;  // not in this build
     CycleOptions cycle = cycle_options();
     cycle.formulation = pair.formulation;
-    ServerThread bridge({}, backend->make, nullptr, cycle);
-    SpeedClient client;
-    ASSERT_TRUE(client.connect(bridge.controller_port()));
-    Feeder feed(bridge.joint_port(), bridge.skeleton_port(), person);
-    const auto r = client.until([](int p) { return p > 0; }, 1.5);
-    ASSERT_TRUE(r) << to_string(pair.formulation) << "/" << pair.solver << " never left 0 %: " << bridge.log();
-    const auto next = client.next(0.5);
-    ASSERT_TRUE(next);
+    SteppedBridge b(irb140(), cycle, backend->make());
+    b.connect_client();
+    b.run_until(0.2, feed(b, person));
+    const int p = b.received().back().message.percent;
     if (pair.formulation == Formulation::Eq12) {
-      EXPECT_EQ(next->message.percent, mid) << "eq12 with ε = 0 is eq14";
+      EXPECT_EQ(p, mid) << "eq12 with ε = 0 is eq14";
     } else {
-      EXPECT_GE(next->message.percent, mid) << "eq11/" << pair.solver << " below eq14";
+      EXPECT_GE(p, mid) << "eq11/" << pair.solver << " below eq14";
     }
-    EXPECT_EQ(bridge.stats().stop_cycles_solver, 0) << pair.solver;
+    EXPECT_EQ(b.stats().stop_cycles_solver, 0) << pair.solver;
   }
+}
+
+// A replayed recording starts with the robot's motion: before it the cell is empty.
+TEST(BridgeServer, ReplayStartsWhenTheRobotMoves) {
+  const auto [tcp, dir] = tcp_motion(test_joints());
+  pc::SkeletonFrame frame;
+  for (Vector3& j : frame.joint) j = tcp + 0.05 * dir;  // on the tool from the first frame on
+  const pc::SkeletonTrajectory replay(std::vector<pc::SkeletonFrame>{frame});
+  SteppedBridge b(irb140(), cycle_options(), closed_form(), {}, &replay);
+  JointState moving = test_joints();
+  moving.q[0] += 1e-3;
+  b.run_until(0.2, [&] { b.send_joints(test_joints()); });
+  EXPECT_EQ(b.stats().last_delta, full_percent() / 100.0) << "at rest: the replay has not started";
+  const double started = b.t();
+  b.send_joints(moving);
+  b.cycle();
+  EXPECT_EQ(b.stats().last_delta, 0.0) << "the recording's first frame, in the cycle the motion shows";
+  EXPECT_NE(b.log().find("state hysteresis_hold"), std::string::npos);
+  EXPECT_GT(started, 0.0);
 }
 
 // ---------------------------------------------------------------- fuzz
 
+/// A corrupted datagram of the given feed (kind 0: random bytes, sometimes longer than any
+/// datagram; 1: truncated; 2: a non-finite or non-numeric value; 3: out of range; 4: wrong
+/// count; 5: one value too many; 6: a control byte; 7: oversized), whose content would change
+/// δ if it were accepted.
+std::string fuzzed_datagram(test::Randomizer& rng, bool joints, int& kind) {
+  JointState js = test_joints();
+  js.seq = 1u << 30;  // far ahead of the feed: rejected for content, not order
+  SkeletonMessage sk = person_at(Vector3(2.5, 0, 0));  // far away: would raise δ if accepted
+  sk.seq = 1u << 30;
+  std::string bytes = joints ? format_joint_state(js) : format_skeleton(sk);
+  std::vector<std::string> tokens;
+  {
+    std::istringstream in(bytes);
+    for (std::string t; in >> t;) tokens.push_back(t);
+  }
+  const auto join = [](const std::vector<std::string>& t) {
+    std::string s;
+    for (const std::string& x : t) s += (s.empty() ? "" : " ") + x;
+    return s;
+  };
+  kind = rng.integer(0, 7);
+  const int first_value = 3;
+  const int value = rng.integer(first_value, static_cast<int>(tokens.size()) - 1);
+  switch (kind) {
+    case 0:
+      bytes.resize(static_cast<size_t>(rng.chance(0.2) ? rng.integer(5000, 9000) : rng.integer(0, 600)));
+      for (char& c : bytes) c = static_cast<char>(rng.integer(0, 255));
+      if (bytes.rfind("JOINTS", 0) == 0 || bytes.rfind("SKELETON", 0) == 0) bytes[0] = '?';
+      break;
+    case 1:
+      bytes = bytes.substr(0, static_cast<size_t>(rng.integer(0, static_cast<int>(bytes.rfind(' ')))));
+      break;
+    case 2: {
+      const char* bad[] = {"nan", "inf", "-inf", "1e999", "0x10", "1,5", "", "--1", "1e", "."};
+      tokens[static_cast<size_t>(value)] = bad[rng.integer(0, 9)];
+      if (tokens[static_cast<size_t>(value)].empty()) tokens.erase(tokens.begin() + value);
+      bytes = join(tokens);
+      break;
+    }
+    case 3:
+      tokens[static_cast<size_t>(value)] = joints ? "1000" : "-50";
+      bytes = join(tokens);
+      break;
+    case 4:
+      tokens[2] = std::to_string(joints ? rng.integer(-3, 5) : rng.integer(5, 99));
+      if (joints && tokens[2] == "6") tokens[2] = "7";
+      bytes = join(tokens);
+      break;
+    case 5:
+      tokens.push_back("0");
+      bytes = join(tokens);
+      break;
+    case 6:
+      bytes.insert(static_cast<size_t>(rng.integer(1, static_cast<int>(bytes.size()) - 2)), 1,
+                   static_cast<char>(rng.integer(0, 8)));
+      break;
+    default:
+      bytes.insert(bytes.size() - 1, std::string(joints ? kMaxJointDatagram : kMaxSkeletonDatagram, ' '));
+      break;
+  }
+  return bytes;
+}
+
+
 // Seeded random and malformed bytes on every input (both UDP feeds and the controller's TCP
 // connection) while a valid feed runs: all dropped and counted, no crash, δ unchanged.
 TEST(BridgeServer, FuzzOnEveryInputIsDroppedCountedAndNeverChangesDelta) {
-  ServerThread bridge;
-  SpeedClient client;
-  ASSERT_TRUE(client.connect(bridge.controller_port()));
+  SteppedBridge b(irb140(), cycle_options(), closed_form());
+  b.connect_client();
   int mid = 0;
   const SkeletonMessage person = mid_person(&mid);
-  Feeder feed(bridge.joint_port(), bridge.skeleton_port(), person);
-  ASSERT_TRUE(client.until([&](int p) { return p == mid; }, 1.5)) << "expected " << mid;
+  b.run_until(0.1, feed(b, person));
+  ASSERT_EQ(b.received().back().message.percent, mid);
+  b.received().clear();
 
   const int count = test::test_count(400);
-  Socket udp = udp_sender();
   long fuzz_joints = 0, fuzz_skeletons = 0, tcp_bytes = 0;
   for (int k = 0; k < count; ++k) {
     test::Randomizer rng("BridgeServer.Fuzz", static_cast<std::uint64_t>(k));
     const bool joints = rng.chance(0.5);
-    JointState js = test_joints();
-    js.seq = 1u << 30;  // far ahead of the feed: rejected for content, not order
-    SkeletonMessage sk = person_at(Vector3(2.5, 0, 0));  // far away: would raise δ if accepted
-    sk.seq = 1u << 30;
-    std::string bytes = joints ? format_joint_state(js) : format_skeleton(sk);
-    std::vector<std::string> tokens;
-    {
-      std::istringstream in(bytes);
-      for (std::string t; in >> t;) tokens.push_back(t);
+    int kind = 0;
+    const std::string bytes = fuzzed_datagram(rng, joints, kind);
+    if (kind == 0 && rng.chance(0.3)) {
+      // garbage on the controller's TCP connection too
+      const size_t n = std::max<size_t>(bytes.size(), 1);
+      ASSERT_GT(::send(b.client_socket().fd(), bytes.data(), n, MSG_NOSIGNAL), 0);
+      tcp_bytes += static_cast<long>(n);
     }
-    const auto join = [](const std::vector<std::string>& t) {
-      std::string s;
-      for (const std::string& x : t) s += (s.empty() ? "" : " ") + x;
-      return s;
-    };
-    const int kind = rng.integer(0, 7);
-    const int first_value = 3;
-    const int value = rng.integer(first_value, static_cast<int>(tokens.size()) - 1);
-    switch (kind) {
-      case 0:  // random bytes, sometimes longer than any datagram
-        bytes.resize(static_cast<size_t>(rng.chance(0.2) ? rng.integer(5000, 9000) : rng.integer(0, 600)));
-        for (char& c : bytes) c = static_cast<char>(rng.integer(0, 255));
-        if (bytes.rfind("JOINTS", 0) == 0 || bytes.rfind("SKELETON", 0) == 0) bytes[0] = '?';
-        break;
-      case 1:  // truncated before its last value
-        bytes = bytes.substr(0, static_cast<size_t>(rng.integer(0, static_cast<int>(bytes.rfind(' ')))));
-        break;
-      case 2: {  // a non-finite or non-numeric value
-        const char* bad[] = {"nan", "inf", "-inf", "1e999", "0x10", "1,5", "", "--1", "1e", "."};
-        tokens[static_cast<size_t>(value)] = bad[rng.integer(0, 9)];
-        if (tokens[static_cast<size_t>(value)].empty()) tokens.erase(tokens.begin() + value);
-        bytes = join(tokens);
-        break;
-      }
-      case 3:  // out of range
-        tokens[static_cast<size_t>(value)] = joints ? "1000" : "-50";
-        bytes = join(tokens);
-        break;
-      case 4:  // wrong count
-        tokens[2] = std::to_string(joints ? rng.integer(-3, 5) : rng.integer(5, 99)) ;
-        if (joints && tokens[2] == "6") tokens[2] = "7";
-        bytes = join(tokens);
-        break;
-      case 5:  // one value too many
-        tokens.push_back("0");
-        bytes = join(tokens);
-        break;
-      case 6:  // a control byte inside
-        bytes.insert(static_cast<size_t>(rng.integer(1, static_cast<int>(bytes.size()) - 2)), 1,
-                     static_cast<char>(rng.integer(0, 8)));
-        break;
-      default:  // oversized: valid content padded past the limit
-        bytes.insert(bytes.size() - 1, std::string(joints ? kMaxJointDatagram : kMaxSkeletonDatagram, ' '));
-        break;
+    if (joints) {
+      b.send_joint_bytes(bytes);
+      ++fuzz_joints;
+    } else {
+      b.send_skeleton_bytes(bytes);
+      ++fuzz_skeletons;
     }
-    if (kind == 0 && rng.chance(0.3)) {  // garbage on the controller's TCP connection too
-      ASSERT_GT(::send(client.socket().fd(), bytes.data(), std::max<size_t>(bytes.size(), 1), MSG_NOSIGNAL), 0);
-      tcp_bytes += static_cast<long>(std::max<size_t>(bytes.size(), 1));
+    if (k % 20 == 19) {  // a valid feed between the fuzz, and a cycle
+      feed(b, person)();
+      b.take_inputs(tcp_bytes);
+      b.cycle();
     }
-    ASSERT_TRUE(send_datagram(udp, "127.0.0.1", joints ? bridge.joint_port() : bridge.skeleton_port(), bytes));
-    ++(joints ? fuzz_joints : fuzz_skeletons);
-    if (k % 20 == 19) sleep_s(0.002);  // pace: stay within the socket buffer, lose nothing
   }
-  // Every fuzz datagram counted as rejected; the valid feed still accepted; δ never changed.
-  ASSERT_TRUE(wait_for([&] {
-    const ServerStats s = bridge.stats();
-    return s.joint_rejected_total() >= fuzz_joints && s.skeleton_rejected_total() >= fuzz_skeletons &&
-           s.controller_bytes_ignored >= tcp_bytes;
-  }, 3.0));
-  const long accepted_before = bridge.stats().joint_accepted;
-  int messages = 0;
-  while (const auto r = client.next(0.15)) {
-    EXPECT_EQ(r->message.percent, mid) << "a rejected input changed the value sent";
-    if (++messages >= 3) break;
-  }
-  const ServerStats s = bridge.stats();
-  EXPECT_GE(messages, 1);
+  b.take_inputs(tcp_bytes);
+  b.run_until(b.t() + 0.3, feed(b, person));
+  const ServerStats s = b.stats();
   EXPECT_EQ(s.joint_rejected_total(), fuzz_joints);
   EXPECT_EQ(s.skeleton_rejected_total(), fuzz_skeletons);
   EXPECT_EQ(s.controller_bytes_ignored, tcp_bytes);
-  EXPECT_GT(s.joint_accepted, accepted_before) << "the bridge still takes valid input";
+  ASSERT_GE(b.received().size(), 3u);
+  for (const auto& r : b.received()) EXPECT_EQ(r.message.percent, mid) << "a rejected input changed the value sent";
   std::printf("[ bridge   ] fuzz: %ld joint + %ld skeleton datagrams rejected (malformed %ld/%ld, oversized %ld/%ld, "
               "out of range %ld/%ld, wrong size %ld/%ld), %ld TCP bytes ignored\n",
               fuzz_joints, fuzz_skeletons, s.joint_rejected[1], s.skeleton_rejected[1], s.joint_rejected[2],
@@ -887,199 +695,177 @@ TEST(BridgeServer, FuzzOnEveryInputIsDroppedCountedAndNeverChangesDelta) {
   for (int r = 1; r < ServerStats::kReasons - 1; ++r) {
     EXPECT_GT(s.joint_rejected[r] + s.skeleton_rejected[r], 0) << "reason " << to_string(static_cast<Rejection>(r)) << " never exercised";
   }
-  const std::string log = bridge.log();
-  EXPECT_NE(log.find("rejected joint datagram"), std::string::npos);
-  EXPECT_NE(log.find("rejected skeleton datagram"), std::string::npos);
+  EXPECT_NE(b.log().find("rejected joint datagram"), std::string::npos);
+  EXPECT_NE(b.log().find("rejected skeleton datagram"), std::string::npos);
 }
 
 // ---------------------------------------------------------------- load
 
-// Inputs far faster than the cycle: the stop still reaches the controller within one message
-// period and the messages keep their rate. Prints the distributions (not a speed claim: the
-// bounds are the protocol's, with room for a shared machine).
-TEST(BridgeServer, LoadFarFasterThanTheCycleKeepsDeltaTimely) {
-  ServerOptions options;
-  ServerThread bridge(options);
-  SpeedClient client;
-  ASSERT_TRUE(client.connect(bridge.controller_port()));
-  Feeder feed(bridge.joint_port(), bridge.skeleton_port(), nobody(), /*flood=*/true);
-  const int full = reference(test_joints(), nobody()).percent;
+// Inputs far faster than the cycle (40 joint states and 10 frames per 4 ms): the newest is the
+// one in force, a person stepping in stops δ in that very cycle, and the messages keep their
+// period exactly.
+TEST(BridgeServer, InputsFarFasterThanTheCycleUseTheNewest) {
+  SteppedBridge b(irb140(), cycle_options(), closed_form());
+  b.connect_client();
+  const int full = full_percent();
   ASSERT_EQ(reference(test_joints(), near_person()).percent, 0);
-  ASSERT_TRUE(client.until([&](int p) { return p == full; }, 2.0));
-
-  test::Randomizer rng("BridgeServer.Load", 0);
-  std::vector<double> reaction_ms, interval_ms;
-  std::optional<Clock::time_point> previous;
-  const auto record = [&](const SpeedClient::Received& r) {
-    if (previous) interval_ms.push_back(1e3 * since(*previous, r.at));
-    previous = r.at;
+  // Every frame but the newest shows the opposite: taking any other would change δ.
+  bool near = false;
+  const auto flood = [&] {
+    for (int k = 0; k < 40; ++k) b.send_joints(test_joints());
+    for (int k = 0; k < 10; ++k) b.send_skeleton((k == 9) == near ? near_person() : nobody());
   };
-  const long cycles0 = bridge.stats().cycles;
-  const long inputs0 = bridge.stats().joint_accepted + bridge.stats().skeleton_accepted;
-  const Clock::time_point t0 = Clock::now();
-  const int trials = 8;
-  for (int k = 0; k < trials; ++k) {
-    feed.set_skeleton(near_person());
-    std::optional<SpeedClient::Received> zero;
-    while (const auto r = client.next(1.0)) {
-      record(*r);
-      if (r->message.percent == 0) {
-        zero = r;
-        break;
-      }
-    }
-    ASSERT_TRUE(zero) << "trial " << k;
-    const auto switched = feed.switched_at();
-    ASSERT_TRUE(switched);
-    reaction_ms.push_back(1e3 * since(*switched, zero->at));
-    feed.set_skeleton(nobody());
-    while (const auto r = client.next(1.0)) {
-      record(*r);
-      if (r->message.percent == full) break;
-    }
-    sleep_s(rng.uniform(0.0, 0.1));  // vary the phase against the message period
+  test::Randomizer rng("BridgeServer.Flood", 0);
+  for (int trial = 0; trial < 4; ++trial) {
+    near = false;
+    b.run_until(b.t() + rng.uniform(0.2, 0.4), flood);
+    ASSERT_EQ(b.stats().last_delta, full / 100.0) << "trial " << trial << ": the newest frame is in force";
+    near = true;
+    const double stepped_in = b.t();
+    flood();
+    b.cycle();
+    EXPECT_EQ(b.stats().last_delta, 0.0) << "trial " << trial << ": the newest frame is in force";
+    b.received().clear();
+    b.run_until(stepped_in + 0.1 + 1e-9, flood);
+    ASSERT_FALSE(b.received().empty());
+    EXPECT_EQ(b.received().front().message.percent, 0) << "trial " << trial << ": within one message period";
   }
-  const double elapsed = since(t0);
-  const ServerStats s = bridge.stats();
-  const double input_rate = static_cast<double>(s.joint_accepted + s.skeleton_accepted - inputs0) / elapsed;
-  const double cycle_rate = static_cast<double>(s.cycles - cycles0) / elapsed;
-  const Quantiles reaction = quantiles(reaction_ms), interval = quantiles(interval_ms);
-  std::printf("[ bridge   ] load: %.0f accepted inputs/s (%.0f per cycle), %.0f cycles/s, %ld late cycles, "
-              "max cycle start lateness %.0f us, max cycle %.1f us\n",
-              input_rate, input_rate / cycle_rate, cycle_rate, s.late_cycles, s.max_lateness_us, s.max_cycle_us);
-  std::printf("[ bridge   ] load: person steps in -> SPEED 0 at the controller [ms]: median %.1f p90 %.1f max %.1f (%d trials)\n",
-              reaction.median, reaction.p90, reaction.max, trials);
-  std::printf("[ bridge   ] load: SPEED message interval [ms]: median %.1f p90 %.1f p99 %.1f max %.1f (%zu intervals)\n",
-              interval.median, interval.p90, interval.p99, interval.max, interval_ms.size());
-  std::printf("[ bridge   ] load: cycle start lateness histogram [us]:");
-  for (int b = 0; b < ServerStats::kLatencyBins; ++b)
-    if (s.lateness_histogram[b] > 0) std::printf(" [%d,%d):%ld", (1 << b) - 1, (1 << (b + 1)) - 1, s.lateness_histogram[b]);
-  std::printf("\n");
-
-  EXPECT_GT(input_rate / cycle_rate, 5.0) << "not a load test: inputs were not far faster than the cycle";
-  const double period_ms = 1e3 / options.message_rate_hz;
-  EXPECT_LE(reaction.max, period_ms + 2e3 * options.cycle_s + 50.0) << "a stop waited more than one message period";
-  EXPECT_LE(interval.max, 1.5 * period_ms + 50.0);
-  EXPECT_GE(interval.median, 0.9 * period_ms);
+  std::vector<double> at;
+  b.received().clear();
+  near = false;
+  b.run_until(b.t() + 1.0, flood);
+  for (const auto& r : b.received()) at.push_back(r.t);
+  for (size_t k = 1; k < at.size(); ++k) EXPECT_NEAR(at[k] - at[k - 1], 0.1, 1e-9) << "one message per period";
+  EXPECT_GT(b.stats().joint_accepted, 40 * b.stats().cycles / 2);
 }
 
 // ---------------------------------------------------------------- the case study over sockets
 
-struct StopInterval {
-  double start, end;
+// The simulated controller, one cycle at a time on the rig's clock.
+struct SteppedController {
+  SteppedController(SteppedBridge& b, const pc::PathPreview& path, double apply_delay) : bridge(b), controller(path, [&] {
+    ControllerOptions o;
+    o.speed_port = b.server().controller_port();
+    o.joint_port = b.server().joint_port();
+    o.apply_delay_s = apply_delay;
+    return o;
+  }()) {}
+  /// Connects at the rig's current time (the server accepts and sends the value at once).
+  void connect() {
+    wait([&] {
+      controller.receive(bridge.t());
+      bridge.take_inputs();
+      return controller.connected() && bridge.stats().connections == 1;
+    });
+    read_all(bridge.t());
+  }
+  /// Reads, at time t, until it has every line the bridge sent.
+  void read_all(double t) {
+    wait([&] {
+      controller.receive(t);
+      return controller.stats().messages >= bridge.stats().messages_sent;
+    });
+  }
+  static void wait(const std::function<bool()>& done) {
+    for (int k = 0; k < 40000 && !done(); ++k) std::this_thread::sleep_for(std::chrono::microseconds(50));
+    ASSERT_TRUE(done()) << "loopback delivery between the bridge and the controller";
+  }
+  SteppedBridge& bridge;
+  SimulatedController controller;
 };
 
-template <class Sample, class T, class P>
-std::vector<StopInterval> stops_of(const std::vector<Sample>& h, T time, P percent, double from, double to) {
-  std::vector<StopInterval> out;
-  bool moving_seen = false, stopped = false;
-  for (const Sample& s : h) {
-    const double t = time(s);
-    if (t > to) break;
-    const bool stop = percent(s) <= 0;
-    if (!stop) moving_seen = true;
-    if (!moving_seen || t < from) continue;  // the start-up wait for the first message is not a stop
-    if (stop && !stopped) out.push_back({t, to});
-    if (!stop && stopped) out.back().end = t;
-    stopped = stop;
-  }
-  return out;
+/// δ per cycle (t ≥ 0) of the in-process case study.
+std::vector<double> simulated_deltas(const sim::JointPath& path, const pc::SkeletonTrajectory& person,
+                                     const CycleOptions& law_options, const sim::CaseStudyOptions& o,
+                                     std::vector<sim::CaseStudySample>* history = nullptr) {
+  ClosedFormSolver solver;
+  pc::PaperLaw law("eq14-sound", path.robot(), law_options, solver);
+  std::vector<sim::CaseStudySample> h;
+  sim::simulate(path, &person, pc::default_body(), law, o, &h);
+  std::vector<double> deltas;
+  for (const sim::CaseStudySample& s : h) deltas.push_back(s.delta_computed);
+  if (history) *history = std::move(h);
+  return deltas;
 }
 
-// Bridge + simulated controller + replayed operator over loopback give the stops of the
-// in-process case study (pathsafe::sim::simulate, same law), within the message rate.
-TEST(BridgeCaseStudy, StopsMatchTheInProcessRunWithinTheMessageRate) {
-  const sim::CaseStudyPath cs = sim::load_case_study_path(source_dir() + "/data/case_study/path.json");
-  const sim::JointPath path = sim::make_joint_path(cs);
-
-  // An operator who reaches for the tool early (so the window is short): walks in, touches, leaves.
-  const sim::CellLayout cell;
-  const Eigen::Vector2d touch(cell.touch_point.x(), cell.touch_point.y());
-  const Eigen::Vector2d outside = touch + Eigen::Vector2d(1.6, 0.0);
-  const Eigen::Vector2d reach = touch + Eigen::Vector2d(cell.reach_distance, 0.0);
-  const double facing = 3.14159265358979323846;  // toward −x, the robot
-  const std::vector<sim::OperatorKey> keys = {
-      {0.0, outside, facing, 0.0, cell.touch_point}, {0.8, outside, facing, 0.0, cell.touch_point},
-      {1.8, reach, facing, 0.0, cell.touch_point},   {2.4, reach, facing, 1.0, cell.touch_point},
-      {3.6, reach, facing, 1.0, cell.touch_point},   {4.2, reach, facing, 0.0, cell.touch_point},
-      {5.2, outside, facing, 0.0, cell.touch_point}, {7.0, outside, facing, 0.0, cell.touch_point},
-  };
-  const pc::SkeletonTrajectory person = sim::animate(sim::OperatorParameters{}, cell, keys);
-  const fs::path csv = scratch_dir() / "early_touch.csv";
-  pc::write_skeleton_csv(person, csv.string());
-  const pc::SkeletonTrajectory replay = pc::load_skeleton_csv(csv.string());
-  const double window = 6.5;
-
-  // In process.
-  ClosedFormSolver solver;
-  sim::CaseStudyOptions sim_options;
-  sim_options.horizon = window;
+// The bridge, the simulated controller and a tracker over loopback, on one virtual clock, give
+// the δ sequence of the in-process case study (sim::simulate, same law) to the last bit: the
+// PC step is one, and the wire formats carry doubles exactly. The operator stands next to the
+// path, where the look-ahead changes δ at the ramps (checked: without it the sequence differs).
+TEST(BridgeCaseStudy, SameDeltaSequenceAsTheSimulation) {
+  const sim::JointPath& path = test::short_case_study_path();
+  // The hand over the path, where the robot slows down and stops.
+  const pc::SkeletonTrajectory person = test::static_operator({0.92, 0.0}, 1.0, {0.57, 0.0, -0.05}, 20.0);
   CycleOptions law_options = cycle_options();
+  law_options.capsule_rule = CapsuleRule::Sound;
   law_options.max_obstacles = 64;
-  pc::PaperLaw law("eq14-nearest", path.robot(), law_options, solver);
-  std::vector<sim::CaseStudySample> expected_history;
-  sim::simulate(path, &replay, pc::default_body(), law, sim_options, &expected_history);
-  const auto expected = stops_of(
-      expected_history, [](const sim::CaseStudySample& s) { return s.t; },
-      [](const sim::CaseStudySample& s) { return s.delta_applied; }, 0.0, window);
-  ASSERT_FALSE(expected.empty()) << "the operator must cause a stop for this test to mean anything";
+  sim::CaseStudyOptions sim_options;
+  sim_options.horizon = 6.0;  // the operator stays: the robot stops there for good
+  std::vector<sim::CaseStudySample> expected;
+  const std::vector<double> deltas = simulated_deltas(path, person, law_options, sim_options, &expected);
+  sim::CaseStudyOptions printed = sim_options;
+  printed.lookahead = 0.0;
+  ASSERT_NE(simulated_deltas(path, person, law_options, printed), deltas) << "the look-ahead must matter here";
 
-  // Over sockets.
   ServerOptions options;
   options.cycle_s = sim_options.dt;
   options.message_rate_hz = sim_options.message_rate_hz;
   options.resume_distance = sim_options.resume_distance;
-  // Staleness has its own test; here a stalled controller thread on a busy machine must not
-  // pass for a person-driven stop.
-  options.max_joint_age_s = 0.5;
-  ServerThread bridge(options, nullptr, &replay, law_options);
-  ControllerOptions co;
-  co.speed_port = bridge.controller_port();
-  co.joint_port = bridge.joint_port();
-  co.horizon_s = window + 0.5;
-  co.apply_delay_s = sim_options.t_comm;  // the link delay the in-process run models
-  SimulatedController controller(path, co);
-  std::vector<ControllerSample> history;
-  history.reserve(4000);
-  std::atomic<bool> stop{false};
-  controller.run(stop, &history);
-  // The replay's t = 0 is when the robot starts moving (its first message with p > 0 applied);
-  // the in-process robot starts at t = 0 with its first message already there.
-  double t_start = 0.0;
-  for (const ControllerSample& s : history) {
-    if (s.percent > 0) {
-      t_start = s.t;
-      break;
-    }
-  }
-  const auto got = stops_of(
-      history, [&](const ControllerSample& s) { return s.t - t_start; },
-      [](const ControllerSample& s) { return s.percent; }, 0.0, window);
+  // The simulation's pre-roll: the PC and the link run before the robot starts.
+  const double pre_roll = 1.0 / sim_options.message_rate_hz + sim_options.t_comm + sim_options.dt;
+  const long first = -static_cast<long>(std::ceil(pre_roll / sim_options.dt));
+  SteppedBridge b(path.robot(), law_options, closed_form(), options, nullptr, &path, first);
+  SteppedController robot(b, path, sim_options.t_comm);
+  robot.connect();
 
-  const double tolerance = 2.0 / options.message_rate_hz + sim_options.t_comm + 0.05;
-  std::string table;
-  for (const auto& e : expected) table += " in-process [" + std::to_string(e.start) + ", " + std::to_string(e.end) + "]";
-  for (const auto& g : got) table += " sockets [" + std::to_string(g.start) + ", " + std::to_string(g.end) + "]";
-  std::printf("[ bridge   ] stops:%s\n", table.c_str());
-  {
-    std::ofstream dump(scratch_dir() / "case_study_bridge.log");
-    dump << bridge.log();
-    std::ofstream c(scratch_dir() / "case_study_controller.csv");
-    for (const ControllerSample& s : history) c << s.t - t_start << ',' << s.tau << ',' << s.percent << '\n';
-    std::ofstream e(scratch_dir() / "case_study_inprocess.csv");
-    for (const auto& s : expected_history) e << s.t << ',' << s.tau << ',' << s.delta_computed << ',' << s.delta_applied << ',' << s.min_clearance << '\n';
+  size_t i = 0;
+  int stops = 0;
+  while (i < expected.size()) {
+    const double t = b.t();
+    const double tau = robot.controller.tau();
+    robot.controller.send_state();
+    const pc::SkeletonFrame* f = person.latest(t);
+    SkeletonMessage frame = nobody();
+    frame.persons = f != nullptr ? 1 : 0;
+    if (f != nullptr) frame.person[0] = *f;
+    b.send_skeleton(frame);
+    b.cycle();
+    robot.read_all(t);
+    if (t >= 0.0) {
+      const sim::CaseStudySample& e = expected[i++];
+      ASSERT_EQ(e.t, t);
+      ASSERT_EQ(tau, e.tau) << "t = " << t;
+      ASSERT_EQ(b.stats().last_delta, e.delta_computed) << "t = " << t;
+      stops += e.delta_computed == 0.0;
+    }
+    if (robot.controller.advance(t, sim_options.dt)) break;
   }
-  ASSERT_EQ(bridge.stats().stop_cycles_stale, 0) << "the controller thread stalled for more than 0.5 s (machine overloaded?)";
-  ASSERT_EQ(got.size(), expected.size()) << table;
-  for (size_t i = 0; i < got.size(); ++i) {
-    EXPECT_NEAR(got[i].start, expected[i].start, tolerance) << table;
-    EXPECT_NEAR(got[i].end, expected[i].end, tolerance) << table;
-  }
-  const ControllerStats cst = controller.stats();
-  EXPECT_EQ(cst.malformed, 0);
-  EXPECT_GT(cst.messages, static_cast<long>(window * options.message_rate_hz * 0.9));
-  EXPECT_EQ(cst.connections, 1);
-  EXPECT_EQ(bridge.stats().joint_rejected_total(), 0);
+  EXPECT_EQ(i, expected.size());
+  EXPECT_GT(stops, 0) << "the operator must cause a stop for this test to mean anything";
+  EXPECT_GT(b.stats().lookahead_cycles, 0) << "the bridge ran the look-ahead";
+  EXPECT_EQ(b.stats().joint_rejected_total(), 0);
+  EXPECT_EQ(robot.controller.stats().malformed, 0);
+}
+
+// Without the path time the bridge has no look-ahead, and says so once.
+TEST(BridgeServer, JointStatesWithoutPathTimeGetNoLookaheadAndTheLogSaysSo) {
+  const sim::JointPath& path = test::full_case_study_path();
+  SteppedBridge b(path.robot(), cycle_options(), closed_form(), {}, nullptr, &path);
+  JointState state;
+  path.evaluate(1.0, state.q, state.qdot_nom);
+  b.run_until(0.1, [&] {
+    b.send_joints(state);
+    b.send_skeleton(nobody());
+  });
+  EXPECT_EQ(b.stats().lookahead_cycles, 0);
+  state.tau = 1.0;
+  b.run_until(0.2, [&] {
+    b.send_joints(state);
+    b.send_skeleton(nobody());
+  });
+  EXPECT_EQ(b.stats().lookahead_cycles, 25);
+  const std::string log = b.log();
+  EXPECT_NE(log.find("joint states carry no path time (T tau): no look-ahead"), std::string::npos) << log;
 }
 
 // ---------------------------------------------------------------- the command line

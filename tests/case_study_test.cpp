@@ -38,6 +38,7 @@
 #include "pathsafe/pc/skeleton.hpp"
 #include "pathsafe/pc/speed_link.hpp"
 #include "pathsafe/solvers/closed_form.hpp"
+#include "support/case_study_paths.hpp"
 #include "support/randomizer.hpp"
 #include "support/process.hpp"
 #if PATHSAFE_HAS_GLPK
@@ -58,21 +59,10 @@ using CliRun = test::ProcessRun;
 
 fs::path scratch_dir() { return test::scratch_dir("case_study"); }
 
-std::string path_file() { return source_dir() + "/data/case_study/path.json"; }
+std::string path_file() { return test::case_study_path_file(); }
 
-// The whole listing (47.8 s) and its first iteration only (2.8 s), each solved once.
-const sim::JointPath& full_path() {
-  static const sim::JointPath path = sim::make_joint_path(sim::load_case_study_path(path_file()));
-  return path;
-}
-const sim::JointPath& short_path() {
-  static const sim::JointPath path = [] {
-    sim::CaseStudyPath cs = sim::load_case_study_path(path_file());
-    cs.iterations = 1;
-    return sim::make_joint_path(cs);
-  }();
-  return path;
-}
+const sim::JointPath& full_path() { return test::full_case_study_path(); }
+const sim::JointPath& short_path() { return test::short_case_study_path(); }
 
 // eq. 14 through the library's cycle, with the latency allowances of the braking time given.
 struct Eq14Law {
@@ -88,17 +78,6 @@ struct Eq14Law {
     law = std::make_unique<pc::PaperLaw>(rule == CapsuleRule::Sound ? "eq14-sound" : "eq14-nearest", robot, o, solver);
   }
 };
-
-// An operator holding one pose from t = −1 s (before the PC's pre-roll) to t_end.
-pc::SkeletonTrajectory static_operator(const Eigen::Vector2d& pelvis, double reach, const Vector3& target,
-                                        double t_end) {
-  const sim::CellLayout cell;
-  const Eigen::Vector2d to(target.x() - pelvis.x(), target.y() - pelvis.y());
-  const double heading = std::atan2(to.y(), to.x());
-  const std::vector<sim::OperatorKey> keys = {{-1.0, pelvis, heading, reach, target},
-                                              {t_end, pelvis, heading, reach, target}};
-  return sim::animate(sim::OperatorParameters{}, cell, keys);
-}
 
 // The analytic time of a fine-point MoveL (trapezoid, or triangle when too short), written
 // here from the kinematics of constant acceleration, independently of the library.
@@ -261,7 +240,7 @@ TEST(CaseStudy, StaticOperatorWithLatencyEq14SoundNeverViolatesTheCriterion) {
     }
     CaseStudyOptions o;
     o.horizon = 10.0;
-    const pc::SkeletonTrajectory person = static_operator(pelvis, reach, target, o.horizon + 1.0);
+    const pc::SkeletonTrajectory person = test::static_operator(pelvis, reach, target, o.horizon + 1.0);
 
     Eq14Law sound(CapsuleRule::Sound, o.t_react, o.t_comm, robot);
     std::vector<CaseStudySample> h;
@@ -357,7 +336,7 @@ TEST(CaseStudy, Eq12AndEq11RunWithoutSingularityAlongThePath) {
   EXPECT_EQ(s.law_stops, 0);
   EXPECT_NEAR(s.completion_time_s, full_path().duration() + std::lround(o.t_comm / o.dt) * o.dt, o.dt + 1e-9);
 
-  const pc::SkeletonTrajectory person = static_operator({1.1, -0.3}, 0.5, {0.6, 0.0, 0.0}, 20.0);
+  const pc::SkeletonTrajectory person = test::static_operator({1.1, -0.3}, 0.5, {0.6, 0.0, 0.0}, 20.0);
   std::vector<pc::ScalingLaw*> laws{&eq12};
 #if PATHSAFE_HAS_GLPK
   GlpkSimplexSolver glpk;

@@ -92,7 +92,7 @@ class SimulatedController {
   ControllerOptions options_;
   Socket tcp_, udp_;
   bool connecting_ = false, connected_ = false;
-  double next_connect_ = 0.0;
+  double next_connect_ = -1e300;  ///< connect at once
   double last_message_ = -1e300;  ///< none yet
   LineFramer framer_;
   bool abortive_ = false;
