@@ -3,8 +3,8 @@
 # kinematics (Ceres), the loader of data/case_study/path.json, and the simulation loop (its PC
 # cycle is pathsafe::pc's PcStep).
 #
-# Ceres is required (SPEC §3: "Ceres solves inverse kinematics for the case study's
-# Cartesian path"); with PATHSAFE_WITH_CERES=OFF the target is not built.
+# Ceres solves the inverse kinematics of the case study's Cartesian path; with
+# PATHSAFE_WITH_CERES=OFF the target is not built.
 if(NOT PATHSAFE_WITH_CERES OR NOT TARGET Ceres::ceres)
   message(STATUS "pathsafe: sim/ needs Ceres (PATHSAFE_WITH_CERES=ON), pathsafe_sim not built")
   return()

@@ -1,4 +1,4 @@
-// The case study of section IV as a closed loop (issue 4 item 7; sim/.../case_study.hpp):
+// The case study of section IV as a closed loop (sim/include/pathsafe/sim/case_study.hpp):
 // the nominal law against the analytic trapezoid time, δ = 1 with nobody there, the stop and
 // the hysteresis in front of a static operator, eq. 14 `sound` under the modelled latency
 // (and what leaving t_comm out of the braking time does), violations of a moving operator

@@ -1,4 +1,4 @@
-// The case study's path (SPEC §5, issue 4 item 1): the RAPID targets of section IV-A, the
+// The case study's path (docs/case-study.md): the RAPID targets of section IV-A, the
 // trapezoidal MoveL profile, the Ceres inverse kinematics (analytic Jacobian against
 // central differences and against the textbook sum-of-skews form), the joint path solved
 // along data/case_study/path.json, and that file's loader.

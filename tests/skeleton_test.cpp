@@ -1,5 +1,5 @@
-// The operator's skeleton file (issue 4 items 2 and 7): the CSV format of
-// sim/include/pathsafe/pc/skeleton.hpp read and written, bad files rejected with the file,
+// The operator's skeleton file: the CSV format of
+// pc/include/pathsafe/pc/skeleton.hpp read and written, bad files rejected with the file,
 // the line and the field (tests/data/skeleton/*.csv, each with its defect in its first line),
 // the zero-order hold the PC reads with, and the body capsules.
 

@@ -1,4 +1,4 @@
-// `pathsafe case-study --out DIR`: the case study of section IV (SPEC §5) run for every
+// `pathsafe case-study --out DIR`: the case study of section IV (docs/case-study.md) run for every
 // scaling law in the same loop — the RAPID path of data/case_study/path.json, the scripted
 // operator (or a skeleton CSV), the 4 ms PC, SpeedRefresh at 10 Hz with t_comm — and the
 // comparison table. Writes DIR/summary.json, DIR/<law>.csv, DIR/operator.csv and, with
@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -65,7 +66,7 @@ LawSpec standard_spec(const std::string& name) {
   if (name == "nominal" || name == "zone" || name == "iso-ssm") return LawSpec{name, "", "", ""};
   if (name == "eq14-nearest") return paper_spec(name, "eq14", "closed-form", "nearest");
   if (name == "eq14-sound") return paper_spec(name, "eq14", "closed-form", "sound");
-  if (name == "exact") {  // eq. (2) itself, certified (SPEC §3); the rule does not enter it
+  if (name == "exact") {  // eq. (2) itself, certified (docs/formulations.md); the rule does not enter it
     if (!make_solver("native")) throw UsageError("--law: exact needs the native backend, which is not in this build");
     return paper_spec(name, "exact", "native", "sound");
   }
@@ -247,7 +248,7 @@ void check_option(bool ok, const std::string& option, const std::string& what) {
 
 CLI::App* add_case_study_command(CLI::App& app, CaseStudyOptions& o) {
   CLI::App* cmd = app.add_subcommand(
-      "case-study", "Run the case study of section IV for every scaling law and compare them (SPEC §5).");
+      "case-study", "Run the case study of section IV for every scaling law and compare them (docs/case-study.md).");
   cmd->add_option("--out", o.out, "output folder (created): summary.json, <law>.csv, operator.csv")->required();
   cmd->add_option("--path", o.path_file, "case-study path file")->capture_default_str();
   cmd->add_option("--law", o.laws,
@@ -275,14 +276,21 @@ CLI::App* add_case_study_command(CLI::App& app, CaseStudyOptions& o) {
   return cmd;
 }
 
-int run_case_study(const CaseStudyOptions& o) {
-  // Validation first: nothing runs on a bad command line.
+namespace {
+
+using Log = std::function<void(const std::string&)>;
+
+void check_case_study_options(const CaseStudyOptions& o) {
   check_option(std::isfinite(o.t_comm) && o.t_comm >= 0.0 && o.t_comm <= 5.0, "--t-comm", "must be in [0, 5] s");
   check_option(std::isfinite(o.t_react) && o.t_react >= 0.0 && o.t_react <= 5.0, "--t-react", "must be in [0, 5] s");
   check_option(std::isfinite(o.resume_distance) && o.resume_distance >= 0.0 && o.resume_distance <= 10.0,
                "--resume-distance", "must be in [0, 10] m");
   check_option(std::isfinite(o.lookahead) && o.lookahead <= 5.0, "--lookahead", "must be at most 5 s (negative: automatic)");
   check_option(o.monte_carlo >= 0 && o.monte_carlo <= 10000, "--monte-carlo", "must be in [0, 10000]");
+}
+
+// The laws asked for, each checked (UsageError for a bad name or pair) before anything runs.
+std::vector<LawSpec> law_specs(const CaseStudyOptions& o) {
   std::vector<std::string> names = split_laws(o.laws);
   if (o.laws.empty() && o.formulation.empty()) names = standard_law_names();
   std::vector<LawSpec> specs;
@@ -293,41 +301,160 @@ int run_case_study(const CaseStudyOptions& o) {
   } else if (!o.solver.empty()) {
     throw UsageError("--solver: needs --formulation (the custom paper law)");
   }
-  for (const LawSpec& s : specs)
-    if (!s.formulation.empty()) {
-      const std::optional<Formulation> f = parse_formulation(s.formulation);
-      if (f && *f == Formulation::Exact && s.solver != "native")
-        throw UsageError("--formulation: exact is a scaling law only as native's certified answer (SPEC §3); use --solver native");
-      (void)select(s.formulation, s.solver, s.capsule_rule);  // throws UsageError for a bad name or pair
-    }
+  for (const LawSpec& s : specs) {
+    if (s.formulation.empty()) continue;
+    const std::optional<Formulation> f = parse_formulation(s.formulation);
+    if (f && *f == Formulation::Exact && s.solver != "native")
+      throw UsageError("--formulation: exact is a scaling law only as native's certified answer; use --solver native");
+    (void)select(s.formulation, s.solver, s.capsule_rule);
+  }
+  return specs;
+}
 
+pc::SkeletonTrajectory load_operator(const CaseStudyOptions& o, const sim::CellLayout& cell, const Log& log) {
+  if (!o.operator_file.empty()) {
+    pc::SkeletonTrajectory person = pc::load_skeleton_csv(o.operator_file);
+    log("operator " + o.operator_file + ": " + std::to_string(person.size()) + " frames");
+    return person;
+  }
+  pc::SkeletonTrajectory person = sim::animate(sim::OperatorParameters{}, cell, sim::scripted_operator_keys(cell));
+  log("operator: scripted (" + std::to_string(person.size()) + " frames, " + fmt("%.1f", person.end_time()) + " s)");
+  return person;
+}
+
+double seconds_since(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
+
+// What every run shares: the path, the body model, the loop's options and the laws.
+struct Bench {
+  const sim::JointPath& path;
+  const pc::BodyModel& body;
+  const sim::CaseStudyOptions& options;
+  std::vector<LawInstance>& laws;
+  double nominal_time;
+  const Log& log;
+};
+
+// The scripted (or given) operator through every law: the table, summary.json, one CSV per law.
+void run_operator(const CaseStudyOptions& o, const Bench& b, const pc::SkeletonTrajectory& person) {
+  std::vector<sim::CaseStudySummary> rows;
+  json summary = json::array();
+  std::vector<sim::CaseStudySample> history;
+  for (LawInstance& li : b.laws) {
+    const auto t_law = Clock::now();
+    sim::CaseStudySummary s = sim::simulate(b.path, &person, b.body, *li.law, b.options, &history);
+    s.productivity = b.nominal_time / s.completion_time_s;
+    write_history(o.out + "/" + s.law + ".csv", history, b.path.robot().dof());
+    b.log(s.law + ": " + (s.finished ? "finished" : "NOT finished") + " at " + fmt("%.2f", s.completion_time_s) + " s, " +
+          std::to_string(s.criterion_violations) + " eq.2 violations (" + fmt("%.1f", seconds_since(t_law)) + " s)");
+    summary.push_back(summary_json(li.spec, s));
+    rows.push_back(s);
+  }
+  std::ofstream out(o.out + "/summary.json");
+  if (!out) throw InputError(o.out + "/summary.json", "--out", "cannot write");
+  out << summary.dump(2) << '\n';
+  std::printf("case study: %s, %s operator, t_comm %.3f s, t_react %.3f s, resume %.2f m, look-ahead %s; nominal %.2f s\n",
+              o.path_file.c_str(), o.operator_file.empty() ? "scripted" : o.operator_file.c_str(), o.t_comm, o.t_react,
+              o.resume_distance, o.lookahead < 0 ? "auto" : (fmt("%.3f", o.lookahead) + " s").c_str(), b.nominal_time);
+  print_table(rows);
+}
+
+struct Samples {
+  std::vector<double> time, productivity, stops, stopped, clearance, crit, crit_worst, iso, iso_worst;
+  int unfinished = 0;
+  void add(const sim::CaseStudySummary& s, double nominal_time) {
+    time.push_back(s.completion_time_s);
+    productivity.push_back(nominal_time / s.completion_time_s);
+    stops.push_back(s.stops);
+    stopped.push_back(s.time_stopped_s);
+    if (std::isfinite(s.min_clearance_m)) clearance.push_back(s.min_clearance_m);
+    crit.push_back(s.criterion_violations);
+    crit_worst.push_back(s.criterion_worst_margin_m);
+    iso.push_back(s.iso_violations);
+    iso_worst.push_back(s.iso_worst_margin_m);
+    if (!s.finished) ++unfinished;
+  }
+  json to_json(const std::string& law) const {
+    json j;
+    j["law"] = law;
+    j["unfinished"] = unfinished;
+    j["completion_time_s"] = spread_json(spread(time));
+    j["productivity"] = spread_json(spread(productivity));
+    j["stops"] = spread_json(spread(stops));
+    j["time_stopped_s"] = spread_json(spread(stopped));
+    j["min_clearance_m"] = clearance.empty() ? json(nullptr) : spread_json(spread(clearance));
+    j["criterion_violations"] = spread_json(spread(crit));
+    j["criterion_worst_margin_m"] = spread_json(spread(crit_worst));
+    j["iso_violations"] = spread_json(spread(iso));
+    j["iso_worst_margin_m"] = spread_json(spread(iso_worst));
+    return j;
+  }
+  void print(const std::string& law) const {
+    const auto cell_of = [](const std::vector<double>& v, const char* f) {
+      if (v.empty()) return std::string("-");
+      const Spread s = spread(v);
+      return fmt(f, s.mean) + "±" + fmt(f, s.stddev) + " [" + fmt(f, s.min) + "," + fmt(f, s.max) + "]";
+    };
+    std::printf("%-13s %20s %18s %18s %20s %22s %20s\n", law.c_str(), cell_of(productivity, "%.2f").c_str(),
+                cell_of(stops, "%.0f").c_str(), cell_of(stopped, "%.1f").c_str(), cell_of(clearance, "%.2f").c_str(),
+                cell_of(crit, "%.0f").c_str(), cell_of(iso, "%.0f").c_str());
+  }
+};
+
+// N seeded random operators through every law: the spread table and monte_carlo.json.
+void run_monte_carlo(const CaseStudyOptions& o, const Bench& b, const sim::CellLayout& cell) {
+  std::vector<Samples> per_law(b.laws.size());
+  sim::CaseStudyOptions mc_options = b.options;
+  mc_options.record_history = false;
+  for (int r = 0; r < o.monte_carlo; ++r) {
+    const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(r);
+    const sim::RandomOperator op = sim::random_operator(cell, seed, b.path.duration());
+    const pc::SkeletonTrajectory person = sim::animate(op.person, cell, op.keys);
+    for (size_t l = 0; l < b.laws.size(); ++l)
+      per_law[l].add(sim::simulate(b.path, &person, b.body, *b.laws[l].law, mc_options), b.nominal_time);
+    b.log("monte carlo " + std::to_string(r + 1) + "/" + std::to_string(o.monte_carlo) + " (seed " + std::to_string(seed) + ")");
+  }
+  json mc;
+  mc["runs"] = o.monte_carlo;
+  mc["seed"] = o.seed;
+  mc["seeds"] = "seed + 0 ... seed + runs - 1, one random operator each (sim::random_operator)";
+  json list = json::array();
+  std::printf("\nmonte carlo: %d random operators (seeds %llu..%llu), mean ± stddev [min, max]\n", o.monte_carlo,
+              static_cast<unsigned long long>(o.seed), static_cast<unsigned long long>(o.seed + o.monte_carlo - 1));
+  std::printf("%-13s %20s %18s %18s %20s %22s %20s\n", "law", "productivity", "stops", "stopped [s]", "min d [m]",
+              "eq.2 violations", "ISO violations");
+  for (size_t l = 0; l < b.laws.size(); ++l) {
+    list.push_back(per_law[l].to_json(b.laws[l].spec.name));
+    per_law[l].print(b.laws[l].spec.name);
+  }
+  mc["laws"] = list;
+  std::ofstream out(o.out + "/monte_carlo.json");
+  if (!out) throw InputError(o.out + "/monte_carlo.json", "--out", "cannot write");
+  out << mc.dump(2) << '\n';
+}
+
+}  // namespace
+
+int run_case_study(const CaseStudyOptions& o) {
+  check_case_study_options(o);  // nothing runs on a bad command line
+  const std::vector<LawSpec> specs = law_specs(o);
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
   if (ec || !std::filesystem::is_directory(o.out)) throw InputError(o.out, "--out", "cannot create the folder");
-
-  const auto log = [&](const std::string& line) {
+  const Log log = [&](const std::string& line) {
     if (!o.quiet) std::cerr << "case-study: " << line << '\n';
   };
   const auto t_start = Clock::now();
-  const auto seconds = [](Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); };
 
   // The files, read and checked before the IK runs.
   const sim::CaseStudyPath cs = sim::load_case_study_path(o.path_file);
   const sim::CellLayout cell;
   const pc::BodyModel body = pc::default_body();
-  pc::SkeletonTrajectory person;
-  if (!o.operator_file.empty()) {
-    person = pc::load_skeleton_csv(o.operator_file);
-    log("operator " + o.operator_file + ": " + std::to_string(person.size()) + " frames");
-  } else {
-    person = sim::animate(sim::OperatorParameters{}, cell, sim::scripted_operator_keys(cell));
-    log("operator: scripted (" + std::to_string(person.size()) + " frames, " + fmt("%.1f", person.end_time()) + " s)");
-  }
+  const pc::SkeletonTrajectory person = load_operator(o, cell, log);
   const auto t_ik = Clock::now();
   const sim::JointPath path = sim::make_joint_path(cs);
   log("path " + o.path_file + ": " + std::to_string(path.grid_tau().size()) + " IK samples, T = " +
       fmt("%.3f", path.duration()) + " s, min sigma_min " + fmt("%.3f", path.report().min_sigma_min) + " (" +
-      fmt("%.1f", seconds(t_ik)) + " s)");
+      fmt("%.1f", seconds_since(t_ik)) + " s)");
   pc::write_skeleton_csv(person, o.out + "/operator.csv");
 
   sim::CaseStudyOptions sim_options;
@@ -336,8 +463,6 @@ int run_case_study(const CaseStudyOptions& o) {
   sim_options.resume_distance = o.resume_distance;
   sim_options.iso.reaction_time = o.t_react + o.t_comm;
   sim_options.lookahead = o.lookahead;
-
-  const int dof = path.robot().dof();
   std::vector<LawInstance> laws;
   for (const LawSpec& s : specs) laws.push_back(make_law(s, path.robot(), sim_options, body.size()));
   // Productivity is against the nominal law: run it once (without a person it is the same).
@@ -346,98 +471,10 @@ int run_case_study(const CaseStudyOptions& o) {
   nominal_options.record_history = false;
   const double nominal_time = sim::simulate(path, nullptr, body, nominal, nominal_options).completion_time_s;
 
-  std::vector<sim::CaseStudySummary> rows;
-  json summary = json::array();
-  std::vector<sim::CaseStudySample> history;
-  for (LawInstance& li : laws) {
-    const auto t_law = Clock::now();
-    sim::CaseStudySummary s = sim::simulate(path, &person, body, *li.law, sim_options, &history);
-    s.productivity = nominal_time / s.completion_time_s;
-    write_history(o.out + "/" + s.law + ".csv", history, dof);
-    log(s.law + ": " + (s.finished ? "finished" : "NOT finished") + " at " + fmt("%.2f", s.completion_time_s) + " s, " +
-        std::to_string(s.criterion_violations) + " eq.2 violations (" + fmt("%.1f", seconds(t_law)) + " s)");
-    summary.push_back(summary_json(li.spec, s));
-    rows.push_back(s);
-  }
-  {
-    std::ofstream out(o.out + "/summary.json");
-    if (!out) throw InputError(o.out + "/summary.json", "--out", "cannot write");
-    out << summary.dump(2) << '\n';
-  }
-  std::printf("case study: %s, %s operator, t_comm %.3f s, t_react %.3f s, resume %.2f m, look-ahead %s; nominal %.2f s\n",
-              o.path_file.c_str(), o.operator_file.empty() ? "scripted" : o.operator_file.c_str(), o.t_comm, o.t_react,
-              o.resume_distance, o.lookahead < 0 ? "auto" : (fmt("%.3f", o.lookahead) + " s").c_str(), nominal_time);
-  print_table(rows);
-
-  if (o.monte_carlo > 0) {
-    struct Samples {
-      std::vector<double> time, productivity, stops, stopped, clearance, crit, crit_worst, iso, iso_worst;
-      int unfinished = 0;
-    };
-    std::vector<Samples> per_law(laws.size());
-    sim::CaseStudyOptions mc_options = sim_options;
-    mc_options.record_history = false;
-    for (int r = 0; r < o.monte_carlo; ++r) {
-      const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(r);
-      const sim::RandomOperator op = sim::random_operator(cell, seed, path.duration());
-      const pc::SkeletonTrajectory mc_person = sim::animate(op.person, cell, op.keys);
-      for (size_t l = 0; l < laws.size(); ++l) {
-        const sim::CaseStudySummary s = sim::simulate(path, &mc_person, body, *laws[l].law, mc_options);
-        Samples& x = per_law[l];
-        x.time.push_back(s.completion_time_s);
-        x.productivity.push_back(nominal_time / s.completion_time_s);
-        x.stops.push_back(s.stops);
-        x.stopped.push_back(s.time_stopped_s);
-        if (std::isfinite(s.min_clearance_m)) x.clearance.push_back(s.min_clearance_m);
-        x.crit.push_back(s.criterion_violations);
-        x.crit_worst.push_back(s.criterion_worst_margin_m);
-        x.iso.push_back(s.iso_violations);
-        x.iso_worst.push_back(s.iso_worst_margin_m);
-        if (!s.finished) ++x.unfinished;
-      }
-      log("monte carlo " + std::to_string(r + 1) + "/" + std::to_string(o.monte_carlo) + " (seed " +
-          std::to_string(seed) + ")");
-    }
-    json mc;
-    mc["runs"] = o.monte_carlo;
-    mc["seed"] = o.seed;
-    mc["seeds"] = "seed + 0 ... seed + runs - 1, one random operator each (sim::random_operator)";
-    json list = json::array();
-    std::printf("\nmonte carlo: %d random operators (seeds %llu..%llu), mean ± stddev [min, max]\n", o.monte_carlo,
-                static_cast<unsigned long long>(o.seed), static_cast<unsigned long long>(o.seed + o.monte_carlo - 1));
-    std::printf("%-13s %20s %18s %18s %20s %22s %20s\n", "law", "productivity", "stops", "stopped [s]", "min d [m]",
-                "eq.2 violations", "ISO violations");
-    for (size_t l = 0; l < laws.size(); ++l) {
-      const Samples& x = per_law[l];
-      json j;
-      j["law"] = laws[l].spec.name;
-      j["unfinished"] = x.unfinished;
-      j["completion_time_s"] = spread_json(spread(x.time));
-      j["productivity"] = spread_json(spread(x.productivity));
-      j["stops"] = spread_json(spread(x.stops));
-      j["time_stopped_s"] = spread_json(spread(x.stopped));
-      j["min_clearance_m"] = x.clearance.empty() ? json(nullptr) : spread_json(spread(x.clearance));
-      j["criterion_violations"] = spread_json(spread(x.crit));
-      j["criterion_worst_margin_m"] = spread_json(spread(x.crit_worst));
-      j["iso_violations"] = spread_json(spread(x.iso));
-      j["iso_worst_margin_m"] = spread_json(spread(x.iso_worst));
-      list.push_back(j);
-      const auto cell_of = [](const std::vector<double>& v, const char* f) {
-        if (v.empty()) return std::string("-");
-        const Spread s = spread(v);
-        return fmt(f, s.mean) + "±" + fmt(f, s.stddev) + " [" + fmt(f, s.min) + "," + fmt(f, s.max) + "]";
-      };
-      std::printf("%-13s %20s %18s %18s %20s %22s %20s\n", laws[l].spec.name.c_str(),
-                  cell_of(x.productivity, "%.2f").c_str(), cell_of(x.stops, "%.0f").c_str(),
-                  cell_of(x.stopped, "%.1f").c_str(), cell_of(x.clearance, "%.2f").c_str(),
-                  cell_of(x.crit, "%.0f").c_str(), cell_of(x.iso, "%.0f").c_str());
-    }
-    mc["laws"] = list;
-    std::ofstream out(o.out + "/monte_carlo.json");
-    if (!out) throw InputError(o.out + "/monte_carlo.json", "--out", "cannot write");
-    out << mc.dump(2) << '\n';
-  }
-  log("done in " + fmt("%.1f", seconds(t_start)) + " s; files in " + o.out);
+  const Bench bench{path, body, sim_options, laws, nominal_time, log};
+  run_operator(o, bench, person);
+  if (o.monte_carlo > 0) run_monte_carlo(o, bench, cell);
+  log("done in " + fmt("%.1f", seconds_since(t_start)) + " s; files in " + o.out);
   return kExitOk;
 }
 

@@ -36,11 +36,11 @@ namespace pathsafe::cli {
 CLI::App* add_serve_command(CLI::App& app, ServeOptions& o) {
   CLI::App* cmd = app.add_subcommand(
       "serve", "Run the external-PC bridge: SPEED to the controller over TCP, joint states and skeletons over UDP.");
-  cmd->add_option("--robot", o.robot, "robot file (JSON, SPEC §4)")->capture_default_str();
+  cmd->add_option("--robot", o.robot, "robot file (JSON, data/README.md)")->capture_default_str();
   cmd->add_option("--formulation", o.formulation, "eq11 | eq12 | eq14 | exact")->capture_default_str();
   cmd->add_option("--solver", o.solver, "closed-form | glpk-simplex | glpk-interior | ipopt | nlopt | native")
       ->capture_default_str();
-  cmd->add_option("--capsule-rule", o.capsule_rule, "nearest | sound (SPEC §2)")->capture_default_str();
+  cmd->add_option("--capsule-rule", o.capsule_rule, "nearest | sound (docs/formulations.md)")->capture_default_str();
   cmd->add_option("--address", o.address, "IPv4 address every socket binds to (loopback by default)")
       ->capture_default_str();
   cmd->add_option("--port", o.port, "TCP port the controller connects to")->capture_default_str()->check(CLI::Range(0, 65535));

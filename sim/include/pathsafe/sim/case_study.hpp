@@ -1,5 +1,5 @@
 #pragma once
-// The case study of section IV as a closed-loop simulation (SPEC §5).
+// The case study of section IV as a closed-loop simulation (docs/case-study.md).
 //
 // Every dt (4 ms) the external PC reads the joint state and the latest skeleton frame (30 Hz,
 // zero-order hold), computes δ with a scaling law, and applies the hysteresis. Fig. 5 laws send
