@@ -71,9 +71,9 @@ struct Rig {
   pc::PcStepOutput update(double t, double tau) {
     path.evaluate(std::isfinite(tau) ? tau : 0.0, q, qdot);  // τ unknown to the PC: the robot at rest
     pc::PcStepInput in;
-    in.t = t;
-    in.q = &q;
-    in.qdot_nom = &qdot;
+    in.state.t = t;
+    in.state.q = &q;
+    in.state.qdot_nom = &qdot;
     in.tau = tau;
     in.input_status = input_status;
     pc::PcStepOutput out;
@@ -214,16 +214,16 @@ TEST(PcStep, UpdateWithAPaperLawAndLookaheadAllocatesNothing) {
   for (int k = 0; k < 3; ++k) person[static_cast<size_t>(k)] = Obstacle::capsule(Vector3(0.5, 0.1 * k, 0.3), Vector3(0.5, 0.1 * k, 1.2), 0.1);
   JointVector q(6), qdot(6);
   pc::PcStepInput in;
-  in.q = &q;
-  in.qdot_nom = &qdot;
-  in.obstacles = person.data();
-  in.obstacle_count = 3;
+  in.state.q = &q;
+  in.state.qdot_nom = &qdot;
+  in.state.obstacles = person.data();
+  in.state.obstacle_count = 3;
   pc::PcStepOutput out;
   out.qdot = JointVector::Zero(6);
   int ahead = 0;
   const allocation::Counts c = allocation::count([&] {
     for (int k = 0; k < 400; ++k) {
-      in.t = 0.004 * k;
+      in.state.t = 0.004 * k;
       in.tau = 0.004 * k;
       path.evaluate(in.tau, q, qdot);
       step.update(in, out);

@@ -366,19 +366,19 @@ void Server::cycle(Clock::time_point now, Clock::time_point scheduled) {
   const double t = seconds(now);
   int count = 0;
   SafetyState state = observe(t, count);
-  input_.t = t;
+  input_.state.t = t;
   input_.input_status = state == SafetyState::Running ? Status::Optimal : Status::StaleInput;
-  input_.q = &joints_.q;
-  input_.qdot_nom = &joints_.qdot_nom;
+  input_.state.q = &joints_.q;
+  input_.state.qdot_nom = &joints_.qdot_nom;
   input_.tau = joints_.tau;
-  input_.obstacles = obstacles_.data();
-  input_.obstacle_count = count;
-  input_.task = nullptr;
+  input_.state.obstacles = obstacles_.data();
+  input_.state.obstacle_count = count;
+  input_.state.task = nullptr;
   if (state == SafetyState::Running && law_.drives_joints()) {
     forward_kinematics(robot_, joints_.q, kin_);
     task_jacobian(kin_, false, J_);
     task_.xdot.noalias() = J_ * joints_.qdot_nom;
-    input_.task = &task_;
+    input_.state.task = &task_;
   }
   step_.update(input_, output_);
   if (state == SafetyState::Running && output_.status != Status::Optimal) state = SafetyState::SolverStop;

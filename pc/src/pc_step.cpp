@@ -58,12 +58,7 @@ void PcStep::update(const PcStepInput& in, PcStepOutput& out) noexcept {
     out.min_clearance = 0.0;  // unknown: the hysteresis holds until fresh data shows the distance
     out.qdot.setZero(law_out_.qdot.size());
   } else {
-    law_in_.t = in.t;
-    law_in_.q = in.q;
-    law_in_.qdot_nom = in.qdot_nom;
-    law_in_.obstacles = in.obstacles;
-    law_in_.obstacle_count = in.obstacle_count;
-    law_in_.task = in.task;
+    law_in_ = in.state;
     law_.compute(law_in_, law_out_);
     out.status = law_out_.status;
     out.reason = law_out_.reason;
@@ -78,7 +73,7 @@ void PcStep::update(const PcStepInput& in, PcStepOutput& out) noexcept {
   out.holding = safety && hysteresis_.holding();
   if (out.held <= 0.0) out.qdot.setZero();
   held_ = out.held;
-  out.message = sender_.offer(in.t, out.held);
+  out.message = sender_.offer(in.state.t, out.held);
 }
 
 }  // namespace pathsafe::pc

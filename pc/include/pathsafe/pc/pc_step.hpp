@@ -36,13 +36,8 @@ struct PcStepOptions {
 
 /// What the PC knows at one cycle (pointers valid for the call).
 struct PcStepInput {
-  double t = 0.0;                          ///< PC time [s]
-  const JointVector* q = nullptr;          ///< measured joint position [rad]
-  const JointVector* qdot_nom = nullptr;   ///< programmed velocity at δ = 1 [rad/s]
+  LawInput state;  ///< PC time, measured q, programmed q̇_nom, the person as last seen, the task
   double tau = std::numeric_limits<double>::quiet_NaN();  ///< path time [s]; NaN: unknown (no look-ahead)
-  const Obstacle* obstacles = nullptr;     ///< the person as last seen
-  int obstacle_count = 0;
-  const Task* task = nullptr;              ///< Fig. 4 laws and eq. 11/12
   /// Not Optimal (e.g. StaleInput): the inputs cannot be trusted; the step is a stop.
   Status input_status = Status::Optimal;
 };
