@@ -19,17 +19,11 @@ void require(bool ok, const std::string& field, const std::string& what) {
   if (!ok) throw std::invalid_argument(field + ": " + what);
 }
 
-// Relative tolerance of the task equality J q̇ = δ x' + K ε after a solve.
-constexpr double kEqualityTolerance = 1e-7;
-// Margin [m] by which an `exact` answer may enter a ball and still pass the check.
-constexpr double kExactMarginTolerance = 1e-7;
-// Samples of s per link when re-checking an `exact` answer.
-constexpr int kExactCheckSamples = 64;
 // Pieces the exact criterion in eq11 / eq12 may add to one per link–obstacle pair: within the
 // native backend's link points (kMaxLinkPoints), since each split adds at most one.
 constexpr int kRefinementPieces = 120;
 
-// The fail-safe of SPEC §2 for values that bypassed validation: a NaN or Inf anywhere in the
+// The fail-safe (docs/conventions.md) for values that bypassed validation: a NaN or Inf anywhere in the
 // cycle's input is a stop, never a δ computed from it. O(n + obstacles), allocation-free.
 bool input_is_finite(const CycleInput& in, bool task_based) noexcept {
   if (!in.q.allFinite()) return false;
@@ -115,8 +109,8 @@ double SafetyCycle::check_answer(const Problem& problem, const Solution& sol) no
   point_velocities(kin_, sol.qdot, v_check_);
   if (problem.formulation == Formulation::Exact) {
     const ExactMargin m = exact_criterion_check(kin_, v_check_, braking_times_, problem.obstacles,
-                                                problem.obstacle_count, kExactCheckSamples);
-    return m.margin < -kExactMarginTolerance ? -m.margin : 0.0;
+                                                problem.obstacle_count, kCycleExactSamples);
+    return m.margin < -kCycleExactMargin ? -m.margin : 0.0;
   }
   double worst = 0.0;
   for (const ConstraintRow& row : rows_) {
@@ -204,8 +198,8 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
   if (solution_.status != Status::Optimal) {
     stop(out, solution_.status, *solution_.reason ? solution_.reason : "solver returned no solution");
     out.binding_row = solution_.binding_row;
-  } else if (!std::isfinite(solution_.delta) || solution_.delta < -kRowCheckTolerance ||
-             solution_.delta > 1.0 + kRowCheckTolerance || solution_.qdot.size() != n || !solution_.qdot.allFinite()) {
+  } else if (!std::isfinite(solution_.delta) || solution_.delta < -kCycleDeltaSlack ||
+             solution_.delta > 1.0 + kCycleDeltaSlack || solution_.qdot.size() != n || !solution_.qdot.allFinite()) {
     stop(out, Status::Failed, "solver answer is not finite or δ is outside [0, 1]");
   } else {
     const double violation = check_answer(problem, solution_);
@@ -213,10 +207,10 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
     bool equality_ok = true;
     if (task_based) {
       const TaskVector target = solution_.delta * xdot_ + feedback_;
-      equality_ok = (J_ * solution_.qdot - target).norm() <= kEqualityTolerance * (1.0 + target.norm());
+      equality_ok = (J_ * solution_.qdot - target).norm() <= kCycleEqualityTolerance * (1.0 + target.norm());
     } else {
       equality_ok = (solution_.qdot - solution_.delta * in.qdot_nom).norm() <=
-                    kEqualityTolerance * (1.0 + in.qdot_nom.norm());
+                    kCycleEqualityTolerance * (1.0 + in.qdot_nom.norm());
     }
     if (!(violation <= solver_->tolerance())) {
       stop(out, Status::Failed, "solver answer violates the safety rows beyond its tolerance");

@@ -1,5 +1,5 @@
 #pragma once
-// Named tolerances, each with its reason (SPEC §2).
+// Named tolerances, each with its reason (docs/conventions.md, "Tolerances").
 
 namespace pathsafe {
 
@@ -18,8 +18,22 @@ inline constexpr double kRowSlack = 1e-12;
 /// c − r. Used by solve_exact and by the NLopt backend's exact solver alike.
 inline constexpr double kMotionRoundoff = 16.0;
 
-/// J counts as singular when its smallest singular value is below this.
+/// The one rank rule: a singular value below this [m, or m/s for eq. 11's A_eq] is 0. J counts
+/// as singular (eq. 12) when its smallest one is below it, and eq. 11's equality elimination
+/// (null_space.hpp) drops the directions below it. J is O(1) m for the arms we model, so a
+/// direction this weak would need joint speeds of 1e6 × the task speed: no task authority.
 inline constexpr double kSingularValueMin = 1e-6;
+
+/// ‖U_⊥ᵀ(δ x' + K ε)‖ [m/s, rad/s] up to which eq. 11's task equality counts as consistent
+/// along the directions J cannot move (U_⊥: the left singular vectors below kSingularValueMin).
+/// With kNullMotionTaskBudget it keeps the task residual of an answer within half of
+/// kCycleEqualityTolerance (4e-8 + 6 × 1e-9 < 5e-8 on an O(1) target).
+inline constexpr double kTaskConsistencyTolerance = 4e-8;
+
+/// Largest task motion σ_i |z_i| [m/s, rad/s] allowed along a right singular vector whose
+/// σ_i < kSingularValueMin is treated as null-space motion: such a direction gets no task
+/// authority (no 1/σ amplification), and what it moves stays inside the cycle's check.
+inline constexpr double kNullMotionTaskBudget = 1e-9;
 
 /// An entry of eq11's J or of a point Jacobian within this fraction of the size of the terms it
 /// was computed from is rounding (about 450 ε: room for a 48-joint chain's products), stored as
@@ -32,5 +46,25 @@ inline constexpr double kMinPointSpeed = 1e-12;
 /// Largest violation of a row [m²] that an answer may show and still pass the re-check
 /// (closed form and native solvers; iterative backends state their own).
 inline constexpr double kRowCheckTolerance = 1e-9;
+
+// --- The cycle's acceptance of a backend's answer (SafetyCycle::update). An answer outside
+// any of these is a stop (status `failed`), never a δ. A backend checks its own answer inside
+// them, so that what it returns as Optimal passes.
+
+/// δ may lie this far outside [0, 1] [1] (rounding of a solver's bound handling) and is then
+/// clamped; farther is no answer.
+inline constexpr double kCycleDeltaSlack = 1e-9;
+
+/// Task equality after a solve, relative: ‖J q̇ − (δ x' + K ε)‖ ≤ this (1 + ‖δ x' + K ε‖)
+/// (eq11, eq12), or ‖q̇ − δ q̇_nom‖ ≤ this (1 + ‖q̇_nom‖) (eq14, exact). Loose enough for an
+/// interior point's residual (~1e-8), tight against any real task error at the 4 ms cycle.
+inline constexpr double kCycleEqualityTolerance = 1e-7;
+
+/// Margin [m] by which an `exact` answer may enter a ball of eq. (2) and still pass: the
+/// iterative backends' own margin plus the rounding of the sampled check.
+inline constexpr double kCycleExactMargin = 1e-7;
+
+/// Samples of s per link at which an `exact` answer is re-checked against eq. (2).
+inline constexpr int kCycleExactSamples = 64;
 
 }  // namespace pathsafe
