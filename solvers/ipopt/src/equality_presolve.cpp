@@ -4,8 +4,6 @@
 #include <cmath>
 #include <limits>
 
-#include <Eigen/SVD>
-
 namespace pathsafe::ipopt_detail {
 
 void EqualityPresolve::reserve(int max_eq, int max_nx) {
@@ -19,20 +17,19 @@ EqualityPresolve::Outcome EqualityPresolve::run(const DenseProgram& program, dou
   if (A.rows() < m || A.cols() < nx) reserve(std::max<int>(m, A.rows()), std::max<int>(nx, A.cols()));
   Aeq_ = program.A_eq();
   beq_ = program.b_eq();
-  // Ipopt allocates in every solve anyway (see ipopt.hpp); the SVD is of at most 6 × 8.
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Aeq_, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::VectorXd& sigma = svd.singularValues();
-  const double sigma_max = sigma.size() > 0 ? sigma[0] : 0.0;
-  rank = 0;
+  svd_.compute(Aeq_);  // the one rank rule (null_space.hpp)
+  const auto& sigma = svd_.singularValues();
+  rank = svd_.rank();
   rows = 0;
-  while (rank < sigma.size() && sigma[rank] > kEqualityRankTolerance * sigma_max) ++rank;
   sigma_min = rank > 0 ? sigma[rank - 1] : 0.0;
 
-  const auto U = svd.matrixU();
-  const auto V = svd.matrixV();
+  const auto& U = svd_.matrixU();
+  const auto& V = svd_.matrixV();
   const auto U_r = U.leftCols(rank);
   const auto U_perp = U.rightCols(m - rank);
-  rho = (U_perp.transpose() * beq_).norm();
+  double rho2 = 0.0;  // ‖U_⊥ᵀ b_eq‖, column by column (the product form trips GCC's -Wmaybe-uninitialized)
+  for (int i = rank; i < m; ++i) rho2 += U.col(i).dot(beq_) * U.col(i).dot(beq_);
+  rho = std::sqrt(rho2);
   dropped = (U_perp.transpose() * Aeq_).norm();
   const auto lo = program.lower(), hi = program.upper();
   double x2 = 0.0;

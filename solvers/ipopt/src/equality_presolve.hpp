@@ -21,12 +21,9 @@
 #include <Eigen/Core>
 
 #include "pathsafe/dense_program.hpp"
+#include "pathsafe/null_space.hpp"
 
 namespace pathsafe::ipopt_detail {
-
-/// Singular values of A_eq below this fraction of the largest count as 0 (the rank decision);
-/// J and x' are O(1) [m, m/s], so a dropped direction is rounding of A_eq's entries.
-inline constexpr double kEqualityRankTolerance = 1e-10;
 
 /// ‖U_⊥ᵀ A_eq‖ at most this many ε ‖A_eq‖ is the rounding of the decomposition: U_⊥ spans the
 /// exact left null space of the computed A_eq, and ρ alone bounds the residual (no ‖x‖ term).
@@ -59,8 +56,9 @@ struct EqualityPresolve {
   double sigma_min = 0.0;    // smallest kept singular value
 
  private:
-  Eigen::MatrixXd Aeq_;
+  EqualityNullSpace::Input Aeq_;
   Eigen::VectorXd beq_;
+  EqualityNullSpace svd_;
 };
 
 }  // namespace pathsafe::ipopt_detail

@@ -5,12 +5,11 @@
 #include <cmath>
 #include <exception>
 
-#include <Eigen/SVD>
-
 #include "dual_simplex.hpp"
 #include "pathsafe/eq12.hpp"
 #include "pathsafe/eq14.hpp"
 #include "pathsafe/certified_exact.hpp"
+#include "pathsafe/null_space.hpp"
 #include "pathsafe/one_variable_lp.hpp"
 
 namespace pathsafe {
@@ -22,80 +21,15 @@ using native::kMaxDim;
 using native::kMaxLpPoints;
 using native::LpStatus;
 
-// Relative tolerance of the task equality after a solve: half the cycle's (cycle.cpp), so
-// that an answer this solver returns always passes the cycle's own check.
-constexpr double kEqualityCheck = 0.5e-7;
+// Relative tolerance of the task equality after a solve: half the cycle's, so that an answer
+// this solver returns always passes the cycle's own check.
+constexpr double kEqualityCheck = 0.5 * kCycleEqualityTolerance;
 // Speed-limit violation accepted by the self-check [rad/s] per (1 + q̇_max).
 constexpr double kSpeedCheck = 1e-9;
 // Violation [row units] per (1 + |h|) of a zero row (d ≥ 2) that still counts as satisfied.
 constexpr double kZeroRowSlack = 1e-12;
 // Bound rows besides the safety rows: δ ≤ hi, −δ ≤ −lo, 2 per joint, 2 per small σ.
 constexpr int extra_rows(int dof) noexcept { return 2 + 2 * dof + 2 * 6; }
-
-using Square6 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
-using JointSquare = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, kMaxJoints>;
-using TallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, 6>;
-using SingularValues = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
-
-/// Full SVD J = U diag(σ) Vᵀ of an m×n task Jacobian (m ≤ 6), in fixed-maximum storage:
-/// Householder QR of the tall one of J and Jᵀ (full Q), then a Jacobi SVD of the square
-/// triangular factor (≤ 6×6). Same factorisation as Eigen's JacobiSVD with its QR
-/// preconditioner, without its blocked Householder code (no allocation, no GCC warnings).
-class TaskSvd {
- public:
-  void compute(const TaskJacobian& J) noexcept {
-    const int m = static_cast<int>(J.rows()), n = static_cast<int>(J.cols());
-    const bool wide = m <= n;  // QR of Jᵀ (n × m); else of J (m × n)
-    const int p = wide ? n : m, q = wide ? m : n;
-    A_.resize(p, q);
-    if (wide) A_ = J.transpose();
-    else A_ = J;
-    H_.setZero(p, q);
-    for (int k = 0; k < q; ++k) {
-      const double alpha = A_.col(k).tail(p - k).norm();
-      if (alpha == 0.0) continue;
-      auto v = H_.col(k).tail(p - k);
-      v = A_.col(k).tail(p - k);
-      v[0] += v[0] >= 0.0 ? alpha : -alpha;
-      v /= v.norm();
-      for (int j = k; j < q; ++j) A_.col(j).tail(p - k) -= 2.0 * v.dot(A_.col(j).tail(p - k)) * v;
-    }
-    // Q = H_0 ⋯ H_{q−1} (p × p), applied to the identity from the last reflector back.
-    Q_.setIdentity(p, p);
-    for (int k = q - 1; k >= 0; --k) {
-      const auto v = H_.col(k).tail(p - k);
-      if (v.squaredNorm() == 0.0) continue;
-      for (int j = 0; j < p; ++j) Q_.col(j).tail(p - k) -= 2.0 * v.dot(Q_.col(j).tail(p - k)) * v;
-    }
-    // wide: J = R1ᵀ Q1ᵀ, R1ᵀ = W Σ Zᵀ  →  U = W, V = [Q1 Z, Q2].
-    // tall: J = Q1 R1,   R1  = W Σ Zᵀ  →  U = [Q1 W, Q2], V = Z.
-    R_ = A_.topRows(q).triangularView<Eigen::Upper>();
-    if (wide) R_.transposeInPlace();
-    small_.compute(R_, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    sigma_ = small_.singularValues();
-    if (wide) {
-      U_ = small_.matrixU();
-      V_.resize(n, n);
-      V_.leftCols(q).noalias() = Q_.leftCols(q) * small_.matrixV();
-      V_.rightCols(n - q) = Q_.rightCols(n - q);
-    } else {
-      V_ = small_.matrixV();
-      U_.resize(m, m);
-      U_.leftCols(q).noalias() = Q_.leftCols(q) * small_.matrixU();
-      U_.rightCols(m - q) = Q_.rightCols(m - q);
-    }
-  }
-  const SingularValues& singularValues() const noexcept { return sigma_; }
-  const Square6& matrixU() const noexcept { return U_; }
-  const JointSquare& matrixV() const noexcept { return V_; }
-
- private:
-  TallMatrix A_, H_;
-  JointSquare Q_, V_;
-  Square6 R_, U_;
-  SingularValues sigma_;
-  Eigen::JacobiSVD<Square6, Eigen::NoQRPreconditioner> small_;
-};
 
 /// n × (d + 1): q̇(y) = Mq.leftCols(d) y + Mq.col(d).
 using ColumnMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, kMaxDim + 1>;
@@ -124,7 +58,7 @@ struct NativeSolver::Impl {
   JointVector u, w;
   PointVelocities v_u{}, v_w{}, v_check{};
   // eq11
-  TaskSvd svd;
+  TaskNullSpace svd;
   ColumnMatrix Mq;
   OmegaMatrix omega;
   InequalityLp lp;
@@ -400,14 +334,13 @@ void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
     return;
   }
 
-  // J = U Σ Vᵀ; singular values below kSingularValueMin count as zero (SPEC §2).
+  // J = U Σ Vᵀ; singular values below kSingularValueMin count as zero (null_space.hpp).
   svd.compute(J);
   const auto& sigma = svd.singularValues();
   const auto& U = svd.matrixU();
   const auto& Vr = svd.matrixV();
   const int k = std::min(mt, n);
-  int rank = 0;
-  while (rank < k && sigma[rank] >= kSingularValueMin) ++rank;
+  const int rank = svd.rank();
 
   // Rank-deficient: U_⊥ᵀ(δ x' + K ε) = 0 to kConsistencyTolerance, an interval of δ.
   double lo = 0.0, hi = 1.0;
@@ -419,7 +352,7 @@ void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
       b += e * g;
       c += g * g;
     }
-    c -= kConsistencyTolerance * kConsistencyTolerance;
+    c -= kTaskConsistencyTolerance * kTaskConsistencyTolerance;
     // a δ² + 2 b δ + c ≤ 0 on [0, 1].
     bool empty = false;
     if (a <= 0.0) {

@@ -19,11 +19,12 @@
 #include <nlopt.hpp>
 
 #include "pathsafe/dense_program.hpp"
+#include "pathsafe/null_space.hpp"
 #include "pathsafe/solvers/nlopt.hpp"
 
 namespace pathsafe::nlopt_backend {
 
-// --- named tolerances (STYLE §6), each with its reason ---------------------------------
+// --- named tolerances, each with its reason ---------------------------------
 
 /// ε of the smoothed norm sqrt(‖v‖² + ε²) − ε [m/s] that SLSQP sees: differentiable at
 /// v = 0, exact there (so a row at contact, f = 0, still holds at q̇ = 0), and below ‖v‖ by
@@ -52,8 +53,6 @@ inline constexpr double kBoxSlack = 1e-10;
 inline constexpr double kMaxPullBackLoss = 1e-6;
 /// A least residual of A_eq x = b_eq above this (relative) proves the task infeasible.
 inline constexpr double kEqualityInfeasible = 1e-9;
-/// Singular values of A_eq below this × the largest count as 0 (the null space basis N).
-inline constexpr double kNullSpaceThreshold = 1e-10;
 /// Several variables, phase 0/1: at most this many runs of at most kPhaseRunEvaluations
 /// evaluations, each from the last end point; a run that ends by itself and lowers the
 /// largest excess by less than kPhase1Progress has settled.
@@ -201,6 +200,8 @@ struct NloptSolver::Impl {
   // x = x_p + N z, and δ = x_0 = x_p[0] + c · z.
   Eigen::VectorXd x_p, c;
   Eigen::MatrixXd N;
+  EqualityNullSpace equality;  // eq11: A_eq = U Σ Vᵀ, N its null basis
+  EqualityNullSpace::Input aeq;
 
   // SLSQP on a line z (one variable) and its phase 1 [z, t].
   std::unique_ptr<nlopt::opt> line, line_p1;

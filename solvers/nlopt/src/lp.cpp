@@ -6,8 +6,6 @@
 #include <limits>
 #include <stdexcept>
 
-#include <Eigen/SVD>
-
 #include "impl.hpp"
 
 namespace pathsafe {
@@ -295,16 +293,18 @@ void NloptSolver::Impl::solve_lp(const Problem& pb, Solution& out) {
     x_p.setZero(1);
     N.setOnes(1, 1);
   } else {  // eq11: the task equality through its null space
-    const Eigen::MatrixXd Aeq = dp.A_eq();
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Aeq, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    svd.setThreshold(kNullSpaceThreshold);
-    x_p = svd.solve(Eigen::VectorXd(dp.b_eq()));
-    if ((Aeq * x_p - dp.b_eq()).norm() > kEqualityInfeasible * (1.0 + dp.b_eq().norm())) {
+    aeq = dp.A_eq();
+    equality.compute(aeq);  // the one rank rule (null_space.hpp)
+    const int rank = equality.rank();
+    const auto& sigma = equality.singularValues();
+    x_p.setZero(nx);  // A_eq⁺ b_eq over the kept singular values
+    for (int i = 0; i < rank; ++i)
+      x_p += (equality.matrixU().col(i).dot(dp.b_eq()) / sigma[i]) * equality.matrixV().col(i);
+    if ((dp.A_eq() * x_p - dp.b_eq()).norm() > kEqualityInfeasible * (1.0 + dp.b_eq().norm())) {
       stop(out, n, Status::Infeasible, "the task equality J qdot = delta x' + K eps has no solution");
       return;
     }
-    const int rank = static_cast<int>(svd.rank());
-    N = svd.matrixV().rightCols(nx - rank);
+    N = equality.null_basis();
   }
   const int nz = static_cast<int>(N.cols());
   model.nz = nz;

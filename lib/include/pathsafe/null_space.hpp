@@ -1,0 +1,62 @@
+#pragma once
+// Eq. (11c) eliminated: the task equality J q̇ = δ x' + K ε through a full SVD
+//   A = U Σ Vᵀ,   rank r = #{σ_i ≥ kSingularValueMin},   null(A) ≈ span(V_{r+1..p}),
+// of A = J (native) or A = A_eq = [−x'  J] (NLopt, Ipopt). One factorisation and one rank rule
+// for every backend, so that they all drop the same directions. Fixed-maximum storage, no
+// allocation in compute(): it runs in the 4 ms cycle. Details: docs/solvers.md.
+
+#include <Eigen/Core>
+#include <Eigen/SVD>
+
+#include "pathsafe/types.hpp"
+
+namespace pathsafe {
+
+/// The rank of a matrix from its singular values in decreasing order (the one rank rule,
+/// kSingularValueMin in tolerances.hpp).
+int numerical_rank(const double* sigma, int count) noexcept;
+
+/// Full SVD of an m × p matrix, m ≤ 6, p ≤ MaxCols, with its numerical rank.
+/// Householder QR of the tall one of A and Aᵀ, then a Jacobi SVD of the square triangular
+/// factor (≤ 6 × 6): Eigen's JacobiSVD with a QR preconditioner, without its blocked
+/// Householder code (no allocation).
+template <int MaxCols>
+class SvdNullSpace {
+ public:
+  using Input = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, MaxCols>;
+  using Square6 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
+  using SquareP = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxCols, MaxCols>;
+  using Values = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
+
+  /// Factors A and decides its rank. noexcept, no allocation.
+  void compute(const Input& A) noexcept;
+
+  int rows() const noexcept { return m_; }
+  int cols() const noexcept { return p_; }
+  /// Singular values σ_i ≥ kSingularValueMin.
+  int rank() const noexcept { return rank_; }
+  /// min(m, p) singular values, decreasing.
+  const Values& singularValues() const noexcept { return sigma_; }
+  const Square6& matrixU() const noexcept { return U_; }
+  const SquareP& matrixV() const noexcept { return V_; }
+  /// Orthonormal basis of the directions A does not move (the last p − rank columns of V).
+  auto null_basis() const noexcept { return V_.rightCols(p_ - rank_); }
+
+ private:
+  int m_ = 0, p_ = 0, rank_ = 0;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxCols, 6> T_, H_;
+  SquareP Q_, V_;
+  Square6 R_, U_;
+  Values sigma_;
+  Eigen::JacobiSVD<Square6, Eigen::NoQRPreconditioner> small_;
+};
+
+/// Of J (m × n): native's eq. 11.
+using TaskNullSpace = SvdNullSpace<kMaxJoints>;
+/// Of A_eq = [−x'  J] (m × (1 + n)): the dense program's eq. 11 (NLopt, Ipopt).
+using EqualityNullSpace = SvdNullSpace<kMaxJoints + 1>;
+
+extern template class SvdNullSpace<kMaxJoints>;
+extern template class SvdNullSpace<kMaxJoints + 1>;
+
+}  // namespace pathsafe
