@@ -1,6 +1,6 @@
 #include "pathsafe/io.hpp"
 
-// Robot and scenario files (SPEC §4). Every field is checked here, at the edge, and every
+// Robot and scenario files (docs/conventions.md). Every field is checked here, at the edge, and every
 // failure names the file and the JSON path of the field (`obstacles[1].capsule.radius`).
 // Documentary keys (`source`, `notes`, `assumptions`, `description`, `_…`) are ignored
 // anywhere; any other unknown key is an error, so that a typo never passes silently.
@@ -47,10 +47,7 @@ std::string join_path(const std::string& path, std::string_view key) {
 
 std::string index_path(const std::string& path, size_t i) { return path + "[" + std::to_string(i) + "]"; }
 
-bool is_documentary(std::string_view key) {
-  return key == "source" || key == "notes" || key == "assumptions" || key == "description" ||
-         (!key.empty() && key.front() == '_');
-}
+bool is_documentary(std::string_view key) { return is_documentary_key(key); }
 
 /// Parses JSON text, naming the file and, for an unrepresentable number or a repeated key,
 /// the JSON path where it occurred (nlohmann reports neither on its own).
@@ -456,6 +453,15 @@ nlohmann::ordered_json array_of(const Vec& v, double scale = 1.0) {
 Robot load_robot(const std::string& path) { return load_robot_file(path); }
 
 Scenario load_scenario(const std::string& path) { return parse_scenario(read_file(path), path); }
+
+std::string read_text_file(const std::string& path) { return read_file(path); }
+
+void check_json(const std::string& text, const std::string& source) { (void)JsonReader(source).parse(text); }
+
+bool is_documentary_key(std::string_view key) noexcept {
+  return key == "source" || key == "notes" || key == "assumptions" || key == "description" ||
+         (!key.empty() && key.front() == '_');
+}
 
 Scenario parse_scenario(const std::string& text, const std::string& source) {
   const Json j = JsonReader(source).parse(text);

@@ -1,5 +1,5 @@
 #pragma once
-// File formats of SPEC §4: robot files and scenario files (JSON). Validation happens here,
+// File formats (docs/conventions.md, "Files"): robot files and scenario files (JSON). Validation happens here,
 // at the edge: every field is checked (presence, type, size, NaN/Inf, sign, range) and a
 // failure throws InputError whose message names the file and the field, e.g.
 //   data/scenarios/bad.json: obstacles[1].capsule.radius: must be ≥ 0 (got -0.1)
@@ -11,6 +11,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 
 #include "pathsafe/robot.hpp"
@@ -30,7 +31,7 @@ class InputError : public std::runtime_error {
   std::string field_;
 };
 
-/// Reads a robot file (SPEC §4). Angles in the file are degrees; the Robot holds radians.
+/// Reads a robot file (docs/conventions.md). Angles in the file are degrees; the Robot holds radians.
 Robot load_robot(const std::string& path);
 
 /// Reads a scenario file; its "robot" is a path relative to the scenario file, or inline.
@@ -39,6 +40,18 @@ Scenario load_scenario(const std::string& path);
 /// Parses scenario JSON text; `source` names it in messages and anchors relative paths
 /// (its directory is used to resolve a robot path).
 Scenario parse_scenario(const std::string& text, const std::string& source);
+
+/// The whole file as text; InputError (field "file") when it cannot be read or is a directory.
+std::string read_text_file(const std::string& path);
+
+/// The strict JSON check every reader of this library applies, for readers of other JSON
+/// formats that parse the text themselves: a syntax error, a repeated key at any depth, or a
+/// number that overflows a double throws InputError naming `source` and the JSON path.
+void check_json(const std::string& text, const std::string& source);
+
+/// Whether `key` is documentation (source, notes, assumptions, description, or `_…`), which
+/// every reader ignores.
+bool is_documentary_key(std::string_view key) noexcept;
 
 /// The scenario as a self-contained JSON document (robot inline) that parse_scenario reads
 /// back to the same values: any input can be printed as a regression test.
