@@ -1,6 +1,6 @@
 #pragma once
-// Heap allocations counted per cycle (issue 5, item 4: "zero heap allocations per cycle for
-// closed-form and native (counted, printed)").
+// Heap allocations counted per cycle: closed-form and native must make none (counted and
+// printed, docs/benchmarks.md).
 //
 // The benchmark's begin / end words over the project's one allocation counter,
 // support/allocation/counter.hpp (shared with tests/allocation_test.cpp; linked into

@@ -1,5 +1,5 @@
 #pragma once
-// The machine a measurement ran on (STYLE §9: the machine printed with every number).
+// The machine a measurement ran on (printed with every number, so that a µs figure says where it was measured).
 
 #include <string>
 

@@ -6,7 +6,7 @@
 //
 // The kernel floor of a robot and capsule count is the same states with nothing but the
 // distances and Jacobians the rows need: forward kinematics, the chain's point velocities
-// J_P q̇_nom, and link_obstacle_geometry for every link × obstacle (issue 5, item 4).
+// J_P q̇_nom, and link_obstacle_geometry for every link × obstacle.
 
 #include <optional>
 #include <string>

@@ -1,8 +1,8 @@
 #pragma once
-// The recorded cycle inputs the benchmarks replay (issue 5, item 1), generated
+// The recorded cycle inputs the benchmarks replay, generated
 // deterministically: no random numbers, no wall clock, the same states on every run.
 //
-//   irb140  — the case study (SPEC §5): the Table I IRB 140 along data/case_study/path.json at
+//   irb140  — the case study (section IV): the Table I IRB 140 along data/case_study/path.json at
 //             δ = 1 (τ = t, one state per 4 ms cycle), with the scripted operator of
 //             pathsafe::sim (15 capsules of default_body()) at its interpolated true pose.
 //             q̇_nom = dq/dτ of the joint path; the pose task is the path's x'(τ) with the
@@ -30,7 +30,7 @@
 
 namespace pathsafe::bench {
 
-/// The benchmark's control cycle [s] (SPEC §5, the paper's external PC).
+/// The benchmark's control cycle [s] (section IV: the paper's external PC).
 inline constexpr double kCycle = 0.004;
 /// The case study's operator model has 15 capsules (default_body()).
 inline constexpr int kOperatorCapsules = 15;

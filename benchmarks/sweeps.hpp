@@ -1,5 +1,5 @@
 #pragma once
-// How the cycle's cost grows (issue 5, item 2): capsules 1 … 256 on the case study's IRB 140,
+// How the cycle's cost grows: capsules 1 … 256 on the case study's IRB 140,
 // and degrees of freedom 6 (IRB 140), 7 (iiwa) and synthetic chains of 12, 24, 48 joints
 // with the 15-capsule operator. Per formulation × solver a series of points, the power law
 // c·x^b fitted to the medians (statistics.hpp), and where the series leaves the 4 ms budget:
@@ -18,7 +18,7 @@
 
 namespace pathsafe::bench {
 
-/// The controller's cycle budget [µs] (SPEC §5: 4 ms).
+/// The controller's cycle budget [µs] (section IV: 4 ms).
 inline constexpr double kBudgetUs = 4000.0;
 inline constexpr double kAbandonFactor = 10.0;
 

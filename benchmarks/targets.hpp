@@ -32,7 +32,7 @@ struct Target {
   std::optional<bool> pass;   ///< nullopt: not measurable in this build (a backend missing)
   std::string detail;
   /// Speed-ups only: the same ratio for the backends' `solve` alone (diagnostic; PASS / MISS
-  /// is decided on the whole cycle, as issue 5 states the targets).
+  /// is decided on the whole cycle, docs/benchmarks.md).
   std::optional<double> solve_only_ratio;
 };
 

@@ -29,7 +29,7 @@ struct RunPlan {
   Criterion criterion = Criterion::Rows;  ///< eq11, eq12: rows or the exact criterion
 };
 
-/// The row that set δ (SPEC §4 `binding`).
+/// The row that set δ (the result's `binding`, conventions.md).
 struct Binding {
   int link = 0;
   int obstacle = -1;
@@ -60,7 +60,7 @@ struct PairRun {
 PairRun run_pair(const std::string& scenario_file, const Scenario& scenario, Formulation formulation,
                  CapsuleRule capsule_rule, Solver& solver, const RunPlan& plan);
 
-/// The SPEC §4 result fields of a run, in eval's order: formulation, solver, capsule_rule,
+/// The result fields (conventions.md, Files and results) of a run, in eval's order: formulation, solver, capsule_rule,
 /// status, delta, qdot, min_distance, binding, and for a certified `exact` answer exact_upper,
 /// gap, bound_evaluations and budget_spent (the caller adds time and `reason`).
 nlohmann::ordered_json result_json(const PairRun& run);

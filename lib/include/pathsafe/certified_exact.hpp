@@ -1,5 +1,5 @@
 #pragma once
-// The certified exact δ of eq. (2) (SPEC §3, "Certified exact"), q̇ = δ q̇_nom:
+// The certified exact δ of eq. (2) (conventions.md, Certified exact), q̇ = δ q̇_nom:
 //   δ* = min(1, min over links, obstacles, s, u with D > 0 of N / D),
 //   N = ‖c(u) − r_s‖² − ρ²,  D = t_b [(c(u) − r_s)ᵀ v_s + ρ ‖v_s‖].
 // Branch and bound over pieces [s0, s1] × [u0, u1]. On a piece, N ≥ f_s (the `sound` row's

@@ -1,5 +1,5 @@
 #pragma once
-// The safety rows of eqs. (8)–(9) and the `sound` capsule rule (SPEC §2).
+// The safety rows of eqs. (8)–(9) and the `sound` capsule rule (conventions.md, Capsule rules).
 //
 // For link i (r_a = P_{i−1}, r_b = P_i) and one obstacle, with f = max(d, 0)², d the
 // clearance, the paper's two rows are
@@ -21,7 +21,7 @@
 
 namespace pathsafe {
 
-/// How a capsule obstacle enters the rows (SPEC §2, "Capsule rules").
+/// How a capsule obstacle enters the rows (conventions.md, Capsule rules).
 enum class CapsuleRule {
   Nearest,  ///< the paper's practice: r_obst = surface point nearest the link; not sufficient
   Sound,    ///< four corner rows with a norm term; sufficient for every point of the capsule
@@ -118,7 +118,7 @@ struct LinkObstacleGeometry {
 LinkObstacleGeometry link_obstacle_geometry(const Vector3& r_a, const Vector3& r_b,
                                             const Obstacle& obstacle) noexcept;
 
-/// Assembles every row for every link against every obstacle (eqs. 8–9, SPEC §2 rules).
+/// Assembles every row for every link against every obstacle (eqs. 8–9, conventions.md rules).
 /// Obstacles are passed as a pointer and count so that callers keep their own storage.
 void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, const Obstacle* obstacles,
                    int obstacle_count, CapsuleRule rule, ConstraintSet& rows) noexcept;

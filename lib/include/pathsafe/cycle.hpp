@@ -1,5 +1,5 @@
 #pragma once
-// The per-cycle API (STYLE §1): an immutable model, a workspace sized once, and
+// The per-cycle API: an immutable model, a workspace sized once, and
 // `update(input, output)`.
 //
 //   pathsafe::ClosedFormSolver solver;                       // any backend
@@ -102,7 +102,7 @@ class SafetyCycle {
   std::unique_ptr<ExactRefinement> refinement_;  ///< with Criterion::Exact
 };
 
-/// Validation at the edge (STYLE §3): throws std::invalid_argument naming the field.
+/// Validation at the edge: throws std::invalid_argument naming the field.
 void validate(const Robot& robot);
 void validate(const CycleOptions& options);
 

@@ -1,5 +1,5 @@
 #pragma once
-// The exact criterion, eq. (2), in its ball form (SPEC §2): for link point r_s with velocity
+// The exact criterion, eq. (2), in its ball form (conventions.md): for link point r_s with velocity
 // v_s and braking time t_b, an obstacle point p is safe iff it lies outside the ball
 //   B(s) = { x : ‖x − m(s)‖ < R(s) },  m = r_s + t_b v_s / 2,  R = t_b ‖v_s‖ / 2.
 // A capsule (axis c0–c1, radius ρ) is safe iff dist(m(s), axis) ≥ ρ + R(s). The margin
@@ -33,7 +33,7 @@ ExactMargin exact_criterion_margin(const Kinematics& kin, const PointVelocities&
                                    const Obstacle* obstacles, int obstacle_count, int samples = 64) noexcept;
 
 /// The cycle's re-check of an `exact` answer: as exact_criterion_margin, but a pair whose
-/// `sound` rows hold at these velocities is proven safe (SPEC §2) and not sampled. The margin
+/// `sound` rows hold at these velocities is proven safe (conventions.md, Capsule rules) and not sampled. The margin
 /// is the worst over the sampled pairs (+inf when every pair is proven), so `holds()` answers
 /// the same question at a fraction of the cost.
 ExactMargin exact_criterion_check(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
@@ -43,7 +43,7 @@ ExactMargin exact_criterion_check(const Kinematics& kin, const PointVelocities& 
 
 namespace pathsafe {
 
-/// The `exact` formulation (SPEC §2): the largest δ ∈ [0, 1] with q̇ = δ q̇_nom such that
+/// The `exact` formulation: the largest δ ∈ [0, 1] with q̇ = δ q̇_nom such that
 /// eq. (2) holds at every s of every link against every point of every obstacle. For a
 /// sphere (c, ρ) at link point s the condition is linear in δ,
 ///   δ D(s) ≤ N(s),  N = ‖c − r_s‖² − ρ²,  D = t_b [(c − r_s)ᵀ v_s + ρ ‖v_s‖],

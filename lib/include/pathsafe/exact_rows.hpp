@@ -1,5 +1,5 @@
 #pragma once
-// The exact criterion inside eq. 11 and eq. 12 (SPEC §3, "Certified exact", last sentence):
+// The exact criterion inside eq. 11 and eq. 12 (conventions.md, Certified exact):
 // q̇ stays free (eq. 11) or on eq. 12's line, and eq. (2) at every s and every obstacle point
 // enters as rows of pieces [s0, s1] × [u0, u1] of link and axis:
 //   sufficient: each piece's rows at its link ends and axis ends, bounded by the tangent plane of

@@ -1,5 +1,5 @@
 #pragma once
-// The formulations of SPEC §2. Decision δ ∈ [0, 1], maximise δ.
+// The formulations of the paper (eqs. 2, 11, 12, 14). Decision δ ∈ [0, 1], maximise δ.
 //   eq14  : t_b E q̇_nom δ ≤ f                         q̇ = δ q̇_nom            (controller side)
 //   eq12  : t_b E q̇(δ) ≤ f,  q̇(δ) = J⁻¹(δ x' + K ε)   J square, non-singular
 //   eq11  : t_b E q̇ ≤ f,  J q̇ = δ x' + K ε,  |q̇| ≤ q̇_max                 (δ and q̇ free)

@@ -1,5 +1,5 @@
 #pragma once
-// Hysteresis of section IV-A (SPEC §2): once δ reaches 0 it is held at 0 until the minimum
+// Hysteresis of section IV-A (conventions.md): once δ reaches 0 it is held at 0 until the minimum
 // distance max(min clearance, 0) is at least d_resume (the paper's √(min f); a `sound` corner
 // row's f is d² + 2ρd, not a squared distance), so the robot does not chatter between stop and
 // motion while the person is close.

@@ -1,5 +1,5 @@
 #pragma once
-// Forward kinematics and Jacobians of a DH chain (SPEC §2).
+// Forward kinematics and Jacobians of a DH chain (Table I; conventions.md).
 //
 // Chain points are numbered P_0 = o_0, …, P_n = o_n and, with a tool, P_{n+1} = TCP.
 // Link i runs from P_{i−1} to P_i. A point p carried by link i has the point Jacobian

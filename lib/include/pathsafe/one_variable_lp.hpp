@@ -1,5 +1,5 @@
 #pragma once
-// The one-variable LP of eqs. (12), (14), (15) (SPEC §2):
+// The one-variable LP of eqs. (12), (14), (15) (conventions.md):
 //   max δ  s.t.  a_k δ ≤ b_k (all k),  0 ≤ δ ≤ 1.
 // upper = min(1, min_{a_k > 0} b_k / a_k),  lower = max(0, max_{a_k < 0} b_k / a_k);
 // infeasible if some a_k ≈ 0 has b_k < 0, or lower > upper; otherwise δ* = upper.

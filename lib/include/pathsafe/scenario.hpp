@@ -1,6 +1,6 @@
 #pragma once
 // One robot state with its obstacles and task: the unit that `pathsafe eval` reads
-// (SPEC §4, scenario file) and that every test can print and reload.
+// (conventions.md, Files) and that every test can print and reload.
 
 #include <optional>
 #include <string>

@@ -40,7 +40,7 @@ struct Problem {
   CertifiedExactOptions exact;                ///< tolerance and budget of a certified `exact`
 };
 
-/// What a certified `exact` answer proves (SPEC §3): δ ≤ δ* ≤ upper.
+/// What a certified `exact` answer proves (conventions.md, Certified exact): δ ≤ δ* ≤ upper.
 struct Certificate {
   bool present = false;       ///< the backend certified its `exact` answer
   double upper = 1.0;         ///< upper bound on the exact δ*
@@ -57,7 +57,7 @@ struct Solution {
   const char* reason = "";   ///< static string; non-empty when the status is not optimal
   Certificate certificate;   ///< set by a certified `exact` solve
 
-  /// A stop (SPEC §2, fail-safe): δ = 0, q̇ = 0 (`dof` entries), the status and its static reason.
+  /// A stop (conventions.md, Fail-safe): δ = 0, q̇ = 0 (`dof` entries), the status and its static reason.
   void stop(int dof, Status why, const char* text) noexcept {
     status = why;
     delta = 0.0;

@@ -1,5 +1,5 @@
 #pragma once
-// One status type for every answer the library gives (STYLE §2). Every value has a defined
+// One status type for every answer the library gives. Every value has a defined
 // safe δ: only `Optimal` carries the solver's δ; every other status means a stop (δ = 0).
 
 #include <string_view>

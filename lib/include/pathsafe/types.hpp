@@ -2,7 +2,7 @@
 // Fixed-maximum-size Eigen types used on the per-cycle path, and the bounds they imply.
 //
 // Sizes are bounded at compile time so that kinematics, Jacobians and joint vectors live
-// inside the caller's workspace and never touch the heap during a cycle (STYLE §7).
+// inside the caller's workspace and never touch the heap during a cycle.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>

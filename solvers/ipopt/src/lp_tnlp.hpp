@@ -8,11 +8,11 @@
 // Presolve, row by row of the program (A_k x + w_k ‖P_e x + p_e‖ ≤ b_k):
 //   - a norm term of a one-variable program with p_e = 0 is w_k ‖P_e‖ δ for δ ≥ 0: folded into
 //     a_i; one with P_e = 0 is the constant w_k ‖p_e‖: moved into c_i;
-//   - coefficients |a_ij| ≤ kZeroRowCoefficient are 0 (SPEC §2's rule for one-variable rows;
+//   - coefficients |a_ij| ≤ kZeroRowCoefficient are 0 (the one-variable rule of conventions.md;
 //     for eq11 it removes the rounding noise of rows that vanish identically, e.g. the s = 1 row
 //     of a rigid link touching a point at its end, ~1e-18);
 //   - a row left with no coefficient and no norm term is dropped when c_i ≥ 0 (vacuous) and
-//     makes the program infeasible when c_i < 0 (SPEC §2).
+//     makes the program infeasible when c_i < 0 (conventions.md).
 // Ipopt then runs with bound_relax_factor = 0, so such noise can no longer cut the feasible set.
 //
 // μ (eq11 only, on q̇) picks the least-norm q̇ among the optimal ones: without speed limits a
@@ -47,7 +47,7 @@ class LpTnlp final : public Ipopt::TNLP {
   void set_program(const DenseProgram& program, const Eigen::VectorXd& x_start, const Eigen::MatrixXd& A_eq,
                    const Eigen::VectorXd& b_eq, int eq);
 
-  /// A row reduced to 0 ≤ c with c < 0: no x satisfies the program (SPEC §2).
+  /// A row reduced to 0 ≤ c with c < 0: no x satisfies the program (conventions.md).
   bool trivially_infeasible() const noexcept { return trivially_infeasible_; }
   bool has_smoothed_rows() const noexcept { return smoothed_rows_ > 0; }
   /// True when the Hessian has entries (smoothed rows or the q̇ regulariser).

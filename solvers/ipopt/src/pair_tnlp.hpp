@@ -1,5 +1,5 @@
 #pragma once
-// The `exact` formulation for one link × obstacle pair (exact_criterion.hpp, SPEC §2): with
+// The `exact` formulation for one link × obstacle pair (exact_criterion.hpp): with
 // the link point r(s) = r_a + s (r_b − r_a) moving with v(s) = v_a + s (v_b − v_a) and the
 // obstacle's axis point c(u) = c0 + u (c1 − c0), h = c(u) − r(s),
 //   N(s, u) = ‖h‖² − ρ²,   D(s, u) = t_b [hᵀ v(s) + ρ ‖v(s)‖],   φ = N / D  (where D > 0),

@@ -1,7 +1,7 @@
 #pragma once
 // `closed-form`: the one-variable formulations solved without an LP solver.
 //   eq14: eq. (15), δ = min(1, min over rows with a_k > 0 of f_k / a_k), a_k = t_b E_k q̇_nom.
-//   eq12: q̇(δ) = δ u + w with u = J⁻¹ x', w = J⁻¹ K ε; linear rows by the rule of SPEC §2,
+//   eq12: q̇(δ) = δ u + w with u = J⁻¹ x', w = J⁻¹ K ε; linear rows by the one-variable rule,
 //         `sound` rows by the exact convex interval (convex_row.hpp).
 // Exact to rounding; allocates nothing; tolerance kRowCheckTolerance.
 
