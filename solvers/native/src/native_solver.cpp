@@ -72,6 +72,11 @@ struct NativeSolver::Impl {
   std::array<int, kMaxDim> basis{};
 
   void solve_eq11(const Problem& pb, Solution& out) noexcept;
+  // The steps of solve_eq11.
+  bool consistent_deltas(const TaskVector& xdot, const TaskVector& fb, int rank, double& lo, double& hi) const noexcept;
+  void eliminate_task(const TaskVector& xdot, const TaskVector& fb, int rank, int n) noexcept;
+  bool solve_one_variable(int m, int n, Solution& out) noexcept;
+  bool solve_simplex(const Problem& pb, int d, int m, int rank, int limited, Solution& out) noexcept;
   // The LP point of link `link` at s ∈ (0, 1), made once per build: V's rows (1 − s) V_a + s V_b.
   std::array<int, native::kMaxLinkPoints> link_point_link{};
   std::array<double, native::kMaxLinkPoints> link_point_s{};
@@ -315,168 +320,177 @@ int NativeSolver::Impl::build_rows(const Problem& pb, int d, double lo, double h
 }
 
 void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
-  const Kinematics& kin = *pb.kin;
-  const int n = kin.dof;
+  const int n = pb.kin->dof;
   if (pb.J == nullptr || pb.xdot == nullptr || pb.feedback == nullptr) {
     out.stop(n, Status::Failed, "native: eq11 needs J, x' and K eps");
     return;
   }
   const TaskJacobian& J = *pb.J;
-  const TaskVector& xdot = *pb.xdot;
-  const TaskVector& fb = *pb.feedback;
   const int mt = static_cast<int>(J.rows());
-  if (J.cols() != n || xdot.size() != mt || fb.size() != mt || mt < 1) {
+  if (J.cols() != n || pb.xdot->size() != mt || pb.feedback->size() != mt || mt < 1) {
     out.stop(n, Status::Failed, "native: task sizes do not match the robot");
     return;
   }
-  if (!J.allFinite() || !xdot.allFinite() || !fb.allFinite()) {
+  if (!J.allFinite() || !pb.xdot->allFinite() || !pb.feedback->allFinite()) {
     out.stop(n, Status::Failed, "native: non-finite task");
     return;
   }
 
   // J = U Σ Vᵀ; singular values below kSingularValueMin count as zero (null_space.hpp).
   svd.compute(J);
+  const int rank = svd.rank();
+  double lo = 0.0, hi = 1.0;
+  if (!consistent_deltas(*pb.xdot, *pb.feedback, rank, lo, hi)) {
+    out.stop(n, Status::Infeasible, "task equality J qdot = delta x' + K eps has no solution (J rank-deficient)");
+    return;
+  }
+  const int d = 1 + (n - rank);
+  stats.dimension = d;
+  eliminate_task(*pb.xdot, *pb.feedback, rank, n);
+
+  int limited = 0;
+  const int m = build_rows(pb, d, lo, hi, rank, rank, std::min(mt, n), limited);
+  if (m < 0) {
+    out.stop(n, Status::Failed, "native: more norm-term link points than the LP holds");
+    return;
+  }
+  stats.lp_rows = m;
+  const bool solved = d == 1 ? solve_one_variable(m, n, out) : solve_simplex(pb, d, m, rank, limited, out);
+  if (!solved) return;
+  y[0] = std::min(hi, std::max(lo, y[0]));
+  if (!check_answer(pb, d, out)) return;
+  out.status = Status::Optimal;
+  out.delta = y[0];
+}
+
+// Rank-deficient J: the equality needs U_⊥ᵀ(δ x' + K ε) = 0 to kTaskConsistencyTolerance,
+// i.e. a δ² + 2 b δ + c ≤ 0, which narrows [lo, hi]. False when no δ ∈ [0, 1] satisfies it.
+bool NativeSolver::Impl::consistent_deltas(const TaskVector& xdot, const TaskVector& fb, int rank, double& lo,
+                                           double& hi) const noexcept {
+  const int mt = static_cast<int>(xdot.size());
+  if (rank >= mt) return true;
+  const auto& U = svd.matrixU();
+  double a = 0.0, b = 0.0, c = 0.0;
+  for (int i = rank; i < mt; ++i) {
+    const double e = U.col(i).dot(xdot), g = U.col(i).dot(fb);
+    a += e * e;
+    b += e * g;
+    c += g * g;
+  }
+  c -= kTaskConsistencyTolerance * kTaskConsistencyTolerance;
+  if (a <= 0.0) return !(c > 0.0);
+  const double disc = b * b - a * c;
+  if (disc < 0.0) return false;
+  const double root = std::sqrt(disc);
+  lo = std::max(lo, (-b - root) / a);
+  hi = std::min(hi, (-b + root) / a);
+  return !(lo > hi);
+}
+
+// q̇(y) = δ J⁺x' + J⁺K ε + N z into Mq (J⁺ over the singular values kept, N = V's last n − rank
+// columns).
+void NativeSolver::Impl::eliminate_task(const TaskVector& xdot, const TaskVector& fb, int rank, int n) noexcept {
   const auto& sigma = svd.singularValues();
   const auto& U = svd.matrixU();
   const auto& Vr = svd.matrixV();
-  const int k = std::min(mt, n);
-  const int rank = svd.rank();
-
-  // Rank-deficient: U_⊥ᵀ(δ x' + K ε) = 0 to kConsistencyTolerance, an interval of δ.
-  double lo = 0.0, hi = 1.0;
-  if (rank < mt) {
-    double a = 0.0, b = 0.0, c = 0.0;
-    for (int i = rank; i < mt; ++i) {
-      const double e = U.col(i).dot(xdot), g = U.col(i).dot(fb);
-      a += e * e;
-      b += e * g;
-      c += g * g;
-    }
-    c -= kTaskConsistencyTolerance * kTaskConsistencyTolerance;
-    // a δ² + 2 b δ + c ≤ 0 on [0, 1].
-    bool empty = false;
-    if (a <= 0.0) {
-      empty = c > 0.0;
-    } else {
-      const double disc = b * b - a * c;
-      if (disc < 0.0) {
-        empty = true;
-      } else {
-        const double root = std::sqrt(disc);
-        lo = std::max(lo, (-b - root) / a);
-        hi = std::min(hi, (-b + root) / a);
-        empty = lo > hi;
-      }
-    }
-    if (empty) {
-      out.stop(n, Status::Infeasible, "task equality J qdot = delta x' + K eps has no solution (J rank-deficient)");
-      return;
-    }
-  }
-
-  // q̇(y) = δ J⁺x' + J⁺K ε + N z, J⁺ over the singular values kept.
   const int r = n - rank, d = 1 + r;
-  stats.dimension = d;
   Mq.setZero(n, d + 1);
   for (int i = 0; i < rank; ++i) {
     Mq.col(0) += (U.col(i).dot(xdot) / sigma[i]) * Vr.col(i);
     Mq.col(d) += (U.col(i).dot(fb) / sigma[i]) * Vr.col(i);
   }
   for (int j = 0; j < r; ++j) Mq.col(1 + j) = Vr.col(rank + j);
+}
 
-  int limited = 0;
-  const int m = build_rows(pb, d, lo, hi, rank, rank, k, limited);
-  if (m < 0) {
-    out.stop(n, Status::Failed, "native: more norm-term link points than the LP holds");
-    return;
-  }
-  stats.lp_rows = m;
-
-  if (d == 1) {
-    // One variable: the rule of SPEC §2 (as eq. 12), ℓ1 rows as their 8 linear rows.
-    OneVariableLp lp1;
-    for (int i = 0; i < m; ++i) {
-      if (lp.cone_w[i] > 0.0) {
-        const int e = lp.cone_pt[i];
-        for (int pattern = 0; pattern < 8; ++pattern) {
-          double a = lp.G(i, 0), b = lp.h[i];
-          for (int c = 0; c < 3; ++c) {
-            const double ws = lp.cone_w[i] * (((pattern >> c) & 1) ? -1.0 : 1.0);
-            a += ws * lp.V(3 * e + c, 0);
-            b -= ws * lp.V(3 * e + c, 1);
-          }
-          lp1.add(a, b, source[i]);
+// d = 1 (no null space): the one-variable rule (conventions.md), as eq. 12, with each ℓ1 norm
+// row as its 8 linear rows. Sets y; false after a stop.
+bool NativeSolver::Impl::solve_one_variable(int m, int n, Solution& out) noexcept {
+  OneVariableLp lp1;
+  for (int i = 0; i < m; ++i) {
+    if (lp.cone_w[i] > 0.0) {
+      const int e = lp.cone_pt[i];
+      for (int pattern = 0; pattern < 8; ++pattern) {
+        double a = lp.G(i, 0), b = lp.h[i];
+        for (int c = 0; c < 3; ++c) {
+          const double ws = lp.cone_w[i] * (((pattern >> c) & 1) ? -1.0 : 1.0);
+          a += ws * lp.V(3 * e + c, 0);
+          b -= ws * lp.V(3 * e + c, 1);
         }
-      } else {
-        lp1.add(lp.G(i, 0), lp.h[i], source[i]);
+        lp1.add(a, b, source[i]);
       }
-    }
-    const OneVariableLp::Result res = lp1.solve();
-    out.binding_row = res.binding;
-    if (res.status != Status::Optimal) {
-      out.stop(n, res.status, res.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
-                                                                : "non-finite row coefficients");
-      return;
-    }
-    y.setZero(1);
-    y[0] = res.delta;
-  } else {
-    // Zero rows (all coefficients ≤ 1e-12): satisfied or a certificate of infeasibility.
-    for (int i = 0; i < m; ++i) {
-      if (lp.scale[i] > kZeroRowCoefficient) continue;
-      double constant = -lp.h[i];
-      if (lp.cone_w[i] > 0.0) constant += lp.cone_w[i] * lp.V.block(3 * lp.cone_pt[i], d, 3, 1).lpNorm<1>();
-      if (constant > kZeroRowSlack * (1.0 + std::abs(lp.h[i]))) {
-        out.binding_row = source[i];
-        out.stop(n, Status::Infeasible, "a row that no joint velocity changes is violated (K eps)");
-        return;
-      }
-      lp.scale[i] = 0.0;
-    }
-    Signature sig;
-    sig.formulation = pb.formulation;
-    sig.rule = pb.capsule_rule;
-    sig.d = d;
-    sig.m = m;
-    sig.safety = pb.rows->size();
-    sig.rank = rank;
-    sig.limited = limited;
-    sig.boxes = m - 2 - 2 * limited - sig.safety;
-    const bool warm = warm_enabled && have_basis && sig == basis_signature;
-    const native::LpResult res = simplex.solve(lp, warm ? basis.data() : nullptr);
-    stats.iterations = res.iterations;
-    stats.warm_started = simplex.warm_used();
-    if (res.status != LpStatus::Optimal) {
-      have_basis = false;
-      if (res.status == LpStatus::Infeasible) {
-        out.binding_row = res.infeasible_row >= 0 ? source[res.infeasible_row] : -1;
-        out.stop(n, Status::Infeasible, "no delta in [0, 1] and joint velocity satisfy the rows (eq. 11)");
-      } else {
-        out.stop(n, Status::Failed, res.reason);
-      }
-      return;
-    }
-    basis = simplex.basis();
-    basis_signature = sig;
-    have_basis = warm_enabled;
-    y = simplex.y().head(d);
-    // The binding row: the safety row of the basis with the largest multiplier.
-    double best = 0.0;
-    for (int p = 0; p < d; ++p) {
-      const int id = simplex.basis()[static_cast<size_t>(p)];
-      if (id < 0) continue;
-      const int row = source[id >> 3];
-      const double lambda = simplex.multiplier(p);
-      if (row >= 0 && lambda > best) {
-        best = lambda;
-        out.binding_row = row;
-      }
+    } else {
+      lp1.add(lp.G(i, 0), lp.h[i], source[i]);
     }
   }
-  y[0] = std::min(hi, std::max(lo, y[0]));
-  if (!check_answer(pb, d, out)) return;
-  out.status = Status::Optimal;
-  out.delta = y[0];
+  const OneVariableLp::Result res = lp1.solve();
+  out.binding_row = res.binding;
+  if (res.status != Status::Optimal) {
+    out.stop(n, res.status, res.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
+                                                              : "non-finite row coefficients");
+    return false;
+  }
+  y.setZero(1);
+  y[0] = res.delta;
+  return true;
+}
+
+// d ≥ 2: zero rows decided first, then the dual simplex (warm from the previous basis when the
+// row structure is the same). Sets y and the binding row; false after a stop.
+bool NativeSolver::Impl::solve_simplex(const Problem& pb, int d, int m, int rank, int limited,
+                                       Solution& out) noexcept {
+  const int n = pb.kin->dof;
+  // Zero rows (all coefficients ≤ kZeroRowCoefficient): satisfied or a certificate of infeasibility.
+  for (int i = 0; i < m; ++i) {
+    if (lp.scale[i] > kZeroRowCoefficient) continue;
+    double constant = -lp.h[i];
+    if (lp.cone_w[i] > 0.0) constant += lp.cone_w[i] * lp.V.block(3 * lp.cone_pt[i], d, 3, 1).lpNorm<1>();
+    if (constant > kZeroRowSlack * (1.0 + std::abs(lp.h[i]))) {
+      out.binding_row = source[i];
+      out.stop(n, Status::Infeasible, "a row that no joint velocity changes is violated (K eps)");
+      return false;
+    }
+    lp.scale[i] = 0.0;
+  }
+  Signature sig;
+  sig.formulation = pb.formulation;
+  sig.rule = pb.capsule_rule;
+  sig.d = d;
+  sig.m = m;
+  sig.safety = pb.rows->size();
+  sig.rank = rank;
+  sig.limited = limited;
+  sig.boxes = m - 2 - 2 * limited - sig.safety;
+  const bool warm = warm_enabled && have_basis && sig == basis_signature;
+  const native::LpResult res = simplex.solve(lp, warm ? basis.data() : nullptr);
+  stats.iterations = res.iterations;
+  stats.warm_started = simplex.warm_used();
+  if (res.status != LpStatus::Optimal) {
+    have_basis = false;
+    if (res.status == LpStatus::Infeasible) {
+      out.binding_row = res.infeasible_row >= 0 ? source[res.infeasible_row] : -1;
+      out.stop(n, Status::Infeasible, "no delta in [0, 1] and joint velocity satisfy the rows (eq. 11)");
+    } else {
+      out.stop(n, Status::Failed, res.reason);
+    }
+    return false;
+  }
+  basis = simplex.basis();
+  basis_signature = sig;
+  have_basis = warm_enabled;
+  y = simplex.y().head(d);
+  // The binding row: the safety row of the basis with the largest multiplier.
+  double best = 0.0;
+  for (int p = 0; p < d; ++p) {
+    const int id = simplex.basis()[static_cast<size_t>(p)];
+    if (id < 0) continue;
+    const int row = source[id >> 3];
+    const double lambda = simplex.multiplier(p);
+    if (row >= 0 && lambda > best) {
+      best = lambda;
+      out.binding_row = row;
+    }
+  }
+  return true;
 }
 
 // q̇ from y, then the rows, the speed limits and the task equality at q̇, as the cycle will
