@@ -229,6 +229,21 @@ struct NloptSolver::Impl {
   void solve_line(double lo, double hi, Solution& out);
   /// Several variables (eq11 with a redundant or singular J); `warm`: from the previous answer.
   void solve_general(Solution& out, bool warm);
+  // The steps of solve_general (lp.cpp).
+  void make_general_optimisers(int nz);
+  bool acceptable(const std::vector<double>& z) const;
+  double delta_of(const std::vector<double>& z) const;
+  double reach_of_box() const;
+  bool run_phase(nlopt::opt& opt, bool box_phase, double& t, bool& settled);
+  nlopt_backend::PhaseBound certify_phase(bool cut_rows, double t) const;
+  void stack_cut_rows(double margin, Eigen::MatrixXd& A, Eigen::VectorXd& b) const;
+  void least_distance_start();
+  bool find_feasible_point(Solution& out);
+  bool solve_cut_program(Solution& out, bool& hard_error);
+  double dual_bound(const std::vector<double>& z) const;
+  bool cutting_planes(Solution& out, double& upper_bound);
+  void pull_back(Solution& out, double upper_bound);
+  double general_reach = 0.0;  ///< bound on ‖z‖ over the box (reach_of_box) for this solve
   void solve_exact(const Problem& pb, Solution& out);
 
   /// Adds the safety rows (with t when `rows_with_t`) and the box rows (with t when

@@ -564,33 +564,9 @@ int NloptSolver::Impl::add_cuts(const double* z, double level) {
 }
 
 void NloptSolver::Impl::solve_general(Solution& out, bool warm) {
-  const int n = dp.dof();
   const int nz = model.nz;
-  if (gen_size != nz) {
-    const int evals = std::max(options.max_evaluations, 1);
-    for (auto* o : {&gen, &gen_p1, &gen_p0}) {
-      const int size = nz + (o == &gen ? 0 : 1);
-      *o = std::make_unique<nlopt::opt>(nlopt::LD_SLSQP, static_cast<unsigned>(size));
-      (*o)->set_xtol_rel(kXtolRel);
-      // The optimum of an LP is often a face, not a vertex: SLSQP then wanders along it with
-      // an unchanged objective until the evaluation limit. A run whose objective stalls ends;
-      // the restarts (a run must confirm the one before it) keep a stall from passing as done.
-      (*o)->set_ftol_abs(kFtolAbs);
-      (*o)->set_maxeval(o == &gen ? evals : std::min(evals, kPhaseRunEvaluations));
-    }
-    gen->set_max_objective(maximise_delta, &c);
-    gen_p1->set_min_objective(minimise_t, nullptr);
-    gen_p1->set_stopval(-0.5 * kPhase1Floor);
-    gen_p0->set_min_objective(minimise_t, nullptr);
-    gen_p0->set_stopval(-0.5 * kPhase1Floor);
-    gen_size = nz;
-  }
-  const auto acceptable = [&](const std::vector<double>& z) {
-    return model.worst(z.data()) <= kAcceptExcess && model.box_worst(z.data()) <= kBoxSlack;
-  };
-  const auto delta_of = [&](const std::vector<double>& z) {
-    return x_p[0] + Eigen::Map<const Eigen::VectorXd>(z.data(), nz).dot(c);
-  };
+  make_general_optimisers(nz);
+  general_reach = reach_of_box();
 
   // The safety rows as linear rows: the linear ones, and one cut per cone row at the start.
   stats.warm_started = warm && warm_start_z(z0);
@@ -600,235 +576,285 @@ void NloptSolver::Impl::solve_general(Solution& out, bool warm) {
     if (!(model.w[k] > 0.0)) cuts.add(model.A.row(k).head(nz), model.b[k]);
   add_cuts(z0.data(), -HUGE_VAL);
 
-  // A phase: min t over [z, t] from z0 on the cut rows (or on the box rows), restarted from
-  // its own end point until it settles. false on an NLopt failure; `t` is its optimum.
-  const auto phase = [&](nlopt::opt& opt, bool box_phase, double& t, bool& settled) {
-    const auto excess = [&](const double* z) {
-      return box_phase ? model.box_worst(z) - kBoxSlack : cuts.worst(z);
-    };
-    y.assign(z0.begin(), z0.end());
-    y.push_back(std::max(excess(y.data()), -kPhase1Floor));
-    load_cuts(opt, !box_phase, box_phase);
-    double previous = HUGE_VAL;
-    settled = false;
-    for (int k = 0; k < kPhase1Runs; ++k) {
-      const RunResult p = run(opt, y, stats);
-      if (!p.usable) return false;
-      t = excess(y.data());
-      // A run stopped by its (short) evaluation limit goes on from where it stopped, with a
-      // fresh quasi-Newton model: on these linear programs that is what SLSQP needs.
-      if (t <= -kPhase1Floor * 0.5 || (!p.roundoff && !p.failed && !p.limit && t >= previous - kPhase1Progress * (1.0 + std::abs(t)))) {
-        settled = true;
-        break;
-      }
-      previous = t;
-      y[nz] = std::max(y[nz], std::max(t, -kPhase1Floor));
-    }
-    z0.assign(y.begin(), y.begin() + nz);
-    return true;
-  };
+  // 1. A feasible point zf; 2. cutting planes from it; 3. the pull-back to it.
+  if (!find_feasible_point(out)) return;
+  double upper_bound = HUGE_VAL;
+  if (cutting_planes(out, upper_bound)) return;
+  pull_back(out, upper_bound);
+}
 
-  // A dual certificate for a phase that ended at (z0, t) (phase_bound.cpp): `cut_rows` adds
-  // the cut rows with t (phase 1), the box rows are hard (phase 1) or carry t relative to
-  // 1 + |b| (phase 0). ‖z‖ = ‖x − x_p‖ is bounded by the box when every joint has a limit.
-  const double reach = [&] {
-    double sum = 0.0;
-    for (int j = 0; j < dp.variables(); ++j) {
-      const double m = std::max(std::abs(dp.lower()[j]), std::abs(dp.upper()[j]));
-      sum = std::isfinite(m) && std::isfinite(sum) ? sum + m * m : HUGE_VAL;
-    }
-    return std::isfinite(sum) ? std::sqrt(sum) + x_p.norm() : kUnlimitedReach;
-  }();
-  const auto certify = [&](bool cut_rows, double t) {
-    const int cut_count = cut_rows ? cuts.count : 0;
-    const int total = cut_count + model.box;
-    Eigen::MatrixXd A(total, nz);
-    Eigen::VectorXd b(total), w(total), scale(total);
-    for (int k = 0; k < cut_count; ++k) {
-      A.row(k) = cuts.L.row(k).head(nz);
-      b[k] = cuts.h[k];
-      w[k] = 1.0;
-      scale[k] = cuts.norms[k];  // back to m² from the normalised rows
-    }
-    for (int j = 0; j < model.box; ++j) {
-      A.row(cut_count + j) = model.A.row(model.rows + j).head(nz);
-      b[cut_count + j] = model.b[model.rows + j];
-      w[cut_count + j] = cut_rows ? 0.0 : 1.0 + std::abs(model.b[model.rows + j]);
-      scale[cut_count + j] = 1.0;  // phase 0: relative excess, as box_worst
-    }
-    return phase_lower_bound(A, b, w, scale, Eigen::Map<const Eigen::VectorXd>(z0.data(), nz), t, reach);
-  };
+// SLSQP objects for nz variables (main; phases 1 and 0 with t), made when the size changes.
+void NloptSolver::Impl::make_general_optimisers(int nz) {
+  if (gen_size == nz) return;
+  const int evals = std::max(options.max_evaluations, 1);
+  for (auto* o : {&gen, &gen_p1, &gen_p0}) {
+    const int size = nz + (o == &gen ? 0 : 1);
+    *o = std::make_unique<nlopt::opt>(nlopt::LD_SLSQP, static_cast<unsigned>(size));
+    (*o)->set_xtol_rel(kXtolRel);
+    // The optimum of an LP is often a face, not a vertex: SLSQP then wanders along it with
+    // an unchanged objective until the evaluation limit. A run whose objective stalls ends;
+    // the restarts (a run must confirm the one before it) keep a stall from passing as done.
+    (*o)->set_ftol_abs(kFtolAbs);
+    (*o)->set_maxeval(o == &gen ? evals : std::min(evals, kPhaseRunEvaluations));
+  }
+  gen->set_max_objective(maximise_delta, &c);
+  gen_p1->set_min_objective(minimise_t, nullptr);
+  gen_p1->set_stopval(-0.5 * kPhase1Floor);
+  gen_p0->set_min_objective(minimise_t, nullptr);
+  gen_p0->set_stopval(-0.5 * kPhase1Floor);
+  gen_size = nz;
+}
 
-  // A point of the cut rows (shifted inward by a margin) and the box rows by least-distance
-  // programming, into z0 when one is found that holds them.
-  const auto ldp_point = [&]() {
-    const int total = cuts.count + model.box;
-    Eigen::MatrixXd A(total, nz);
-    Eigen::VectorXd b(total), z;
-    for (double margin : kLdpMargins) {
-      for (int k = 0; k < cuts.count; ++k) {
-        A.row(k) = cuts.L.row(k).head(nz);
-        b[k] = cuts.h[k] - margin;
-      }
-      for (int j = 0; j < model.box; ++j) {
-        A.row(cuts.count + j) = model.A.row(model.rows + j).head(nz);
-        b[cuts.count + j] = model.b[model.rows + j];
-      }
-      if (!least_distance_point(A, b, z)) continue;
-      if (!(cuts.worst(z.data()) <= kAcceptExcess) || !(model.box_worst(z.data()) <= kBoxSlack)) continue;
-      z0.assign(z.data(), z.data() + nz);
-      return;
-    }
-  };
+bool NloptSolver::Impl::acceptable(const std::vector<double>& z) const {
+  return model.worst(z.data()) <= kAcceptExcess && model.box_worst(z.data()) <= kBoxSlack;
+}
 
-  // 1. A feasible point: the start (warm, or z = 0: x = x_p, the least-norm solution of the
-  //    task equality), or phase 0 (box rows) then phase 1 (safety rows, with cuts until the
-  //    true rows hold). Infeasible only with a dual certificate (certify): the cut rows are an
-  //    outer approximation, so a phase-1 bound above kInfeasibleMargin on them proves the true
-  //    problem infeasible; SLSQP's own end point proves nothing.
+double NloptSolver::Impl::delta_of(const std::vector<double>& z) const {
+  return x_p[0] + Eigen::Map<const Eigen::VectorXd>(z.data(), model.nz).dot(c);
+}
+
+// A bound on ‖z‖ = ‖x − x_p‖ over the box when every joint has a limit, else kUnlimitedReach.
+double NloptSolver::Impl::reach_of_box() const {
+  double sum = 0.0;
+  for (int j = 0; j < dp.variables(); ++j) {
+    const double m = std::max(std::abs(dp.lower()[j]), std::abs(dp.upper()[j]));
+    sum = std::isfinite(m) && std::isfinite(sum) ? sum + m * m : HUGE_VAL;
+  }
+  return std::isfinite(sum) ? std::sqrt(sum) + x_p.norm() : kUnlimitedReach;
+}
+
+// A phase: min t over [z, t] from z0 on the cut rows (or on the box rows), restarted from
+// its own end point until it settles. false on an NLopt failure; `t` is its optimum.
+bool NloptSolver::Impl::run_phase(nlopt::opt& opt, bool box_phase, double& t, bool& settled) {
+  const int nz = model.nz;
+  const auto excess = [&](const double* z) { return box_phase ? model.box_worst(z) - kBoxSlack : cuts.worst(z); };
+  y.assign(z0.begin(), z0.end());
+  y.push_back(std::max(excess(y.data()), -kPhase1Floor));
+  load_cuts(opt, !box_phase, box_phase);
+  double previous = HUGE_VAL;
+  settled = false;
+  for (int k = 0; k < kPhase1Runs; ++k) {
+    const RunResult p = run(opt, y, stats);
+    if (!p.usable) return false;
+    t = excess(y.data());
+    // A run stopped by its (short) evaluation limit goes on from where it stopped, with a
+    // fresh quasi-Newton model: on these linear programs that is what SLSQP needs.
+    if (t <= -kPhase1Floor * 0.5 ||
+        (!p.roundoff && !p.failed && !p.limit && t >= previous - kPhase1Progress * (1.0 + std::abs(t)))) {
+      settled = true;
+      break;
+    }
+    previous = t;
+    y[nz] = std::max(y[nz], std::max(t, -kPhase1Floor));
+  }
+  z0.assign(y.begin(), y.begin() + nz);
+  return true;
+}
+
+// A dual certificate for a phase that ended at (z0, t) (phase_bound.cpp): `cut_rows` adds
+// the cut rows with t (phase 1), the box rows are hard (phase 1) or carry t relative to
+// 1 + |b| (phase 0).
+PhaseBound NloptSolver::Impl::certify_phase(bool cut_rows, double t) const {
+  const int nz = model.nz;
+  const int cut_count = cut_rows ? cuts.count : 0;
+  const int total = cut_count + model.box;
+  Eigen::MatrixXd A(total, nz);
+  Eigen::VectorXd b(total), w(total), scale(total);
+  for (int k = 0; k < cut_count; ++k) {
+    A.row(k) = cuts.L.row(k).head(nz);
+    b[k] = cuts.h[k];
+    w[k] = 1.0;
+    scale[k] = cuts.norms[k];  // back to m² from the normalised rows
+  }
+  for (int j = 0; j < model.box; ++j) {
+    A.row(cut_count + j) = model.A.row(model.rows + j).head(nz);
+    b[cut_count + j] = model.b[model.rows + j];
+    w[cut_count + j] = cut_rows ? 0.0 : 1.0 + std::abs(model.b[model.rows + j]);
+    scale[cut_count + j] = 1.0;  // phase 0: relative excess, as box_worst
+  }
+  return phase_lower_bound(A, b, w, scale, Eigen::Map<const Eigen::VectorXd>(z0.data(), nz), t, general_reach);
+}
+
+// The cut rows and the box rows stacked as A z ≤ b, the cut rows shifted inward by `margin`.
+void NloptSolver::Impl::stack_cut_rows(double margin, Eigen::MatrixXd& A, Eigen::VectorXd& b) const {
+  const int nz = model.nz;
+  const int total = cuts.count + model.box;
+  A.resize(total, nz);
+  b.resize(total);
+  for (int k = 0; k < cuts.count; ++k) {
+    A.row(k) = cuts.L.row(k).head(nz);
+    b[k] = cuts.h[k] - margin;
+  }
+  for (int j = 0; j < model.box; ++j) {
+    A.row(cuts.count + j) = model.A.row(model.rows + j).head(nz);
+    b[cuts.count + j] = model.b[model.rows + j];
+  }
+}
+
+// A point of the cut rows (shifted inward by a margin) and the box rows by least-distance
+// programming, into z0 when one is found that holds them.
+void NloptSolver::Impl::least_distance_start() {
+  Eigen::MatrixXd A;
+  Eigen::VectorXd b, z;
+  for (double margin : kLdpMargins) {
+    stack_cut_rows(margin, A, b);
+    if (!least_distance_point(A, b, z)) continue;
+    if (!(cuts.worst(z.data()) <= kAcceptExcess) || !(model.box_worst(z.data()) <= kBoxSlack)) continue;
+    z0.assign(z.data(), z.data() + model.nz);
+    return;
+  }
+}
+
+// 1. A feasible point zf: the start (warm, or z = 0: x = x_p, the least-norm solution of the
+//    task equality), or phase 0 (box rows) then phase 1 (safety rows, with cuts until the
+//    true rows hold). Infeasible only with a dual certificate (certify_phase): the cut rows
+//    are an outer approximation, so a phase-1 bound above kInfeasibleMargin on them proves the
+//    true problem infeasible; SLSQP's own end point proves nothing. false after a stop.
+bool NloptSolver::Impl::find_feasible_point(Solution& out) {
+  const int n = dp.dof();
   zf = z0;
-  if (!acceptable(zf)) {
-    stats.phase1 = true;
-    double t = 0.0;
-    bool settled = false;
+  if (acceptable(zf)) return true;
+  stats.phase1 = true;
+  double t = 0.0;
+  bool settled = false;
+  if (model.box_worst(z0.data()) > kBoxSlack) {
+    if (!run_phase(*gen_p0, true, t, settled)) {
+      stop(out, n, Status::Failed, "NLopt SLSQP failed on the speed limits (phase 0)");
+      return false;
+    }
     if (model.box_worst(z0.data()) > kBoxSlack) {
-      if (!phase(*gen_p0, true, t, settled)) {
-        stop(out, n, Status::Failed, "NLopt SLSQP failed on the speed limits (phase 0)");
-        return;
-      }
-      if (model.box_worst(z0.data()) > kBoxSlack) {
-        // For every z some box row's relative excess is ≥ t_lower.
-        const PhaseBound bound = certify(false, t);
-        const bool proven = bound.valid && bound.excess > kBoxSlack;
-        stop(out, n, proven ? Status::Infeasible : Status::Failed,
-             proven ? "the task cannot be met within the joint speed limits (phase 0, certified)"
-                    : "phase 0 could not decide whether the task fits the speed limits");
-        return;
-      }
-    }
-    bool found = false;
-    for (int round = 0; round < kCutRounds && !found; ++round) {
-      if (!phase(*gen_p1, false, t, settled)) {
-        stop(out, n, Status::Failed, "NLopt SLSQP failed in phase 1 (feasibility)");
-        return;
-      }
-      // t is in the cut rows' normalised units (excess / gradient norm): at every z one of
-      // the certificate's cut rows has a normalised excess ≥ t_lower, so its true row (which
-      // implies the cut) exceeds t_lower × the smallest gradient norm among them.
-      if (t > 0.0) {
-        const PhaseBound bound = certify(true, t);
-        if (bound.valid && bound.excess > kInfeasibleMargin) {
-          stop(out, n, Status::Infeasible,
-               "no (delta, qdot) satisfies the rows, the task and the speed limits (phase 1, certified)");
-          return;
-        }
-      }
-      // SLSQP ended above the cut rows without a certificate: it stalled (it can stop at a
-      // point that is not optimal). A point of the cut rows then comes from least-distance
-      // programming instead, as far inside them as it can be had.
-      if (t > 0.0 && !acceptable(z0)) ldp_point();
-      zf = z0;
-      found = acceptable(zf);
-      if (!found && add_cuts(zf.data(), kAcceptExcess) == 0) break;
-    }
-    if (!found) {
-      stop(out, n, Status::Failed, "phase 1 could not decide feasibility within its tolerance");
-      return;
+      // For every z some box row's relative excess is ≥ t_lower.
+      const PhaseBound bound = certify_phase(false, t);
+      const bool proven = bound.valid && bound.excess > kBoxSlack;
+      stop(out, n, proven ? Status::Infeasible : Status::Failed,
+           proven ? "the task cannot be met within the joint speed limits (phase 0, certified)"
+                  : "phase 0 could not decide whether the task fits the speed limits");
+      return false;
     }
   }
-
-  // 2. Cutting planes: SLSQP on the linear program over the cuts (restarted from each answer
-  //    until δ stops improving: a fresh quasi-Newton model each time), a cut at every cone row
-  //    its answer violates, until the true rows hold. The program is an outer approximation,
-  //    so a converged answer bounds the optimum from above, and is the optimum once feasible.
-  zp.resize(static_cast<size_t>(nz));
-  zs = zf;
-  std::vector<double>& confirmed_z = xs_confirmed;
-  double upper_bound = HUGE_VAL;
-  // One linear program over the cuts from zs: runs until one confirms (no improvement over
-  // the run before it). false after kMainRuns runs without; Failed is set on a hard error.
-  bool hard_error = false;
-  const auto solve_cut_program = [&]() {
-    bool confirmed = false;
-    for (int k = 0; k < kMainRuns && !confirmed; ++k) {
-      z0 = zs;
-      const RunResult r = run(*gen, zs, stats);
-      // δ ≤ 1 bounds the program: a point at δ = 1 needs no second run to confirm it (from
-      // there SLSQP can only wander along the optimal face); the caller checks the rows.
-      if (r.usable && delta_of(zs) >= 1.0 - kRestartProgress && model.box_worst(zs.data()) <= kBoxSlack) return true;
-      if (r.limit) {
-        // SLSQP's quasi-Newton model can crawl along a degenerate face of the cuts: its
-        // point is a start like any other (a run that ends by itself must still confirm it).
-        if (!(model.box_worst(zs.data()) <= 1.0)) zs = z0;
-        continue;
-      }
-      if (!r.usable) {
-        stop(out, n, Status::Failed, "NLopt SLSQP failed");
-        hard_error = true;
+  for (int round = 0; round < kCutRounds; ++round) {
+    if (!run_phase(*gen_p1, false, t, settled)) {
+      stop(out, n, Status::Failed, "NLopt SLSQP failed in phase 1 (feasibility)");
+      return false;
+    }
+    // t is in the cut rows' normalised units (excess / gradient norm): at every z one of
+    // the certificate's cut rows has a normalised excess ≥ t_lower, so its true row (which
+    // implies the cut) exceeds t_lower × the smallest gradient norm among them.
+    if (t > 0.0) {
+      const PhaseBound bound = certify_phase(true, t);
+      if (bound.valid && bound.excess > kInfeasibleMargin) {
+        stop(out, n, Status::Infeasible,
+             "no (delta, qdot) satisfies the rows, the task and the speed limits (phase 1, certified)");
         return false;
       }
-      if (r.failed) {  // restart from NLopt's best point, if it is usable as a start
-        if (!(model.box_worst(zs.data()) <= 1.0)) zs = z0;
-        continue;
-      }
-      confirmed = !r.roundoff && k > 0 && delta_of(zs) <= delta_of(z0) + kRestartProgress;
-      if (r.roundoff && delta_of(zs) <= delta_of(z0) + kRestartProgress) break;  // stuck here
     }
-    return confirmed;
-  };
-  // A bound on δ over the cut rows and the box from a dual vector guessed at z (valid
-  // whatever the guess; SLSQP need not have converged): the cuts are an outer approximation,
-  // so it bounds the true program too.
-  const auto dual_bound = [&](const std::vector<double>& z) {
-    const int total = cuts.count + model.box;
-    Eigen::MatrixXd A(total, nz);
-    Eigen::VectorXd b(total);
-    for (int k = 0; k < cuts.count; ++k) {
-      A.row(k) = cuts.L.row(k).head(nz);
-      b[k] = cuts.h[k];
+    // SLSQP ended above the cut rows without a certificate: it stalled (it can stop at a
+    // point that is not optimal). A point of the cut rows then comes from least-distance
+    // programming instead, as far inside them as it can be had.
+    if (t > 0.0 && !acceptable(z0)) least_distance_start();
+    zf = z0;
+    if (acceptable(zf)) return true;
+    if (add_cuts(zf.data(), kAcceptExcess) == 0) break;
+  }
+  stop(out, n, Status::Failed, "phase 1 could not decide feasibility within its tolerance");
+  return false;
+}
+
+// One linear program over the cuts from zs: runs until one confirms (no improvement over the
+// run before it). false after kMainRuns runs without; `hard_error` (and a stop) on an NLopt
+// failure.
+bool NloptSolver::Impl::solve_cut_program(Solution& out, bool& hard_error) {
+  bool confirmed = false;
+  for (int k = 0; k < kMainRuns && !confirmed; ++k) {
+    z0 = zs;
+    const RunResult r = run(*gen, zs, stats);
+    // δ ≤ 1 bounds the program: a point at δ = 1 needs no second run to confirm it (from
+    // there SLSQP can only wander along the optimal face); the caller checks the rows.
+    if (r.usable && delta_of(zs) >= 1.0 - kRestartProgress && model.box_worst(zs.data()) <= kBoxSlack) return true;
+    if (r.limit) {
+      // SLSQP's quasi-Newton model can crawl along a degenerate face of the cuts: its
+      // point is a start like any other (a run that ends by itself must still confirm it).
+      if (!(model.box_worst(zs.data()) <= 1.0)) zs = z0;
+      continue;
     }
-    for (int j = 0; j < model.box; ++j) {
-      A.row(cuts.count + j) = model.A.row(model.rows + j).head(nz);
-      b[cuts.count + j] = model.b[model.rows + j];
+    if (!r.usable) {
+      stop(out, dp.dof(), Status::Failed, "NLopt SLSQP failed");
+      hard_error = true;
+      return false;
     }
-    return x_p[0] + lp_upper_bound(A, b, c, Eigen::Map<const Eigen::VectorXd>(z.data(), nz), reach);
-  };
+    if (r.failed) {  // restart from NLopt's best point, if it is usable as a start
+      if (!(model.box_worst(zs.data()) <= 1.0)) zs = z0;
+      continue;
+    }
+    confirmed = !r.roundoff && k > 0 && delta_of(zs) <= delta_of(z0) + kRestartProgress;
+    if (r.roundoff && delta_of(zs) <= delta_of(z0) + kRestartProgress) break;  // stuck here
+  }
+  return confirmed;
+}
+
+// A bound on δ over the cut rows and the box from a dual vector guessed at z (valid whatever
+// the guess; SLSQP need not have converged): the cuts are an outer approximation, so it
+// bounds the true program too.
+double NloptSolver::Impl::dual_bound(const std::vector<double>& z) const {
+  Eigen::MatrixXd A;
+  Eigen::VectorXd b;
+  stack_cut_rows(0.0, A, b);
+  return x_p[0] + lp_upper_bound(A, b, c, Eigen::Map<const Eigen::VectorXd>(z.data(), model.nz), general_reach);
+}
+
+// 2. Cutting planes: SLSQP on the linear program over the cuts (restarted from each answer
+//    until δ stops improving: a fresh quasi-Newton model each time), a cut at every cone row
+//    its answer violates, until the true rows hold. The program is an outer approximation,
+//    so a converged answer bounds the optimum from above (`upper_bound`), and is the optimum
+//    once feasible. true when `out` is decided (an answer or a stop); false: pull back.
+bool NloptSolver::Impl::cutting_planes(Solution& out, double& upper_bound) {
+  zp.resize(static_cast<size_t>(model.nz));
+  zs = zf;
+  bool hard_error = false;
   for (int round = 0; round < kCutRounds; ++round) {
     load_cuts(*gen, false, false);
-    bool confirmed = solve_cut_program();
-    if (hard_error) return;
+    bool confirmed = solve_cut_program(out, hard_error);
+    if (hard_error) return true;
     if (!confirmed) {  // stuck: once more from the feasible point
       zs = zf;
-      confirmed = solve_cut_program();
-      if (hard_error) return;
+      confirmed = solve_cut_program(out, hard_error);
+      if (hard_error) return true;
     }
     if (!confirmed) {
       // Not converged, but feasible and within kMaxPullBackLoss of the bound (SLSQP's last
       // confirmed one, or the dual bound at this point): good enough.
-      if (acceptable(zs) && delta_of(zs) >= std::min(upper_bound, dual_bound(zs)) - kMaxPullBackLoss)
-        return answer(zs, out);
+      if (acceptable(zs) && delta_of(zs) >= std::min(upper_bound, dual_bound(zs)) - kMaxPullBackLoss) {
+        answer(zs, out);
+        return true;
+      }
       // Its point still shows where the cuts are loose: cut there and go on (the last
       // converged answer and its bound stay; more cuts only lower the program's optimum).
       if (model.box_worst(zs.data()) > kBoxSlack || add_cuts(zs.data(), kAcceptExcess) == 0) break;
       continue;
     }
-    confirmed_z = zs;
+    xs_confirmed = zs;
     upper_bound = delta_of(zs);
-    if (acceptable(zs)) return answer(zs, out);
+    if (acceptable(zs)) {
+      answer(zs, out);
+      return true;
+    }
     if (model.box_worst(zs.data()) > kBoxSlack || add_cuts(zs.data(), kAcceptExcess) == 0) break;
   }
   if (!(upper_bound < HUGE_VAL)) {
-    stop(out, n, Status::Failed, "NLopt SLSQP did not converge on the cut program");
-    return;
+    stop(out, dp.dof(), Status::Failed, "NLopt SLSQP did not converge on the cut program");
+    return true;
   }
+  return false;
+}
 
-  // 3. Not feasible yet: pull the last converged answer back along the segment to the
-  //    feasible zf (the set is convex), if that costs at most kMaxPullBackLoss in δ against
-  //    its upper bound.
-  //    The last (unconfirmed) point of the cut program is pulled back too: any feasible
-  //    point within kMaxPullBackLoss of the bound will do.
+// 3. Not feasible yet: pull the last converged answer back along the segment to the feasible
+//    zf (the set is convex), if that costs at most kMaxPullBackLoss in δ against its upper
+//    bound. The last (unconfirmed) point of the cut program is pulled back too: any feasible
+//    point within kMaxPullBackLoss of the bound will do.
+void NloptSolver::Impl::pull_back(Solution& out, double upper_bound) {
+  const int nz = model.nz;
   const std::vector<double> last_z = zs;
-  for (const std::vector<double>* target : {static_cast<const std::vector<double>*>(&confirmed_z), &last_z}) {
+  for (const std::vector<double>* target : {static_cast<const std::vector<double>*>(&xs_confirmed), &last_z}) {
     const auto point = [&](double theta) {
       for (int j = 0; j < nz; ++j) zp[j] = zf[j] + theta * ((*target)[j] - zf[j]);
       return std::max(model.worst(zp.data()) - kAcceptExcess, model.box_worst(zp.data()) - kBoxSlack);
@@ -836,10 +862,11 @@ void NloptSolver::Impl::solve_general(Solution& out, bool warm) {
     point(bisect(point, 0.0, 1.0, 0.0));
     if (upper_bound - delta_of(zp) <= kMaxPullBackLoss && acceptable(zp)) {
       stats.pulled_back = true;
-      return answer(zp, out);
+      answer(zp, out);
+      return;
     }
   }
-  stop(out, n, Status::Failed, "the cutting planes did not reach the feasible set");
+  stop(out, dp.dof(), Status::Failed, "the cutting planes did not reach the feasible set");
 }
 
 }  // namespace pathsafe
