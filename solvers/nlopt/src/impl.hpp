@@ -245,6 +245,8 @@ struct NloptSolver::Impl {
   void pull_back(Solution& out, double upper_bound);
   double general_reach = 0.0;  ///< bound on ‖z‖ over the box (reach_of_box) for this solve
   void solve_exact(const Problem& pb, Solution& out);
+  /// One link × obstacle pair of solve_exact (exact.cpp).
+  const char* exact_pair(const Problem& pb, int link, const Obstacle& ob, double& delta, Solution& out);
 
   /// Adds the safety rows (with t when `rows_with_t`) and the box rows (with t when
   /// `box_with_t`) to an SLSQP object, and the bounds (t ≥ −kPhase1Floor when a t is present).
