@@ -225,6 +225,12 @@ struct NloptSolver::Impl {
   void ensure(const Problem& pb);
 
   void solve_lp(const Problem& pb, Solution& out);
+  // The steps of solve_lp (lp.cpp).
+  bool build_program(const Problem& pb, Solution& out);
+  bool eliminate_equality(Solution& out);
+  void reduce_rows();
+  bool add_box_rows(Solution& out);
+  bool box_interval(double& lo, double& hi);
   /// One variable z ∈ [lo, hi], δ increasing in z: SLSQP, then the exact polish.
   void solve_line(double lo, double hi, Solution& out);
   /// Several variables (eq11 with a redundant or singular J); `warm`: from the previous answer.

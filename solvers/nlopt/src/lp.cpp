@@ -266,6 +266,35 @@ void NloptSolver::Impl::answer(const std::vector<double>& z, Solution& out) {
 
 void NloptSolver::Impl::solve_lp(const Problem& pb, Solution& out) {
   const int n = pb.kin->dof;
+  if (!build_program(pb, out)) return;
+  const int nx = dp.variables();
+  if (nx > 1 && !eliminate_equality(out)) return;  // eq11
+  if (nx == 1) {                                    // eq14, eq12: z = δ
+    x_p.setZero(1);
+    N.setOnes(1, 1);
+  }
+  reduce_rows();
+  c = N.row(0).transpose();
+  if (nx == 1) return solve_line(0.0, 1.0, out);
+  if (!add_box_rows(out)) return;
+
+  if (model.nz == 1 && std::abs(c[0]) > kZeroRowCoefficient) {
+    double lo = 0.0, hi = 0.0;
+    if (!box_interval(lo, hi)) {
+      stop(out, n, Status::Infeasible, "the task cannot be met within the joint speed limits for any delta in [0, 1]");
+      return;
+    }
+    return solve_line(lo, hi, out);
+  }
+  // A warm start sits on the previous optimum, often a degenerate vertex of the cuts made
+  // there, where SLSQP can stall: a Failed stop from it is retried from the cold start.
+  solve_general(out, true);
+  if (out.status == Status::Failed && stats.warm_started) solve_general(out, false);
+}
+
+// The dense program of pb (prepared again when it is larger than prepared). false after a stop.
+bool NloptSolver::Impl::build_program(const Problem& pb, Solution& out) {
+  const int n = pb.kin->dof;
   Status built = dp.build(pb);
   if (built == Status::InvalidInput) {  // larger than prepared: prepare again (this backend may allocate)
     prepare(n, std::max(pb.rows->size(), capacity), pb.kin->point_count());
@@ -273,44 +302,49 @@ void NloptSolver::Impl::solve_lp(const Problem& pb, Solution& out) {
   }
   if (built == Status::Singular) {
     stop(out, n, Status::Singular, "J is not square or is singular (smallest singular value below 1e-6)");
-    return;
+    return false;
   }
   if (built != Status::Optimal) {
     stop(out, n, Status::Failed, "the dense program could not be built");
-    return;
+    return false;
   }
-  const int nx = dp.variables();
-  const int point_count = dp.points();
   bool finite = dp.A().allFinite() && dp.b().allFinite() && dp.A_eq().allFinite() && dp.b_eq().allFinite();
-  for (int k = 0; k < point_count; ++k) finite = finite && dp.P(k).allFinite() && dp.p(k).allFinite();
+  for (int k = 0; k < dp.points(); ++k) finite = finite && dp.P(k).allFinite() && dp.p(k).allFinite();
   if (!finite) {
     stop(out, n, Status::Failed, "non-finite row coefficients");
-    return;
+    return false;
   }
+  return true;
+}
 
-  // x = x_p + N z.
-  if (nx == 1) {  // eq14, eq12: z = δ
-    x_p.setZero(1);
-    N.setOnes(1, 1);
-  } else {  // eq11: the task equality through its null space
-    aeq = dp.A_eq();
-    equality.compute(aeq);  // the one rank rule (null_space.hpp)
-    const int rank = equality.rank();
-    const auto& sigma = equality.singularValues();
-    x_p.setZero(nx);  // A_eq⁺ b_eq over the kept singular values
-    for (int i = 0; i < rank; ++i)
-      x_p += (equality.matrixU().col(i).dot(dp.b_eq()) / sigma[i]) * equality.matrixV().col(i);
-    if ((dp.A_eq() * x_p - dp.b_eq()).norm() > kEqualityInfeasible * (1.0 + dp.b_eq().norm())) {
-      stop(out, n, Status::Infeasible, "the task equality J qdot = delta x' + K eps has no solution");
-      return;
-    }
-    N = equality.null_basis();
+// eq11: x = x_p + N z with x_p = A_eq⁺ b_eq and N the null basis of A_eq (null_space.hpp), so
+// that the task equality holds for every z. false (Infeasible) when x_p misses it.
+bool NloptSolver::Impl::eliminate_equality(Solution& out) {
+  const int nx = dp.variables();
+  aeq = dp.A_eq();
+  equality.compute(aeq);  // the one rank rule
+  const int rank = equality.rank();
+  const auto& sigma = equality.singularValues();
+  x_p.setZero(nx);  // A_eq⁺ b_eq over the kept singular values
+  for (int i = 0; i < rank; ++i)
+    x_p += (equality.matrixU().col(i).dot(dp.b_eq()) / sigma[i]) * equality.matrixV().col(i);
+  if ((dp.A_eq() * x_p - dp.b_eq()).norm() > kEqualityInfeasible * (1.0 + dp.b_eq().norm())) {
+    stop(out, dp.dof(), Status::Infeasible, "the task equality J qdot = delta x' + K eps has no solution");
+    return false;
   }
+  N = equality.null_basis();
+  return true;
+}
+
+// The safety rows in z (the comment at the top of impl.hpp), with the norm terms that are
+// constant or linear folded into the row.
+void NloptSolver::Impl::reduce_rows() {
+  const int nx = dp.variables();
   const int nz = static_cast<int>(N.cols());
   model.nz = nz;
   model.rows = dp.rows();
   model.box = 0;
-  for (int k = 0; k < point_count; ++k) {
+  for (int k = 0; k < dp.points(); ++k) {
     model.P.block(3 * k, 0, 3, nz) = dp.P(k) * N;
     model.p.segment<3>(3 * k) = dp.P(k) * x_p + dp.p(k);
   }
@@ -331,7 +365,7 @@ void NloptSolver::Impl::solve_lp(const Problem& pb, Solution& out) {
       }
     }
     if (nx == 1) {
-      // The one-variable rule of SPEC §2 (as OneVariableLp and convex_row_interval): a norm
+      // The one-variable rule (conventions.md; as OneVariableLp and convex_row_interval): a norm
       // term below kZeroRowCoefficient in both parts is its constant, and |a_k| ≤
       // kZeroRowCoefficient counts as 0 (b_k ≥ 0: no constraint; b_k < 0: infeasible).
       if (model.w[k] > 0.0) {
@@ -345,11 +379,12 @@ void NloptSolver::Impl::solve_lp(const Problem& pb, Solution& out) {
       if (model.w[k] == 0.0 && std::abs(model.A(k, 0)) <= kZeroRowCoefficient) model.A(k, 0) = 0.0;
     }
   }
-  c = N.row(0).transpose();
+}
 
-  if (nx == 1) return solve_line(0.0, 1.0, out);
-
-  // eq11: the bounds lo ≤ x_p + N z ≤ hi (δ ∈ [0, 1], |q̇_j| ≤ q̇_max) as box rows in z.
+// eq11: the bounds lo ≤ x_p + N z ≤ hi (δ ∈ [0, 1], |q̇_j| ≤ q̇_max) as box rows in z. false
+// (Infeasible) when the task fixes a variable outside its bounds.
+bool NloptSolver::Impl::add_box_rows(Solution& out) {
+  const int n = dp.dof(), nx = dp.variables(), nz = model.nz;
   for (int j = 0; j < nx; ++j) {
     const double lo = dp.lower()[j], hi = dp.upper()[j];
     if (N.row(j).norm() <= 1e-14) {  // x_j is fixed by the task
@@ -357,7 +392,7 @@ void NloptSolver::Impl::solve_lp(const Problem& pb, Solution& out) {
       if (x_p[j] < lo - slack || x_p[j] > hi + slack) {
         stop(out, n, Status::Infeasible,
              j == 0 ? "the task fixes delta outside [0, 1]" : "the task fixes a joint speed beyond its limit");
-        return;
+        return false;
       }
       continue;
     }
@@ -369,36 +404,31 @@ void NloptSolver::Impl::solve_lp(const Problem& pb, Solution& out) {
       model.b[k] = bound - sign * x_p[j];
     }
   }
+  return true;
+}
 
-  if (nz == 1 && std::abs(c[0]) > kZeroRowCoefficient) {
-    // One variable (a square, non-singular J): the box rows are an interval of z, and the
-    // axis is turned so that δ grows with z.
-    if (c[0] < 0.0) {
-      N = -N;
-      c = -c;
-      model.P.col(0) *= -1.0;
-      model.A.col(0) *= -1.0;
-    }
-    double lo = -HUGE_VAL, hi = HUGE_VAL;
-    for (int k = model.rows; k < model.rows + model.box; ++k) {
-      const double a = model.A(k, 0), r = model.b[k] / a;
-      if (a > 0.0) hi = std::min(hi, r);
-      if (a < 0.0) lo = std::max(lo, r);
-    }
-    model.box = 0;
-    if (lo > hi) {
-      if (lo - hi > kBoxSlack * (1.0 + std::abs(lo) + std::abs(hi))) {
-        stop(out, n, Status::Infeasible, "the task cannot be met within the joint speed limits for any delta in [0, 1]");
-        return;
-      }
-      hi = lo;
-    }
-    return solve_line(lo, hi, out);
+// One variable (a square, non-singular J): the box rows are an interval [lo, hi] of z, and the
+// axis is turned so that δ grows with z. false when the interval is empty beyond kBoxSlack.
+bool NloptSolver::Impl::box_interval(double& lo, double& hi) {
+  if (c[0] < 0.0) {
+    N = -N;
+    c = -c;
+    model.P.col(0) *= -1.0;
+    model.A.col(0) *= -1.0;
   }
-  // A warm start sits on the previous optimum, often a degenerate vertex of the cuts made
-  // there, where SLSQP can stall: a Failed stop from it is retried from the cold start.
-  solve_general(out, true);
-  if (out.status == Status::Failed && stats.warm_started) solve_general(out, false);
+  lo = -HUGE_VAL;
+  hi = HUGE_VAL;
+  for (int k = model.rows; k < model.rows + model.box; ++k) {
+    const double a = model.A(k, 0), r = model.b[k] / a;
+    if (a > 0.0) hi = std::min(hi, r);
+    if (a < 0.0) lo = std::max(lo, r);
+  }
+  model.box = 0;
+  if (lo > hi) {
+    if (lo - hi > kBoxSlack * (1.0 + std::abs(lo) + std::abs(hi))) return false;
+    hi = lo;
+  }
+  return true;
 }
 
 // --- one variable: z ∈ [lo, hi], δ increasing in z ------------------------------------------
