@@ -233,6 +233,10 @@ struct NloptSolver::Impl {
   bool box_interval(double& lo, double& hi);
   /// One variable z ∈ [lo, hi], δ increasing in z: SLSQP, then the exact polish.
   void solve_line(double lo, double hi, Solution& out);
+  // The steps of solve_line (lp.cpp).
+  bool line_feasible_point(double lo, double hi, double& zf, double& level, Solution& out);
+  bool line_infeasible(double m, double lo, double hi) const;
+  double line_polish(double lo, double hi, double zf, double ds, double level) const;
   /// Several variables (eq11 with a redundant or singular J); `warm`: from the previous answer.
   void solve_general(Solution& out, bool warm);
   // The steps of solve_general (lp.cpp).

@@ -438,82 +438,15 @@ void NloptSolver::Impl::solve_line(double lo, double hi, Solution& out) {
   const double length = std::max(hi - lo, 0.0);
   const auto g = [&](double z) { return model.worst(&z); };
 
-  // 1. A feasible point: the previous answer (warm), the lower end (δ smallest: δ = 0 for
-  //    eq14/eq12; checked, not assumed), or phase 1.
-  stats.warm_started = warm_start_z(z0);
-  const double warm = stats.warm_started ? std::clamp(z0[0], lo, hi) : lo;
+  // 1. A feasible point zf.
   double zf = kNaN;
   double level = 0.0;  // the polish keeps every row ≤ level (0 unless phase 1 found ~one point)
-  if (g(warm) <= 0.0) {
-    zf = warm;
-  } else if (g(lo) <= 0.0) {
-    zf = lo;
-  } else {
-    // Phase 1, min t s.t. g_k(z) ≤ t, from several starts. Infeasible only with a
-    // certificate, never on SLSQP's word alone: every row is convex in z, so a row within τ
-    // of G(m) = max_k g_k(m) with a subgradient ≥ −τ / length bounds G(z) ≥ G(m) − 2τ for
-    // z > m, and one with a subgradient ≤ τ / length does so for z < m; with τ = (G(m) −
-    // kInfeasibleMargin) / 3 both together prove min G > kInfeasibleMargin.
-    stats.phase1 = true;
-    const auto certified = [&](double m) {
-      const double Gm = g(m);
-      if (!(Gm > kInfeasibleMargin)) return false;
-      const double tau = (Gm - kInfeasibleMargin) / 3.0;
-      const double slope = length > 0.0 ? tau / length : HUGE_VAL;
-      bool right = m >= hi, left = m <= lo;
-      for (int k = 0; k < model.rows && !(right && left); ++k) {
-        if (!(model.excess(k, &m) >= Gm - tau)) continue;
-        double s_lo = model.A(k, 0), s_hi = s_lo;  // the row's subgradients at m
-        if (model.w[k] > 0.0) {
-          const auto P = model.P.block(3 * model.pt[k], 0, 3, 1);
-          const Vector3 v = P * m + model.p.segment<3>(3 * model.pt[k]);
-          const double speed = v.norm();
-          if (speed > 0.0) {
-            s_lo = s_hi = s_lo + model.w[k] * P.col(0).dot(v) / speed;
-          } else {
-            s_lo -= model.w[k] * P.norm();
-            s_hi += model.w[k] * P.norm();
-          }
-        }
-        right = right || s_hi >= -slope;
-        left = left || s_lo <= slope;
-      }
-      return right && left;
-    };
-    load(*line_p1, true, true, false, lo, hi);
-    bool infeasible = false, ran = false;
-    for (double start : {warm, lo, hi, 0.5 * (lo + hi)}) {
-      y.assign({start, std::max(g(start), -kPhase1Floor)});
-      const RunResult p = run(*line_p1, y, stats);
-      if (!p.usable || p.limit) continue;
-      ran = true;
-      double m = std::clamp(y[0], lo, hi);
-      if (g(m) <= kAcceptExcess) {  // feasible, or a feasible set of (almost) one point
-        zf = m;
-        level = std::max(0.0, g(m));
-        break;
-      }
-      if (m < lo + kSnapToBound * (1.0 + length)) m = lo;  // SLSQP leaves 1e-16 for a bound it reached
-      if (m > hi - kSnapToBound * (1.0 + length)) m = hi;
-      if (certified(m)) {
-        infeasible = true;
-        break;
-      }
-    }
-    if (!std::isfinite(zf)) {
-      if (infeasible) {
-        stop(out, n, Status::Infeasible, "no delta in [0, 1] satisfies the rows (phase 1, certified)");
-      } else {
-        stop(out, n, Status::Failed, ran ? "phase 1 could not decide feasibility" : "NLopt SLSQP failed in phase 1");
-      }
-      return;
-    }
-  }
+  if (!line_feasible_point(lo, hi, zf, level, out)) return;
 
   // 2. SLSQP from the feasible point — unless the interval {G ≤ level} ends within the polish's
   //    first bracket of it (δ = 0 at a contact, say): the bisection of step 3 then finds the
   //    end on its own, where SLSQP, on a set of (almost) one point, can wander to its
-  //    evaluation limit (crossval square case 630 at PATHSAFE_TEST_SEED=7).
+  //    evaluation limit (docs/solvers.md, nlopt).
   const double near_end = std::min(hi, zf + kPolishBracket * length);
   if (!(g(near_end) <= level)) {
     zp.assign(1, bisect(g, zf, near_end, level));
@@ -528,26 +461,108 @@ void NloptSolver::Impl::solve_line(double lo, double hi, Solution& out) {
     return;
   }
   const double ds = r.usable ? std::clamp(zs[0], lo, hi) : zf;
-
-  // 3. Polish: every row is convex in z, so {G ≤ level} is an interval containing zf, and
-  //    the answer is its upper end, found on the exact rows by bisection from SLSQP's bracket.
-  double z = hi;
-  if (!(g(hi) <= level)) {
-    double a = zf, b = hi;
-    const double bracket = kPolishBracket * length;
-    if (ds > zf && !(g(ds) <= level)) {  // SLSQP overshot: the end is in [zf, ds)
-      b = ds;
-      const double t = ds - bracket;
-      if (t > a && g(t) <= level) a = t;
-    } else {  // SLSQP's answer is feasible: the end is at or above it
-      a = std::max(zf, ds);
-      const double t = std::min(hi, a + bracket);
-      if (g(t) <= level) a = t; else b = t;
-    }
-    z = a < b ? bisect(g, a, b, level) : a;
-  }
-  zp.assign(1, z);
+  zp.assign(1, line_polish(lo, hi, zf, ds, level));
   answer(zp, out);
+}
+
+// 1. of solve_line: the previous answer (warm), the lower end (δ smallest: δ = 0 for
+//    eq14/eq12; checked, not assumed), or phase 1. false after a stop.
+bool NloptSolver::Impl::line_feasible_point(double lo, double hi, double& zf, double& level, Solution& out) {
+  const int n = dp.dof();
+  const double length = std::max(hi - lo, 0.0);
+  const auto g = [&](double z) { return model.worst(&z); };
+  stats.warm_started = warm_start_z(z0);
+  const double warm = stats.warm_started ? std::clamp(z0[0], lo, hi) : lo;
+  if (g(warm) <= 0.0) {
+    zf = warm;
+    return true;
+  }
+  if (g(lo) <= 0.0) {
+    zf = lo;
+    return true;
+  }
+  // Phase 1, min t s.t. g_k(z) ≤ t, from several starts. Infeasible only with a certificate
+  // (line_infeasible), never on SLSQP's word alone.
+  stats.phase1 = true;
+  load(*line_p1, true, true, false, lo, hi);
+  bool infeasible = false, ran = false;
+  for (double start : {warm, lo, hi, 0.5 * (lo + hi)}) {
+    y.assign({start, std::max(g(start), -kPhase1Floor)});
+    const RunResult p = run(*line_p1, y, stats);
+    if (!p.usable || p.limit) continue;
+    ran = true;
+    double m = std::clamp(y[0], lo, hi);
+    if (g(m) <= kAcceptExcess) {  // feasible, or a feasible set of (almost) one point
+      zf = m;
+      level = std::max(0.0, g(m));
+      break;
+    }
+    if (m < lo + kSnapToBound * (1.0 + length)) m = lo;  // SLSQP leaves 1e-16 for a bound it reached
+    if (m > hi - kSnapToBound * (1.0 + length)) m = hi;
+    if (line_infeasible(m, lo, hi)) {
+      infeasible = true;
+      break;
+    }
+  }
+  if (std::isfinite(zf)) return true;
+  if (infeasible) {
+    stop(out, n, Status::Infeasible, "no delta in [0, 1] satisfies the rows (phase 1, certified)");
+  } else {
+    stop(out, n, Status::Failed, ran ? "phase 1 could not decide feasibility" : "NLopt SLSQP failed in phase 1");
+  }
+  return false;
+}
+
+// Whether phase 1's point m proves the line infeasible. Every row is convex in z, so a row
+// within τ of G(m) = max_k g_k(m) with a subgradient ≥ −τ / length bounds G(z) ≥ G(m) − 2τ for
+// z > m, and one with a subgradient ≤ τ / length does so for z < m; with τ = (G(m) −
+// kInfeasibleMargin) / 3 both together prove min G > kInfeasibleMargin.
+bool NloptSolver::Impl::line_infeasible(double m, double lo, double hi) const {
+  const double length = std::max(hi - lo, 0.0);
+  const double Gm = model.worst(&m);
+  if (!(Gm > kInfeasibleMargin)) return false;
+  const double tau = (Gm - kInfeasibleMargin) / 3.0;
+  const double slope = length > 0.0 ? tau / length : HUGE_VAL;
+  bool right = m >= hi, left = m <= lo;
+  for (int k = 0; k < model.rows && !(right && left); ++k) {
+    if (!(model.excess(k, &m) >= Gm - tau)) continue;
+    double s_lo = model.A(k, 0), s_hi = s_lo;  // the row's subgradients at m
+    if (model.w[k] > 0.0) {
+      const auto P = model.P.block(3 * model.pt[k], 0, 3, 1);
+      const Vector3 v = P * m + model.p.segment<3>(3 * model.pt[k]);
+      const double speed = v.norm();
+      if (speed > 0.0) {
+        s_lo = s_hi = s_lo + model.w[k] * P.col(0).dot(v) / speed;
+      } else {
+        s_lo -= model.w[k] * P.norm();
+        s_hi += model.w[k] * P.norm();
+      }
+    }
+    right = right || s_hi >= -slope;
+    left = left || s_lo <= slope;
+  }
+  return right && left;
+}
+
+// 3. of solve_line, the polish: every row is convex in z, so {G ≤ level} is an interval
+//    containing zf, and the answer is its upper end, found on the exact rows by bisection
+//    from SLSQP's bracket (ds: SLSQP's answer).
+double NloptSolver::Impl::line_polish(double lo, double hi, double zf, double ds, double level) const {
+  const double length = std::max(hi - lo, 0.0);
+  const auto g = [&](double z) { return model.worst(&z); };
+  if (g(hi) <= level) return hi;
+  double a = zf, b = hi;
+  const double bracket = kPolishBracket * length;
+  if (ds > zf && !(g(ds) <= level)) {  // SLSQP overshot: the end is in [zf, ds)
+    b = ds;
+    const double t = ds - bracket;
+    if (t > a && g(t) <= level) a = t;
+  } else {  // SLSQP's answer is feasible: the end is at or above it
+    a = std::max(zf, ds);
+    const double t = std::min(hi, a + bracket);
+    if (g(t) <= level) a = t; else b = t;
+  }
+  return a < b ? bisect(g, a, b, level) : a;
 }
 
 // --- several variables: eq11 with a redundant or singular J -------------------------------
