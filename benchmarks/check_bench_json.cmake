@@ -1,5 +1,5 @@
 # Checks the shape of `pathsafe-bench --json` output (cmake -DJSON_FILE=… -P this file):
-# every field issue 5 names is present in every result, the order statistics are ordered,
+# every field docs/benchmarks.md names is present in every result, the order statistics are ordered,
 # closed-form and native were measured and allocated nothing per cycle, and the kernel
 # floors, sweeps and targets are there. Timing values are never compared with thresholds.
 cmake_minimum_required(VERSION 3.19)  # string(JSON)

@@ -1,4 +1,4 @@
-// pathsafe-microbench: Google Benchmark timings of the cycle's kernels (issue 5, item 3) on
+// pathsafe-microbench: Google Benchmark timings of the cycle's kernels on
 // consecutive case-study states (states.hpp): kinematics with Jacobians, segment distances,
 // row assembly, and the solves alone — closed form (eq. 15), the native LP (eq. 11) and GLPK's
 // warm-started simplex — each on problems built exactly as SafetyCycle builds them.

@@ -1,5 +1,5 @@
 // pathsafe-bench: µs per cycle for every formulation × solver on the case study's states,
-// the capsule and degree-of-freedom sweeps, and the targets of issue 5 (SPEC §6).
+// the capsule and degree-of-freedom sweeps, and the targets of docs/benchmarks.md.
 //
 //   pathsafe-bench [--quick] [--json FILE] [--data DIR] [--solvers a,b,…] [--no-sweeps] [--progress]
 //   pathsafe-bench [--quick] --scenario ROBOT:TASK:INDEX     (one state as a scenario file)
@@ -55,7 +55,7 @@ struct Options {
 };
 
 // --scenario irb140:pose:885 → the state as a scenario file (pathsafe eval reads it), so that a
-// disagreement the table shows becomes a regression input (STYLE §4).
+// disagreement the table shows becomes a regression input.
 int print_scenario(const std::string& spec, const StateSequence& irb140, const StateSequence& iiwa) {
   std::stringstream in(spec);
   std::string robot, task, index;
@@ -151,7 +151,7 @@ int run_benchmark(const Options& opt) {
   const std::vector<Formulation> all = {Formulation::Eq14, Formulation::Eq12, Formulation::Eq11, Formulation::Exact};
   measure_all(irb140, all, TaskKind::Pose, solvers, run.main_budget, run.results);
   measure_all(irb140, {Formulation::Eq11}, TaskKind::Position, solvers, run.main_budget, run.results);
-  // eq12 needs a square J: the 7-DOF arm gives `singular` by design (SPEC §2), not timed.
+  // eq12 needs a square J: the 7-DOF arm gives `singular` by design (conventions.md, Singular J), not timed.
   measure_all(iiwa, {Formulation::Eq14, Formulation::Eq11, Formulation::Exact}, TaskKind::Pose, solvers,
               run.main_budget, run.results);
   // eq. 11 under the exact criterion (exact_rows.hpp), native: the redundant tasks.
@@ -235,7 +235,7 @@ int run_benchmark(const Options& opt) {
 
 int main(int argc, char** argv) {
   using namespace pathsafe::bench;
-  CLI::App app{"pathsafe-bench: microseconds per safety cycle, sweeps and targets (SPEC §6)"};
+  CLI::App app{"pathsafe-bench: microseconds per safety cycle, sweeps and targets"};
   Options opt;
   app.add_flag("--quick", opt.quick, "a few seconds (CI): fewer cycles, a reduced sweep");
   app.add_option("--json", opt.json_file, "also write the results as JSON to FILE");

@@ -146,7 +146,7 @@ void print_sweeps(std::ostream& out, const std::vector<SweepSeries>& sweeps) {
 }
 
 void print_targets(std::ostream& out, const std::vector<Target>& targets) {
-  out << "\ntargets (issue 5, item 4; ratios of medians measured in this run)\n";
+  out << "\ntargets (docs/benchmarks.md; ratios of medians measured in this run)\n";
   for (const Target& t : targets) {
     const char* verdict = !t.pass ? "n/a " : *t.pass ? "PASS" : "MISS";
     out << "  " << verdict << "  " << t.name << ": " << fixed(t.measured, t.measured < 10 ? 2 : 1) << " "

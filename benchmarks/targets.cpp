@@ -94,7 +94,7 @@ std::vector<Target> evaluate_targets(const std::vector<CaseResult>& results, con
     out.push_back(t);
   }
 
-  for (const char* robot : {"irb140", "iiwa14"}) {  // SPEC §3: the certified exact law (native)
+  for (const char* robot : {"irb140", "iiwa14"}) {  // the certified exact law (native)
     const CaseResult* c = find(results, robot, TaskKind::Joint, Formulation::Exact, "native");
     for (bool p99 : {false, true}) {
       Target t;

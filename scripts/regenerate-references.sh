@@ -9,10 +9,10 @@
 #   SCENARIO     scenario files (default: every data/reference/scenarios/*.json)
 #
 # Per scenario, one `pathsafe eval … --json` per answer (run from the repository root):
-#   eq14, eq12, eq11 × {nearest, sound} by glpk-simplex (the reference LP solver, SPEC §3);
+#   eq14, eq12, eq11 × {nearest, sound} by glpk-simplex (the reference LP solver);
 #   exact × {nearest, sound} by native (GLPK cannot solve `exact`): the library's dense
 #   sampling of eq. (2) with golden-section refinement (solve_exact, 64 samples per link),
-#   SPEC §3's cross-check, deterministic and without an iteration limit (Ipopt's local
+#   the cross-check, deterministic and without an iteration limit (Ipopt's local
 #   solves hit theirs at the contact scenario);
 #   eq12, eq11 × sound by ipopt as well: GLPK takes the `sound` cone row through its ℓ1
 #   bound, so the backends that solve the cone row exactly are compared with this answer.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The main job: the case study of section IV (SPEC §5, issue 4) with the shipped defaults.
+# The main job: the case study of section IV (docs/case-study.md) with the shipped defaults.
 # Installs the dependencies (scripts/install-deps.sh, a no-op when they are there), builds the
 # `pathsafe` tool (scripts/build.sh), then runs every scaling law — nominal, zone, iso-ssm,
 # eq14-nearest, eq14-sound, eq12, eq11 — on the RAPID path of data/case_study/path.json with

@@ -123,7 +123,7 @@ void CertifiedExact::bound(const Kinematics& kin, const PointVelocities& v, cons
   const Vector3 r[2] = {r_a + p.s0 * dr, r_a + p.s1 * dr};
   const Vector3 vel[2] = {v_a + p.s0 * dv, v_a + p.s1 * dv};
   const Vector3 c[2] = {ob.c0 + p.u0 * e, ob.c0 + p.u1 * e};
-  // N ≥ f_s on the piece: the piece's clearance d, f_s = (d + ρ)² − ρ² (SPEC §2, `sound`).
+  // N ≥ f_s on the piece: the piece's clearance d, f_s = (d + ρ)² − ρ² (conventions.md, Capsule rules).
   const double dist = ob.is_point() ? closest_point_on_segment(r[0], r[1], c[0]).distance
                                     : closest_points_segments(r[0], r[1], c[0], c[1]).distance;
   const double d = std::max(dist - rho, 0.0);

@@ -10,7 +10,7 @@ namespace pathsafe {
 double ConstraintRow::lhs(const Vector3& v_a, const Vector3& v_b) const noexcept {
   if (!has_cone()) return linear(v_a, v_b);
   const double speed = cone_velocity(v_a, v_b).norm();
-  if (speed < kMinPointSpeed) return 0.0;  // SPEC §2: a link point this slow imposes nothing
+  if (speed < kMinPointSpeed) return 0.0;  // a link point this slow imposes nothing
   return linear(v_a, v_b) + cone_weight * speed;
 }
 
@@ -101,7 +101,7 @@ void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, const Obstacle
       if (g.clearance < rows.clearance.min_clearance) rows.clearance = Clearance{g.clearance, i, o};
       const double d = g.clearance > 0.0 ? g.clearance : 0.0;
       if (rule == CapsuleRule::Sound && !obstacle.is_point()) {
-        // f_s = min over link and axis of ‖c(u) − r_s‖² − ρ² = (d + ρ)² − ρ² (SPEC §2, rev. 2).
+        // f_s = min over link and axis of ‖c(u) − r_s‖² − ρ² = (d + ρ)² − ρ² (conventions.md, Capsule rules).
         push_sound_rows(i, o, t_b, r_a, r_b, obstacle, d * (d + 2.0 * obstacle.radius), rows);
       } else {
         push_paper_rows(i, o, t_b, r_a, r_b, g.r_obst, d * d, rows);

@@ -23,7 +23,7 @@ double bisect(const G& g, double feasible, double infeasible) noexcept {
 }
 
 RowInterval linear_interval(double alpha, double beta) noexcept {
-  // α δ ≤ −β, the one-variable rule of SPEC §2.
+  // α δ ≤ −β, the one-variable rule (conventions.md).
   RowInterval out;
   if (alpha > kZeroRowCoefficient) {
     out.upper = -beta / alpha;

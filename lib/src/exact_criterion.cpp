@@ -43,7 +43,7 @@ ExactMargin pair_margin(const Vector3& r_a, const Vector3& r_b, const Vector3& v
   return ExactMargin{best_mu, 0, -1, best_s};
 }
 
-// The pair's `sound` rows at these velocities (SPEC §2: sufficient for eq. 2 on the whole link
+// The pair's `sound` rows at these velocities (conventions.md, Capsule rules: sufficient for eq. 2 on the whole link
 // against the whole obstacle): t_b [(c_k − r_e)ᵀ v_e + ρ ‖v_e‖] ≤ d² + 2ρd at the four corners.
 bool sound_rows_hold(const Vector3& r_a, const Vector3& r_b, const Vector3& v_a, const Vector3& v_b, double t_b,
                      const Obstacle& ob) noexcept {

@@ -1,9 +1,9 @@
 // `pathsafe compare`: every formulation × solver pair of this build at one scenario's state
-// (issue 3, item 3): status, δ, the median cycle time, and agreement with the reference.
+// status, δ, the median cycle time, and agreement with the reference.
 //
-// Reference (SPEC §3): GLPK simplex for the LP formulations (eqs. 11, 12, 14), under the same
+// Reference: GLPK simplex for the LP formulations (eqs. 11, 12, 14), under the same
 // capsule rule; for `exact`, which GLPK cannot solve, native: the library's dense sampling of
-// eq. (2) with golden-section refinement (SPEC §3's cross-check; deterministic, no iteration
+// eq. (2) with golden-section refinement (the cross-check; deterministic, no iteration
 // limit, where Ipopt's local solves can stop at theirs). Agreement is the status match and
 // δ − δ_ref. Under `sound`, GLPK takes a capsule's cone row through its ℓ1 bound
 // (‖v‖₂ ≤ ‖v‖₁, sufficient but conservative), while Ipopt and NLopt (eq11, eq12) and the
@@ -90,8 +90,8 @@ std::string pad(std::string s, size_t width) {
 CLI::App* add_compare_command(CLI::App& app, CompareOptions& o) {
   CLI::App* cmd = app.add_subcommand(
       "compare", "Run every formulation x solver pair of this build at a scenario's state and compare with GLPK.");
-  cmd->add_option("SCENARIO", o.scenario, "scenario file (JSON, SPEC §4)")->required();
-  cmd->add_option("--capsule-rule", o.capsule_rule, "nearest | sound | both (SPEC §2)")->capture_default_str();
+  cmd->add_option("SCENARIO", o.scenario, "scenario file (JSON)")->required();
+  cmd->add_option("--capsule-rule", o.capsule_rule, "nearest | sound | both")->capture_default_str();
   cmd->add_flag("--json", o.json, "print one JSON object instead of a table");
   cmd->add_option("--repeat", o.repeat,
                   "timed cycles per pair (default: up to 100, stopping after 0.5 s of cycles, at least 5)");

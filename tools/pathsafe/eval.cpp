@@ -1,4 +1,4 @@
-// `pathsafe eval`: one cycle of one formulation × solver at a scenario's state (SPEC §4).
+// `pathsafe eval`: one cycle of one formulation × solver at a scenario's state (conventions.md, Files and results).
 
 #include <iostream>
 #include <optional>
@@ -26,11 +26,11 @@ constexpr int kWarmupCycles = 10;
 
 CLI::App* add_eval_command(CLI::App& app, EvalOptions& o) {
   CLI::App* cmd = app.add_subcommand("eval", "Evaluate one formulation × solver at a scenario's state (one cycle).");
-  cmd->add_option("SCENARIO", o.scenario, "scenario file (JSON, SPEC §4)")->required();
+  cmd->add_option("SCENARIO", o.scenario, "scenario file (JSON)")->required();
   cmd->add_option("--formulation", o.formulation, "eq11 | eq12 | eq14 | exact")->required();
   cmd->add_option("--solver", o.solver, "closed-form | glpk-simplex | glpk-interior | ipopt | nlopt | native")
       ->required();
-  cmd->add_option("--capsule-rule", o.capsule_rule, "nearest | sound (SPEC §2)")->capture_default_str();
+  cmd->add_option("--capsule-rule", o.capsule_rule, "nearest | sound")->capture_default_str();
   cmd->add_option("--exact-tol", o.exact_tolerance,
                   "certified exact (native): relative gap (upper - delta) / upper at which it stops, in (0, 1)")
       ->capture_default_str();

@@ -1,4 +1,4 @@
-// `pathsafe`: the command line of SPEC §4. Subcommand dispatch and the one place where
+// `pathsafe`: the command line (README, Command line). Subcommand dispatch and the one place where
 // errors become exit codes (common.hpp): nothing escapes main, every failure is one line
 // on stderr.
 

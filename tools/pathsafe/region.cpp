@@ -1,7 +1,7 @@
 // `pathsafe region`: the regions to be avoided around the robot (Fig. 3 of the paper) on a
 // grid, at one or more speed scales. A grid point p is `exact_unsafe` when a point obstacle
 // at p violates eq. (2) at some s of some link, i.e. p lies in the union of the balls
-//   B(s) = { x : ‖x − m(s)‖ < R(s) },  m = r_s + t_b v_s / 2,  R = t_b ‖v_s‖ / 2   (SPEC §2)
+//   B(s) = { x : ‖x − m(s)‖ < R(s) },  m = r_s + t_b v_s / 2,  R = t_b ‖v_s‖ / 2   (eq. 2; conventions.md)
 // with v = scale · J q̇_nom, and `rows_unsafe` when the paper's sufficient rows (eqs. 8–9)
 // flag it. The rows are sufficient, so exact_unsafe implies rows_unsafe.
 
@@ -169,7 +169,7 @@ File open_for_writing(const std::string& path, const char* option) {
 CLI::App* add_region_command(CLI::App& app, RegionOptions& o) {
   CLI::App* cmd = app.add_subcommand(
       "region", "Grid of points around the robot marked safe/unsafe for a point obstacle (Fig. 3 of the paper).");
-  cmd->add_option("SCENARIO", o.scenario, "scenario file (JSON, SPEC §4); its own obstacles are not used")->required();
+  cmd->add_option("SCENARIO", o.scenario, "scenario file (JSON); its own obstacles are not used")->required();
   cmd->add_option("--out", o.out, "grid CSV file (default: stdout)");
   cmd->add_option("--links", o.links, "chain-point CSV file (default with --out: FILE.links.csv beside it)");
   cmd->add_option("--step", o.step, "grid spacing [m]")->capture_default_str();

@@ -1,4 +1,4 @@
-// `pathsafe study`: reruns the measurements the README reports (issue 3, item 5) on seeded
+// `pathsafe study`: reruns the measurements the README reports on seeded
 // random states (study_states.hpp), every answer through the cycle (SafetyCycle: rows, solve,
 // fail-safe re-check).
 //
@@ -6,10 +6,10 @@
 //    with point obstacles only, and over states with capsules only under the `sound` rule
 //    (eq. 7 is sufficient for both, so the difference is ≥ 0); mean and worst. On the
 //    capsule states, how often and by how much eq14 under `nearest` exceeds δ_exact (the
-//    rule is not sufficient, SPEC §2). eq14 by closed-form (eq. 15), exact by native
+//    rule is not sufficient, conventions.md). eq14 by closed-form (eq. 15), exact by native
 //    (certified: never above the exact δ, within 1e-3 of it; its bound, gap and bound
 //    evaluations are reported; its time is the benchmarks' business). The capsule states also give eq14 under the
-//    first revision's `sound` rows (f = d², SPEC §2 revision 2), and the gaps relative to exact.
+//    first revision's `sound` rows (f = d² instead of d² + 2ρd), and the gaps relative to exact.
 // 2. Redundancy gain of eq. (11): the KUKA iiwa (7 DOF) with a pose task and the IRB 140
 //    with a position task, x' = J q̇_prog, K ε towards a desired pose near the current one;
 //    mean δ of eq11 (joint speed limits of the data sheets, `nearest` rule) against eq14
@@ -132,7 +132,7 @@ struct Conservatism {
 };
 
 /// eq. 14 under the first revision's `sound` rows: the same corner rows with f = d² instead of
-/// d² + 2ρd (SPEC §2), d recovered from the row as √(ρ² + f) − ρ, ρ = cone weight / t_b.
+/// d² + 2ρd (conventions.md), d recovered from the row as √(ρ² + f) − ρ, ρ = cone weight / t_b.
 double eq14_sound_rev1(const Robot& robot, Solver& solver, const CycleInput& in) {
   CycleOptions options;
   options.formulation = Formulation::Eq14;

@@ -220,8 +220,8 @@ Status Model::finish_x(int binding, double tolerance, double equality_tolerance,
     const double target = (dp.b_eq() - dp.A_eq().col(0) * x[0]).norm();
     return residual <= equality_tolerance * (1.0 + target);
   };
-  // The simplex's basis solve is refined the same way when it misses the equality (seen once in
-  // 20000 instances: 6.5e-9 relative at ‖q̇‖ = 0.2 rad/s, an ill-conditioned basis).
+  // The simplex's basis solve is refined the same way when it misses the equality (an
+  // ill-conditioned basis can; docs/solvers.md, "GLPK's restarts").
   if (dp.equalities() > 0 && (project || !equality_holds())) {
     // Interior point: J q̇ − (δ x' + K ε) is only ~1e-8 relative; the least-norm correction
     // of q̇ (J's complete orthogonal decomposition, so a rank-deficient J is fine) removes it.
@@ -303,10 +303,9 @@ bool basis_trouble(int ret) noexcept {
 }
 
 // glp_simplex with `parm`; if that stalls (iteration limit or basis trouble), once more with
-// `fallback` from the standard basis on the scaled problem. Seen once in 20000 instances: a
-// chain at a degenerate contact, rows like 9.8e-8 δ ≤ 3.3e-33 beside rows of size 0.1, where
-// both simplex methods cycle even on the one-variable eq12; GLPK's row and column scaling
-// equilibrates them and the primal simplex ends in one iteration. Only on this path, so every
+// `fallback` from the standard basis on the scaled problem: at a degenerate contact, rows of
+// size 1e-7 beside rows of size 0.1 can make both simplex methods cycle, and GLPK's row and
+// column scaling equilibrates them (docs/solvers.md, "GLPK's restarts"). Only on this path, so every
 // other answer and its time are those of the unscaled problem; the scale factors are reset at
 // once (the solution is kept in the problem's own units).
 int simplex_or_scaled(glp_prob* lp, const glp_smcp& parm, const glp_smcp& fallback, GlpkStats& stats) noexcept {
@@ -348,9 +347,9 @@ void run_simplex(Model& model, const glp_smcp& parm, double tolerance, int n, So
   }
   if (basis_trouble(ret) || ret == GLP_EITLIM) {
     // Our LPs have at most a few hundred rows and 1 + n (+ 3 per point) columns: a simplex
-    // that reaches the iteration limit is stalling on degeneracy (seen once in eq11 `sound`
-    // with the tight tol_bnd), not working. Restart on another path: the standard basis
-    // (B = I, never singular) and the dual simplex, which converged there in 29 iterations.
+    // that reaches the iteration limit is stalling on degeneracy (eq11 `sound` with the tight
+    // tol_bnd can), not working. Restart on another path: the standard basis (B = I, never
+    // singular) and the dual simplex.
     glp_std_basis(lp);
     stats.warm_start = false;
     ++stats.restarts;
@@ -361,8 +360,8 @@ void run_simplex(Model& model, const glp_smcp& parm, double tolerance, int n, So
   int status = ret == 0 ? glp_get_status(lp) : GLP_UNDEF;
   if (ret == 0 && (status == GLP_NOFEAS || glp_get_prim_stat(lp) == GLP_NOFEAS)) {
     // Confirm an infeasibility verdict: with tol_bnd = 1e-11 phase 1 can stop on rounding-level
-    // infeasibilities of a degenerate feasible LP (seen once: an eq11 position task, where
-    // δ = 0, q̇ = 0 is feasible). Re-solve with tol_bnd = 1e-9; an optimum found there still
+    // infeasibilities of a degenerate feasible LP (an eq11 position task where δ = 0, q̇ = 0 is
+    // feasible, say). Re-solve with tol_bnd = 1e-9; an optimum found there still
     // has to pass the re-check against `tolerance` in finish().
     glp_std_basis(lp);
     ++stats.restarts;
@@ -371,7 +370,7 @@ void run_simplex(Model& model, const glp_smcp& parm, double tolerance, int n, So
     ret = simplex_or_scaled(lp, relaxed, parm, stats);
     status = ret == 0 ? glp_get_status(lp) : GLP_UNDEF;
     if (ret == 0 && (status == GLP_NOFEAS || glp_get_prim_stat(lp) == GLP_NOFEAS)) {
-      // Still "infeasible" (seen once more, on a feasible eq11 position task): the verdict is
+      // Still "infeasible" (which a feasible eq11 position task can also give): the verdict is
       // a stop, so it is settled by GLPK's exact rational simplex, exact for the given data.
       ++stats.restarts;
       ret = glp_exact(lp, &parm);
