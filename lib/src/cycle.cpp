@@ -40,6 +40,54 @@ bool input_is_finite(const CycleInput& in, bool task_based) noexcept {
   return true;
 }
 
+bool sizes_match(const CycleInput& in, int n, bool task_based, int max_obstacles) noexcept {
+  return in.q.size() == n && (task_based || in.qdot_nom.size() == n) && in.obstacle_count >= 0 &&
+         in.obstacle_count <= max_obstacles && (in.obstacle_count == 0 || in.obstacles != nullptr) &&
+         (!task_based || in.task != nullptr);
+}
+
+/// The problem's model and obstacles; the formulation's own inputs are added by the caller.
+Problem base_problem(const CycleOptions& options, const Robot& robot, const Kinematics& kin, const BrakingTimes& tb,
+                     const ConstraintSet& rows, const CycleInput& in) noexcept {
+  Problem problem;
+  problem.formulation = options.formulation;
+  problem.capsule_rule = options.capsule_rule;
+  problem.robot = &robot;
+  problem.kin = &kin;
+  problem.braking_times = &tb;
+  problem.rows = &rows;
+  problem.obstacles = in.obstacles;
+  problem.obstacle_count = in.obstacle_count;
+  problem.exact = options.exact;
+  return problem;
+}
+
+/// A stop until a backend says otherwise.
+void reset(Solution& sol, int n) noexcept {
+  sol.status = Status::Failed;
+  sol.delta = 0.0;
+  sol.binding_row = -1;
+  sol.reason = "";
+  sol.certificate = Certificate{};
+  sol.qdot.setZero(n);
+}
+
+/// Finite, δ within kCycleDeltaSlack of [0, 1], q̇ of the robot's size.
+bool well_formed(const Solution& sol, int n) noexcept {
+  return std::isfinite(sol.delta) && !(sol.delta < -kCycleDeltaSlack) && !(sol.delta > 1.0 + kCycleDeltaSlack) &&
+         sol.qdot.size() == n && sol.qdot.allFinite();
+}
+
+bool task_equality_holds(const TaskJacobian& J, const TaskVector& xdot, const TaskVector& feedback,
+                         const Solution& sol) noexcept {
+  const TaskVector target = sol.delta * xdot + feedback;
+  return (J * sol.qdot - target).norm() <= kCycleEqualityTolerance * (1.0 + target.norm());
+}
+
+bool nominal_equality_holds(const JointVector& qdot_nom, const Solution& sol) noexcept {
+  return (sol.qdot - sol.delta * qdot_nom).norm() <= kCycleEqualityTolerance * (1.0 + qdot_nom.norm());
+}
+
 }  // namespace
 
 void validate(const Robot& robot) {
@@ -133,17 +181,11 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
   };
   const int n = robot_.dof();
   const bool task_based = needs_task(options_.formulation);
-  if (in.q.size() != n || (!task_based && in.qdot_nom.size() != n) || in.obstacle_count < 0 ||
-      in.obstacle_count > options_.max_obstacles || (in.obstacle_count > 0 && in.obstacles == nullptr) ||
-      (task_based && in.task == nullptr)) {
-    stop(out, Status::InvalidInput, "input sizes do not match the model");
-    out.min_clearance = std::numeric_limits<double>::infinity();
-    finish();
-    return;
-  }
-
-  if (!input_is_finite(in, task_based)) {
-    stop(out, Status::InvalidInput, "non-finite joint state, obstacle or task value");
+  const char* invalid = !sizes_match(in, n, task_based, options_.max_obstacles) ? "input sizes do not match the model"
+                        : !input_is_finite(in, task_based) ? "non-finite joint state, obstacle or task value"
+                                                           : nullptr;
+  if (invalid != nullptr) {
+    stop(out, Status::InvalidInput, invalid);
     out.min_clearance = std::numeric_limits<double>::infinity();
     finish();
     return;
@@ -158,16 +200,7 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
     return;
   }
 
-  Problem problem;
-  problem.formulation = options_.formulation;
-  problem.capsule_rule = options_.capsule_rule;
-  problem.robot = &robot_;
-  problem.kin = &kin_;
-  problem.braking_times = &braking_times_;
-  problem.rows = &rows_;
-  problem.obstacles = in.obstacles;
-  problem.obstacle_count = in.obstacle_count;
-  problem.exact = options_.exact;
+  Problem problem = base_problem(options_, robot_, kin_, braking_times_, rows_, in);
   if (task_based) {
     const Task& task = *in.task;
     task_jacobian(kin_, task.position_only(), J_);
@@ -182,12 +215,7 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
     problem.v_nom = &v_nom_;
   }
 
-  solution_.status = Status::Failed;
-  solution_.delta = 0.0;
-  solution_.binding_row = -1;
-  solution_.reason = "";
-  solution_.certificate = Certificate{};
-  solution_.qdot.setZero(n);
+  reset(solution_, n);
   if (refinement_) {
     refinement_->solve(problem, *solver_, options_.exact, rows_, solution_);  // rows_: the pieces' rows
   } else {
@@ -195,24 +223,17 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
   }
   out.certificate = solution_.certificate;
 
+  // The re-check (tolerances.hpp, kCycle*): anything outside it is a stop, never a δ.
   if (solution_.status != Status::Optimal) {
     stop(out, solution_.status, *solution_.reason ? solution_.reason : "solver returned no solution");
     out.binding_row = solution_.binding_row;
-  } else if (!std::isfinite(solution_.delta) || solution_.delta < -kCycleDeltaSlack ||
-             solution_.delta > 1.0 + kCycleDeltaSlack || solution_.qdot.size() != n || !solution_.qdot.allFinite()) {
+  } else if (!well_formed(solution_, n)) {
     stop(out, Status::Failed, "solver answer is not finite or δ is outside [0, 1]");
   } else {
-    const double violation = check_answer(problem, solution_);
-    out.max_row_violation = violation;
-    bool equality_ok = true;
-    if (task_based) {
-      const TaskVector target = solution_.delta * xdot_ + feedback_;
-      equality_ok = (J_ * solution_.qdot - target).norm() <= kCycleEqualityTolerance * (1.0 + target.norm());
-    } else {
-      equality_ok = (solution_.qdot - solution_.delta * in.qdot_nom).norm() <=
-                    kCycleEqualityTolerance * (1.0 + in.qdot_nom.norm());
-    }
-    if (!(violation <= solver_->tolerance())) {
+    out.max_row_violation = check_answer(problem, solution_);
+    const bool equality_ok = task_based ? task_equality_holds(J_, xdot_, feedback_, solution_)
+                                        : nominal_equality_holds(in.qdot_nom, solution_);
+    if (!(out.max_row_violation <= solver_->tolerance())) {
       stop(out, Status::Failed, "solver answer violates the safety rows beyond its tolerance");
     } else if (!equality_ok) {
       stop(out, Status::Failed, "solver answer violates the task equality");

@@ -58,7 +58,8 @@ constexpr double kActiveSlack = 1e-6;
 constexpr double kPolishRowSlack = 1e-13;
 constexpr int kNewtonSteps = 30;
 
-// Relative tolerance on the eq11 task equality (the cycle allows 1e-7).
+// Relative tolerance on the eq11 task equality: a tenth of kCycleEqualityTolerance, so that an
+// answer passes the cycle's check.
 constexpr double kEqualityTolerance = 1e-8;
 
 // exact: starting grid, relevance and checks.
@@ -66,8 +67,8 @@ constexpr int kGridS = 16;   // values of s: 0, 1/15, …, 1
 constexpr int kGridU = 8;    // values of u: 0, 1/7, …, 1 (capsules with an axis)
 constexpr int kMaxStarts = 3;           // Ipopt starts per pair: the best local minima of the grid
 constexpr double kRelevantPhi = 2.0;    // a grid minimum above this cannot plausibly bind δ ≤ 1
-constexpr int kCheckSamples = 64;       // as the cycle's re-check
-constexpr double kExactMarginAccept = 1e-9;  // [m] the cycle accepts 1e-7
+constexpr int kCheckSamples = kCycleExactSamples;  // as the cycle's re-check
+constexpr double kExactMarginAccept = 1e-9;  // [m], inside kCycleExactMargin
 constexpr int kCheckRounds = 3;
 constexpr double kBoundSnap = 1e-6;     // Ipopt's s or u this close to a bound is also tried on it
 constexpr double kNegligibleDelta = 1e-10;  // a pair's δ known to within this needs no converged solve

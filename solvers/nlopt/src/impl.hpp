@@ -79,7 +79,7 @@ inline constexpr double kLdpResidual = 1e-12;
 inline constexpr double kLdpMargins[] = {1e-6, 1e-9, 0.0};
 /// Several variables, when some joint has no speed limit (z unbounded): Infeasible is proved
 /// for every ‖z‖ = ‖x − x_p‖ up to this [rad/s]: joint speeds of 1e6 rad/s are no answer
-/// (their rows cannot even be evaluated to the 1e-9 m² tolerance, see
+/// (their rows cannot even be evaluated to kRowCheckTolerance, see
 /// DenseProgram::verifiable()).
 inline constexpr double kUnlimitedReach = 1e6;
 /// Several variables: rounds of cuts; still violated after them → pull back or Failed.
