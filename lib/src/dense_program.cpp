@@ -53,7 +53,16 @@ Status DenseProgram::build(const Problem& pb) noexcept {
   nx_ = pb.formulation == Formulation::Eq11 ? 1 + n_ : 1;
   if (rows.size() > A_.rows() || 3 * (points_ + rows.size()) > P_.rows() || nx_ > A_.cols()) return Status::InvalidInput;
 
-  // q̇ = Q x + q0 and, per chain point, P_k = J_{P_k} Q, p_k = J_{P_k} q0.
+  if (velocity_map(pb) != Status::Optimal) return Status::Singular;
+  set_bounds(pb);
+  add_rows(rows);
+  return Status::Optimal;
+}
+
+// q̇ = Q x + q0 and, per chain point, P_k = J_{P_k} Q, p_k = J_{P_k} q0; eq11's A_eq, b_eq.
+// Singular for eq12 with a singular or non-square J.
+Status DenseProgram::velocity_map(const Problem& pb) noexcept {
+  const Kinematics& kin = *pb.kin;
   auto Q = Q_.topLeftCorner(n_, nx_);
   auto q0 = q0_.head(n_);
   switch (pb.formulation) {
@@ -101,8 +110,11 @@ Status DenseProgram::build(const Problem& pb) noexcept {
     }
     case Formulation::Exact: break;
   }
+  return Status::Optimal;
+}
 
-  // Bounds: δ ∈ [0, 1]; q̇ within the declared speed limits (eq11 only), else free.
+// Bounds: δ ∈ [0, 1]; q̇ within the declared speed limits (eq11 only), else free.
+void DenseProgram::set_bounds(const Problem& pb) noexcept {
   lo_[0] = 0.0;
   hi_[0] = 1.0;
   if (pb.formulation == Formulation::Eq11) {
@@ -112,7 +124,11 @@ Status DenseProgram::build(const Problem& pb) noexcept {
       hi_[1 + j] = limit ? *limit : std::numeric_limits<double>::infinity();
     }
   }
+}
 
+// The safety rows A_k x + w_k ‖P_e x + p_e‖ ≤ b_k, with s_k for verifiable() and a velocity
+// map for each link point between chain points that a norm term acts on.
+void DenseProgram::add_rows(const ConstraintSet& rows) noexcept {
   rows_ = rows.size();
   for (int k = 0; k < rows_; ++k) {
     const ConstraintRow& row = rows[k];
@@ -130,12 +146,11 @@ Status DenseProgram::build(const Problem& pb) noexcept {
     }
     if (row.has_cone()) scale += row.cone_weight * P(e).cwiseAbs().maxCoeff();
     row_scale_[k] = 3.0 * row.braking_time * scale;
-    if (pb.formulation == Formulation::Eq11) zero_roundoff(A_.row(k).segment(1, n_), row_scale_[k]);
+    if (formulation_ == Formulation::Eq11) zero_roundoff(A_.row(k).segment(1, n_), row_scale_[k]);
     cone_w_[k] = row.cone_weight;
     cone_pt_[k] = e;
     cones_ = cones_ || row.has_cone();
   }
-  return Status::Optimal;
 }
 
 double DenseProgram::row_excess(int k, const Eigen::Ref<const Vector>& x) const noexcept {

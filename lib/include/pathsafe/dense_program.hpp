@@ -76,6 +76,10 @@ class DenseProgram {
   bool verifiable(const Eigen::Ref<const Vector>& x, double row_tolerance, double equality_tolerance) const noexcept;
 
  private:
+  Status velocity_map(const Problem& problem) noexcept;
+  void set_bounds(const Problem& problem) noexcept;
+  void add_rows(const ConstraintSet& rows) noexcept;
+
   Formulation formulation_ = Formulation::Eq14;
   int n_ = 0, nx_ = 0, rows_ = 0, eq_ = 0, points_ = 0, points_total_ = 0;
   bool cones_ = false;
