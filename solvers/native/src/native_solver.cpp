@@ -71,6 +71,9 @@ struct NativeSolver::Impl {
   Signature basis_signature;
   std::array<int, kMaxDim> basis{};
 
+  void solve_eq14(const Problem& pb, Solution& out) noexcept;
+  void solve_eq12(const Problem& pb, Solution& out) noexcept;
+  void solve_exact(const Problem& pb, Solution& out) noexcept;
   void solve_eq11(const Problem& pb, Solution& out) noexcept;
   // The steps of solve_eq11.
   bool consistent_deltas(const TaskVector& xdot, const TaskVector& fb, int rank, double& lo, double& hi) const noexcept;
@@ -83,6 +86,8 @@ struct NativeSolver::Impl {
   int link_point(int link, double s, int cols) noexcept;
   int build_rows(const Problem& pb, int d, double lo, double hi, int rank, int boxes_from, int boxes_to,
                  int& limited) noexcept;
+  void column_velocities(const Kinematics& kin, int cols) noexcept;
+  int add_safety_rows(const ConstraintSet& rows, int d, int m) noexcept;
   bool check_answer(const Problem& pb, int d, Solution& out) noexcept;
 };
 
@@ -143,74 +148,78 @@ void NativeSolver::solve(const Problem& pb, Solution& out) noexcept {
       return;
     }
     switch (pb.formulation) {
-      case Formulation::Eq14: {
-        if (pb.qdot_nom == nullptr || pb.v_nom == nullptr || pb.qdot_nom->size() != n) {
-          out.stop(n, Status::Failed, "native: eq14 needs the nominal joint velocity");
-          return;
-        }
-        const OneVariableLp::Result r = solve_eq14(*pb.rows, *pb.v_nom);
-        out.binding_row = r.binding;
-        if (r.status != Status::Optimal) {
-          out.stop(n, r.status, r.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
-                                                                  : "non-finite row coefficients");
-          return;
-        }
-        out.status = Status::Optimal;
-        out.delta = r.delta;
-        out.qdot = r.delta * *pb.qdot_nom;
-        return;
-      }
-      case Formulation::Eq12: {
-        if (pb.J == nullptr || pb.xdot == nullptr || pb.feedback == nullptr) {
-          out.stop(n, Status::Failed, "native: eq12 needs J, x' and K eps");
-          return;
-        }
-        if (eq12_line(*pb.J, *pb.xdot, *pb.feedback, s.u, s.w) != Status::Optimal) {
-          out.stop(n, Status::Singular, "J is not square or is singular (smallest singular value below 1e-6)");
-          return;
-        }
-        point_velocities(*pb.kin, s.u, s.v_u);
-        point_velocities(*pb.kin, s.w, s.v_w);
-        const OneVariableLp::Result r = solve_eq12(*pb.rows, s.v_u, s.v_w);
-        out.binding_row = r.binding;
-        if (r.status != Status::Optimal) {
-          out.stop(n, r.status, r.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
-                                                                  : "non-finite row coefficients");
-          return;
-        }
-        out.status = Status::Optimal;
-        out.delta = r.delta;
-        out.qdot = r.delta * s.u + s.w;
-        return;
-      }
-      case Formulation::Exact: {
-        if (pb.qdot_nom == nullptr || pb.v_nom == nullptr || pb.braking_times == nullptr ||
-            pb.qdot_nom->size() != n || (pb.obstacle_count > 0 && pb.obstacles == nullptr)) {
-          out.stop(n, Status::Failed, "native: exact needs q'_nom, braking times and obstacles");
-          return;
-        }
-        const CertifiedExactResult r = s.certified.solve(*pb.kin, *pb.v_nom, *pb.braking_times, pb.obstacles,
-                                                         pb.obstacle_count, pb.exact);
-        out.certificate = Certificate{true, r.upper, r.gap, r.evaluations, r.budget_spent};
-        if (r.status != Status::Optimal || !std::isfinite(r.delta)) {
-          out.stop(n, r.status == Status::Optimal ? Status::Failed : r.status,
-               r.status == Status::Infeasible ? "an obstacle penetrates a link: eq. (2) fails at delta = 0"
-                                              : "native: exact solve failed");
-          return;
-        }
-        out.status = Status::Optimal;
-        out.delta = r.delta;
-        out.qdot = r.delta * *pb.qdot_nom;
-        return;
-      }
-      case Formulation::Eq11:
-        s.solve_eq11(pb, out);
-        return;
+      case Formulation::Eq14: return s.solve_eq14(pb, out);
+      case Formulation::Eq12: return s.solve_eq12(pb, out);
+      case Formulation::Exact: return s.solve_exact(pb, out);
+      case Formulation::Eq11: return s.solve_eq11(pb, out);
     }
     out.stop(n, Status::Failed, "native: unknown formulation");
   } catch (...) {
     out.stop(n, Status::Failed, "native: internal error");
   }
+}
+
+void NativeSolver::Impl::solve_eq14(const Problem& pb, Solution& out) noexcept {
+  const int n = pb.robot->dof();
+  if (pb.qdot_nom == nullptr || pb.v_nom == nullptr || pb.qdot_nom->size() != n) {
+    out.stop(n, Status::Failed, "native: eq14 needs the nominal joint velocity");
+    return;
+  }
+  const OneVariableLp::Result r = pathsafe::solve_eq14(*pb.rows, *pb.v_nom);
+  out.binding_row = r.binding;
+  if (r.status != Status::Optimal) {
+    out.stop(n, r.status, r.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
+                                                            : "non-finite row coefficients");
+    return;
+  }
+  out.status = Status::Optimal;
+  out.delta = r.delta;
+  out.qdot = r.delta * *pb.qdot_nom;
+}
+
+void NativeSolver::Impl::solve_eq12(const Problem& pb, Solution& out) noexcept {
+  const int n = pb.robot->dof();
+  if (pb.J == nullptr || pb.xdot == nullptr || pb.feedback == nullptr) {
+    out.stop(n, Status::Failed, "native: eq12 needs J, x' and K eps");
+    return;
+  }
+  if (eq12_line(*pb.J, *pb.xdot, *pb.feedback, u, w) != Status::Optimal) {
+    out.stop(n, Status::Singular, "J is not square or is singular (smallest singular value below 1e-6)");
+    return;
+  }
+  point_velocities(*pb.kin, u, v_u);
+  point_velocities(*pb.kin, w, v_w);
+  const OneVariableLp::Result r = pathsafe::solve_eq12(*pb.rows, v_u, v_w);
+  out.binding_row = r.binding;
+  if (r.status != Status::Optimal) {
+    out.stop(n, r.status, r.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
+                                                            : "non-finite row coefficients");
+    return;
+  }
+  out.status = Status::Optimal;
+  out.delta = r.delta;
+  out.qdot = r.delta * u + w;
+}
+
+void NativeSolver::Impl::solve_exact(const Problem& pb, Solution& out) noexcept {
+  const int n = pb.robot->dof();
+  if (pb.qdot_nom == nullptr || pb.v_nom == nullptr || pb.braking_times == nullptr ||
+      pb.qdot_nom->size() != n || (pb.obstacle_count > 0 && pb.obstacles == nullptr)) {
+    out.stop(n, Status::Failed, "native: exact needs q'_nom, braking times and obstacles");
+    return;
+  }
+  const CertifiedExactResult r = certified.solve(*pb.kin, *pb.v_nom, *pb.braking_times, pb.obstacles,
+                                                   pb.obstacle_count, pb.exact);
+  out.certificate = Certificate{true, r.upper, r.gap, r.evaluations, r.budget_spent};
+  if (r.status != Status::Optimal || !std::isfinite(r.delta)) {
+    out.stop(n, r.status == Status::Optimal ? Status::Failed : r.status,
+             r.status == Status::Infeasible ? "an obstacle penetrates a link: eq. (2) fails at delta = 0"
+                                            : "native: exact solve failed");
+    return;
+  }
+  out.status = Status::Optimal;
+  out.delta = r.delta;
+  out.qdot = r.delta * *pb.qdot_nom;
 }
 
 int NativeSolver::Impl::link_point(int link, double s, int cols) noexcept {
@@ -233,7 +242,7 @@ int NativeSolver::Impl::link_point(int link, double s, int cols) noexcept {
 int NativeSolver::Impl::build_rows(const Problem& pb, int d, double lo, double hi, int rank, int boxes_from,
                                    int boxes_to, int& limited) noexcept {
   const Kinematics& kin = *pb.kin;
-  const int n = kin.dof, cols = d + 1, points = kin.point_count();
+  const int n = kin.dof, cols = d + 1;
   auto& G = lp.G;
   int m = 0;
   const auto bound_row = [&](int j, double sign, double h) {
@@ -269,8 +278,18 @@ int NativeSolver::Impl::build_rows(const Problem& pb, int d, double lo, double h
     bound_row(1 + (i - rank), -1.0, bound);
   }
 
-  // Point velocities of every column of Mq by the recursion of point_velocities(), for all
-  // columns at once: V_k = V_{k−1} + Ω_k × (P_k − P_{k−1}), Ω_k = Σ_{j ≤ k} z_{j−1} Mq_{j−1,:}.
+  column_velocities(kin, cols);
+  m = add_safety_rows(*pb.rows, d, m);
+  if (m < 0) return -1;
+  lp.d = d;
+  lp.m = m;
+  return m;
+}
+
+// Point velocities of every column of Mq by the recursion of point_velocities(), for all
+// columns at once: V_k = V_{k−1} + Ω_k × (P_k − P_{k−1}), Ω_k = Σ_{j ≤ k} z_{j−1} Mq_{j−1,:}.
+void NativeSolver::Impl::column_velocities(const Kinematics& kin, int cols) noexcept {
+  const int n = kin.dof;
   auto& V = lp.V;
   omega.setZero(3, cols);
   V.block(0, 0, 3, cols).setZero();
@@ -284,10 +303,16 @@ int NativeSolver::Impl::build_rows(const Problem& pb, int d, double lo, double h
     advance(k, kin.point[static_cast<size_t>(k)] - kin.point[static_cast<size_t>(k - 1)]);
   }
   if (kin.has_tool) advance(n + 1, kin.point[static_cast<size_t>(n + 1)] - kin.point[static_cast<size_t>(n)]);
-  lp.points = points;
+  lp.points = kin.point_count();
   lp.link_points = 0;
+}
 
-  const ConstraintSet& rows = *pb.rows;
+// The safety rows after the first m LP rows; returns the new row count (−1: more norm-term
+// link points than the LP holds).
+int NativeSolver::Impl::add_safety_rows(const ConstraintSet& rows, int d, int m) noexcept {
+  auto& G = lp.G;
+  auto& V = lp.V;
+  const int cols = d + 1;
   lp.has_cones = false;
   for (int k = 0; k < rows.size(); ++k) {
     const ConstraintRow& row = rows[k];
@@ -314,8 +339,6 @@ int NativeSolver::Impl::build_rows(const Problem& pb, int d, double lo, double h
     source[m] = k;
     ++m;
   }
-  lp.d = d;
-  lp.m = m;
   return m;
 }
 
