@@ -157,8 +157,113 @@ void print_targets(std::ostream& out, const std::vector<Target>& targets) {
   }
 }
 
+namespace {
+
+using nlohmann::json;
+
+/// One whole-cycle case, with its largest δ difference against glpk-simplex on the same case.
+json case_json(const Run& run, const CaseResult& r) {
+  std::optional<DeltaDifference> diff;
+  if (const CaseResult* ref = reference_case(run.results, r); ref != nullptr && ref != &r)
+    diff = max_delta_difference(r, *ref);
+  json worst = nullptr;
+  if (diff)
+    worst = {{"state", diff->state},
+             {"t_s", r.state_times.empty() ? json(nullptr) : json(r.state_times[static_cast<size_t>(diff->state)])},
+             {"delta", diff->delta},
+             {"delta_glpk_simplex", diff->delta_reference}};
+  return json{{"formulation", to_string(r.spec.formulation)},
+              {"criterion", to_string(r.spec.criterion)},
+              {"solver", r.spec.solver},
+              {"robot", r.robot},
+              {"dof", r.dof},
+              {"task", to_string(r.task)},
+              {"capsules", r.capsules},
+              {"capsule_rule", rule_name(r.spec.capsule_rule)},
+              {"median_us", r.time.median},
+              {"p99_us", r.time.p99},
+              {"max_us", r.time.max},
+              {"mean_us", r.time.mean},
+              {"samples", r.time.samples},
+              {"budget_share_median", r.time.median / kBudgetUs},
+              {"budget_share_p99", r.time.p99 / kBudgetUs},
+              {"allocations_per_cycle", r.allocations_per_cycle},
+              {"optimal_share", r.time.samples > 0 ? static_cast<double>(r.optimal) / r.time.samples : 0.0},
+              {"first_stop_status", r.optimal == r.time.samples ? json(nullptr) : json(to_string(r.first_stop))},
+              {"kernel_floor_us", r.kernel_floor_us},
+              {"bound_evaluations", r.bound_evaluations.samples == 0
+                                        ? json(nullptr)
+                                        : json{{"median", r.bound_evaluations.median},
+                                               {"p99", r.bound_evaluations.p99},
+                                               {"max", r.bound_evaluations.max},
+                                               {"budget_spent", r.budget_spent}}},
+              {"max_abs_delta_diff_vs_glpk_simplex", diff ? json(diff->max_abs) : json(nullptr)},
+              {"worst_delta_diff", worst}};
+}
+
+json floor_json(const KernelFloor& f) {
+  return json{{"robot", f.robot},
+              {"dof", f.dof},
+              {"capsules", f.capsules},
+              {"median_us", f.time.median},
+              {"p99_us", f.time.p99},
+              {"max_us", f.time.max},
+              {"samples", f.time.samples}};
+}
+
+json solve_json(const SolveResult& r) {
+  return json{{"formulation", to_string(r.spec.formulation)},
+              {"solver", r.spec.solver},
+              {"robot", r.robot},
+              {"task", to_string(r.task)},
+              {"capsules", r.capsules},
+              {"median_us", r.time.median},
+              {"p99_us", r.time.p99},
+              {"max_us", r.time.max},
+              {"samples", r.time.samples},
+              {"allocations_per_cycle", r.allocations_per_cycle},
+              {"optimal_share", r.time.samples > 0 ? static_cast<double>(r.optimal) / r.time.samples : 0.0},
+              {"warm_start_share", optional_json(r.warm_share)}};
+}
+
+json sweep_json(const SweepSeries& s) {
+  json points = json::array();
+  for (const SweepPoint& p : s.points)
+    points.push_back({{"size", p.size},
+                      {"median_us", p.time.median},
+                      {"p99_us", p.time.p99},
+                      {"max_us", p.time.max},
+                      {"samples", p.time.samples},
+                      {"allocations_per_cycle", p.allocations_per_cycle},
+                      {"optimal_share", p.time.samples > 0 ? static_cast<double>(p.optimal) / p.time.samples : 0.0}});
+  return json{{"kind", s.kind},
+              {"formulation", s.formulation},
+              {"solver", s.solver},
+              {"task", s.task},
+              {"points", points},
+              {"fitted_exponent", s.fit ? json(s.fit->exponent) : json(nullptr)},
+              {"fitted_coefficient_us", s.fit ? json(s.fit->coefficient) : json(nullptr)},
+              {"first_size_over_budget_median", optional_json(s.first_over_budget_median)},
+              {"first_size_over_budget_p99", optional_json(s.first_over_budget)},
+              {"fitted_size_at_budget", optional_json(s.fitted_size_at_budget)},
+              {"stopped_after", optional_json(s.stopped_after)}};
+}
+
+json target_json(const Target& t) {
+  return json{{"name", t.name},
+              {"measured_as", t.measured_as},
+              {"measured", t.measured},
+              {"comparison", t.comparison},
+              {"required", t.required},
+              {"aim", optional_json(t.aim)},
+              {"pass", optional_json(t.pass)},
+              {"detail", t.detail},
+              {"solve_only_ratio", optional_json(t.solve_only_ratio)}};
+}
+
+}  // namespace
+
 nlohmann::json to_json(const Run& run) {
-  using nlohmann::json;
   json j;
   j["tool"] = "pathsafe-bench";
   j["version"] = PATHSAFE_VERSION_STRING;
@@ -180,105 +285,19 @@ nlohmann::json to_json(const Run& run) {
                    {"statistic_of_ratios", "median"},
                    {"percentiles", "nearest rank"}};
   json results = json::array();
-  for (const CaseResult& r : run.results) {
-    std::optional<DeltaDifference> diff;
-    if (const CaseResult* ref = reference_case(run.results, r); ref != nullptr && ref != &r)
-      diff = max_delta_difference(r, *ref);
-    json worst = nullptr;
-    if (diff)
-      worst = {{"state", diff->state},
-               {"t_s", r.state_times.empty() ? json(nullptr) : json(r.state_times[static_cast<size_t>(diff->state)])},
-               {"delta", diff->delta},
-               {"delta_glpk_simplex", diff->delta_reference}};
-    results.push_back({{"formulation", to_string(r.spec.formulation)},
-                       {"criterion", to_string(r.spec.criterion)},
-                       {"solver", r.spec.solver},
-                       {"robot", r.robot},
-                       {"dof", r.dof},
-                       {"task", to_string(r.task)},
-                       {"capsules", r.capsules},
-                       {"capsule_rule", rule_name(r.spec.capsule_rule)},
-                       {"median_us", r.time.median},
-                       {"p99_us", r.time.p99},
-                       {"max_us", r.time.max},
-                       {"mean_us", r.time.mean},
-                       {"samples", r.time.samples},
-                       {"budget_share_median", r.time.median / kBudgetUs},
-                       {"budget_share_p99", r.time.p99 / kBudgetUs},
-                       {"allocations_per_cycle", r.allocations_per_cycle},
-                       {"optimal_share", r.time.samples > 0 ? static_cast<double>(r.optimal) / r.time.samples : 0.0},
-                       {"first_stop_status", r.optimal == r.time.samples ? json(nullptr) : json(to_string(r.first_stop))},
-                       {"kernel_floor_us", r.kernel_floor_us},
-                       {"bound_evaluations", r.bound_evaluations.samples == 0
-                                                 ? json(nullptr)
-                                                 : json{{"median", r.bound_evaluations.median},
-                                                        {"p99", r.bound_evaluations.p99},
-                                                        {"max", r.bound_evaluations.max},
-                                                        {"budget_spent", r.budget_spent}}},
-                       {"max_abs_delta_diff_vs_glpk_simplex", diff ? json(diff->max_abs) : json(nullptr)},
-                       {"worst_delta_diff", worst}});
-  }
+  for (const CaseResult& r : run.results) results.push_back(case_json(run, r));
   j["results"] = results;
   json floors = json::array();
-  for (const KernelFloor& f : run.kernel_floors)
-    floors.push_back({{"robot", f.robot},
-                      {"dof", f.dof},
-                      {"capsules", f.capsules},
-                      {"median_us", f.time.median},
-                      {"p99_us", f.time.p99},
-                      {"max_us", f.time.max},
-                      {"samples", f.time.samples}});
+  for (const KernelFloor& f : run.kernel_floors) floors.push_back(floor_json(f));
   j["kernel_floors"] = floors;
   json solves = json::array();
-  for (const SolveResult& r : run.solves)
-    solves.push_back({{"formulation", to_string(r.spec.formulation)},
-                      {"solver", r.spec.solver},
-                      {"robot", r.robot},
-                      {"task", to_string(r.task)},
-                      {"capsules", r.capsules},
-                      {"median_us", r.time.median},
-                      {"p99_us", r.time.p99},
-                      {"max_us", r.time.max},
-                      {"samples", r.time.samples},
-                      {"allocations_per_cycle", r.allocations_per_cycle},
-                      {"optimal_share", r.time.samples > 0 ? static_cast<double>(r.optimal) / r.time.samples : 0.0},
-                      {"warm_start_share", optional_json(r.warm_share)}});
+  for (const SolveResult& r : run.solves) solves.push_back(solve_json(r));
   j["solve_only"] = solves;
   json sweeps = json::array();
-  for (const SweepSeries& s : run.sweeps) {
-    json points = json::array();
-    for (const SweepPoint& p : s.points)
-      points.push_back({{"size", p.size},
-                        {"median_us", p.time.median},
-                        {"p99_us", p.time.p99},
-                        {"max_us", p.time.max},
-                        {"samples", p.time.samples},
-                        {"allocations_per_cycle", p.allocations_per_cycle},
-                        {"optimal_share", p.time.samples > 0 ? static_cast<double>(p.optimal) / p.time.samples : 0.0}});
-    sweeps.push_back({{"kind", s.kind},
-                      {"formulation", s.formulation},
-                      {"solver", s.solver},
-                      {"task", s.task},
-                      {"points", points},
-                      {"fitted_exponent", s.fit ? json(s.fit->exponent) : json(nullptr)},
-                      {"fitted_coefficient_us", s.fit ? json(s.fit->coefficient) : json(nullptr)},
-                      {"first_size_over_budget_median", optional_json(s.first_over_budget_median)},
-                      {"first_size_over_budget_p99", optional_json(s.first_over_budget)},
-                      {"fitted_size_at_budget", optional_json(s.fitted_size_at_budget)},
-                      {"stopped_after", optional_json(s.stopped_after)}});
-  }
+  for (const SweepSeries& s : run.sweeps) sweeps.push_back(sweep_json(s));
   j["sweeps"] = sweeps;
   json targets = json::array();
-  for (const Target& t : run.targets)
-    targets.push_back({{"name", t.name},
-                       {"measured_as", t.measured_as},
-                       {"measured", t.measured},
-                       {"comparison", t.comparison},
-                       {"required", t.required},
-                       {"aim", optional_json(t.aim)},
-                       {"pass", optional_json(t.pass)},
-                       {"detail", t.detail},
-                       {"solve_only_ratio", optional_json(t.solve_only_ratio)}});
+  for (const Target& t : run.targets) targets.push_back(target_json(t));
   j["targets"] = targets;
   j["elapsed_s"] = run.elapsed_s;
   return j;
