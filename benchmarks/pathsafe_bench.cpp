@@ -120,6 +120,85 @@ void measure_all(const StateSequence& seq, const std::vector<Formulation>& formu
   }
 }
 
+std::vector<Formulation> all_formulations() {
+  return {Formulation::Eq14, Formulation::Eq12, Formulation::Eq11, Formulation::Exact};
+}
+
+// The main table: every formulation on both robots, eq. 11 under the exact criterion, and the
+// kernel floor each case is compared with.
+void measure_main_table(const StateSequence& irb140, const StateSequence& iiwa, const std::vector<std::string>& solvers,
+                        Run& run) {
+  const std::vector<Formulation> all = all_formulations();
+  measure_all(irb140, all, TaskKind::Pose, solvers, run.main_budget, run.results);
+  measure_all(irb140, {Formulation::Eq11}, TaskKind::Position, solvers, run.main_budget, run.results);
+  // eq12 needs a square J: the 7-DOF arm gives `singular` by design (conventions.md, Singular J), not timed.
+  measure_all(iiwa, {Formulation::Eq14, Formulation::Eq11, Formulation::Exact}, TaskKind::Pose, solvers,
+              run.main_budget, run.results);
+  // eq. 11 under the exact criterion (exact_rows.hpp), native: the redundant tasks.
+  for (const auto& [seq, task] : {std::pair{&irb140, TaskKind::Position}, std::pair{&iiwa, TaskKind::Pose}}) {
+    CaseResult r;
+    const CaseSpec spec{Formulation::Eq11, CapsuleRule::Sound, "native", task, Criterion::Exact};
+    if (std::find(solvers.begin(), solvers.end(), "native") != solvers.end() &&
+        measure_cycle(*seq, kOperatorCapsules, spec, run.main_budget, r))
+      run.results.push_back(std::move(r));
+  }
+  for (const StateSequence* seq : {&irb140, &iiwa}) {
+    run.kernel_floors.push_back(
+        KernelFloor{seq->robot_label, seq->robot.dof(), kOperatorCapsules, measure_kernel_floor(*seq, kOperatorCapsules, run.main_budget)});
+  }
+  for (CaseResult& r : run.results)
+    for (const KernelFloor& f : run.kernel_floors)
+      if (f.robot == r.robot && f.capsules == r.capsules) r.kernel_floor_us = f.time.median;
+}
+
+// The solves alone for the speed-up targets (diagnostic beside the whole-cycle ratios).
+void measure_solves(const StateSequence& irb140, const StateSequence& iiwa, const std::vector<std::string>& solvers,
+                    Run& run) {
+  struct Solo {
+    const StateSequence* seq;
+    Formulation f;
+    TaskKind task;
+    std::vector<std::string> solvers;
+  };
+  for (const Solo& s : {Solo{&irb140, Formulation::Eq14, TaskKind::Joint, {"closed-form", "glpk-simplex"}},
+                        Solo{&irb140, Formulation::Eq11, TaskKind::Pose, {"native", "glpk-simplex"}},
+                        Solo{&iiwa, Formulation::Eq11, TaskKind::Pose, {"native", "glpk-simplex"}},
+                        Solo{&irb140, Formulation::Eq11, TaskKind::Position, {"native", "glpk-simplex"}}}) {
+    for (const std::string& name : s.solvers) {
+      if (std::find(solvers.begin(), solvers.end(), name) == solvers.end()) continue;
+      SolveResult r;
+      if (measure_solve(*s.seq, kOperatorCapsules, CaseSpec{s.f, CapsuleRule::Nearest, name, s.task}, run.main_budget, r))
+        run.solves.push_back(std::move(r));
+    }
+  }
+}
+
+// The capsule and degree-of-freedom sweeps.
+template <class Progress>
+void measure_sweeps(const Options& opt, const StateSequence& irb140, const StateSequence& iiwa,
+                    const std::vector<std::string>& solvers, const Progress& progress, Run& run) {
+  SweepPlan plan;
+  plan.solvers = solvers;
+  plan.budget = run.sweep_budget;
+  if (opt.quick) {
+    plan.capsules = {1, 4, 16, 64};
+    plan.formulations = {Formulation::Eq14, Formulation::Eq11};
+  } else {
+    plan.capsules = {1, 2, 4, 8, 16, 32, 64, 128, 256};
+    plan.formulations = all_formulations();
+  }
+  progress("capsule sweep");
+  run.sweeps = capsule_sweep(irb140, plan);
+  progress("degree-of-freedom sweep");
+  std::vector<StateSequence> chains;
+  for (int n : opt.quick ? std::vector<int>{12} : std::vector<int>{12, 24, 48})
+    chains.push_back(moving_robot_sequence(irb140, synthetic_chain(n), "chain" + std::to_string(n)));
+  std::vector<const StateSequence*> by_dof = {&irb140, &iiwa};
+  for (const StateSequence& c : chains) by_dof.push_back(&c);
+  std::vector<SweepSeries> dof = dof_sweep(by_dof, plan);
+  run.sweeps.insert(run.sweeps.end(), dof.begin(), dof.end());
+}
+
 int run_benchmark(const Options& opt) {
   const auto wall = std::chrono::steady_clock::now();
   const auto progress = [&](const std::string& what) {
@@ -148,70 +227,11 @@ int run_benchmark(const Options& opt) {
   if (!opt.scenario.empty()) return print_scenario(opt.scenario, irb140, iiwa);
 
   progress("main table");
-  const std::vector<Formulation> all = {Formulation::Eq14, Formulation::Eq12, Formulation::Eq11, Formulation::Exact};
-  measure_all(irb140, all, TaskKind::Pose, solvers, run.main_budget, run.results);
-  measure_all(irb140, {Formulation::Eq11}, TaskKind::Position, solvers, run.main_budget, run.results);
-  // eq12 needs a square J: the 7-DOF arm gives `singular` by design (conventions.md, Singular J), not timed.
-  measure_all(iiwa, {Formulation::Eq14, Formulation::Eq11, Formulation::Exact}, TaskKind::Pose, solvers,
-              run.main_budget, run.results);
-  // eq. 11 under the exact criterion (exact_rows.hpp), native: the redundant tasks.
-  for (const auto& [seq, task] : {std::pair{&irb140, TaskKind::Position}, std::pair{&iiwa, TaskKind::Pose}}) {
-    CaseResult r;
-    const CaseSpec spec{Formulation::Eq11, CapsuleRule::Sound, "native", task, Criterion::Exact};
-    if (std::find(solvers.begin(), solvers.end(), "native") != solvers.end() &&
-        measure_cycle(*seq, kOperatorCapsules, spec, run.main_budget, r))
-      run.results.push_back(std::move(r));
-  }
-  for (const StateSequence* seq : {&irb140, &iiwa}) {
-    run.kernel_floors.push_back(
-        KernelFloor{seq->robot_label, seq->robot.dof(), kOperatorCapsules, measure_kernel_floor(*seq, kOperatorCapsules, run.main_budget)});
-  }
-  for (CaseResult& r : run.results)
-    for (const KernelFloor& f : run.kernel_floors)
-      if (f.robot == r.robot && f.capsules == r.capsules) r.kernel_floor_us = f.time.median;
-
-  // The solves alone for the speed-up targets (diagnostic beside the whole-cycle ratios).
+  measure_main_table(irb140, iiwa, solvers, run);
   progress("solve-only timings");
-  struct Solo {
-    const StateSequence* seq;
-    Formulation f;
-    TaskKind task;
-    std::vector<std::string> solvers;
-  };
-  for (const Solo& s : {Solo{&irb140, Formulation::Eq14, TaskKind::Joint, {"closed-form", "glpk-simplex"}},
-                        Solo{&irb140, Formulation::Eq11, TaskKind::Pose, {"native", "glpk-simplex"}},
-                        Solo{&iiwa, Formulation::Eq11, TaskKind::Pose, {"native", "glpk-simplex"}},
-                        Solo{&irb140, Formulation::Eq11, TaskKind::Position, {"native", "glpk-simplex"}}}) {
-    for (const std::string& name : s.solvers) {
-      if (std::find(solvers.begin(), solvers.end(), name) == solvers.end()) continue;
-      SolveResult r;
-      if (measure_solve(*s.seq, kOperatorCapsules, CaseSpec{s.f, CapsuleRule::Nearest, name, s.task}, run.main_budget, r))
-        run.solves.push_back(std::move(r));
-    }
-  }
+  measure_solves(irb140, iiwa, solvers, run);
 
-  if (opt.sweeps) {
-    SweepPlan plan;
-    plan.solvers = solvers;
-    plan.budget = run.sweep_budget;
-    if (opt.quick) {
-      plan.capsules = {1, 4, 16, 64};
-      plan.formulations = {Formulation::Eq14, Formulation::Eq11};
-    } else {
-      plan.capsules = {1, 2, 4, 8, 16, 32, 64, 128, 256};
-      plan.formulations = all;
-    }
-    progress("capsule sweep");
-    run.sweeps = capsule_sweep(irb140, plan);
-    progress("degree-of-freedom sweep");
-    std::vector<StateSequence> chains;
-    for (int n : opt.quick ? std::vector<int>{12} : std::vector<int>{12, 24, 48})
-      chains.push_back(moving_robot_sequence(irb140, synthetic_chain(n), "chain" + std::to_string(n)));
-    std::vector<const StateSequence*> by_dof = {&irb140, &iiwa};
-    for (const StateSequence& c : chains) by_dof.push_back(&c);
-    std::vector<SweepSeries> dof = dof_sweep(by_dof, plan);
-    run.sweeps.insert(run.sweeps.end(), dof.begin(), dof.end());
-  }
+  if (opt.sweeps) measure_sweeps(opt, irb140, iiwa, solvers, progress, run);
 
   run.targets = evaluate_targets(run.results, run.solves);
   run.load_average_end = load_average();
