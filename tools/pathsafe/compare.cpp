@@ -111,21 +111,17 @@ CLI::App* add_compare_command(CLI::App& app, CompareOptions& o) {
   return cmd;
 }
 
-int run_compare(const CompareOptions& o) {
-  std::vector<CapsuleRule> rules;
-  if (o.capsule_rule == "both") {
-    rules = {CapsuleRule::Nearest, CapsuleRule::Sound};
-  } else if (const std::optional<CapsuleRule> rule = parse_capsule_rule(o.capsule_rule)) {
-    rules = {*rule};
-  } else {
-    throw UsageError("--capsule-rule: unknown capsule rule '" + o.capsule_rule + "'; valid: " +
-                     join({"nearest", "sound", "both"}));
-  }
-  if (o.repeat_given && o.repeat < 1) {
-    throw UsageError("--repeat: must be at least 1 (got " + std::to_string(o.repeat) + ")");
-  }
-  const Scenario sc = load_scenario(o.scenario);
+namespace {
 
+// The capsule rules of --capsule-rule (nearest, sound or both).
+std::vector<CapsuleRule> selected_rules(const std::string& name) {
+  if (name == "both") return {CapsuleRule::Nearest, CapsuleRule::Sound};
+  if (const std::optional<CapsuleRule> rule = parse_capsule_rule(name)) return {*rule};
+  throw UsageError("--capsule-rule: unknown capsule rule '" + name + "'; valid: " + join({"nearest", "sound", "both"}));
+}
+
+// Warm-up and repeats: --repeat, or the defaults with a time budget.
+RunPlan timing_plan(const CompareOptions& o) {
   RunPlan plan;
   plan.warmup = kWarmupCycles;
   if (o.repeat_given) {
@@ -135,9 +131,12 @@ int run_compare(const CompareOptions& o) {
     plan.min_repeats = kMinRepeats;
     plan.budget_s = kDefaultBudget;
   }
+  return plan;
+}
 
-  std::vector<Row> rows;
-  std::vector<Skipped> skipped;
+// Every pair of this build under every rule, each row linked to its reference row.
+void run_pairs(const CompareOptions& o, const Scenario& sc, const std::vector<CapsuleRule>& rules, const RunPlan& plan,
+               std::vector<Row>& rows, std::vector<Skipped>& skipped) {
   const std::vector<Pair> pairs = available_pairs();
   for (CapsuleRule rule : rules) {
     for (const Pair& p : pairs) {
@@ -166,47 +165,50 @@ int run_compare(const CompareOptions& o) {
         r.reference = &ref.run;
     }
   }
+}
 
-  if (o.json) {
-    nlohmann::ordered_json j;
-    j["scenario"] = o.scenario;
-    j["robot"] = sc.robot.name;
-    j["timing"] = {{"warmup_cycles", plan.warmup},
-                   {"max_repeats", plan.repeats},
-                   {"min_repeats", plan.min_repeats},
-                   {"budget_s", plan.budget_s},
-                   {"hardware_threads", std::thread::hardware_concurrency()}};
-    nlohmann::ordered_json results = nlohmann::ordered_json::array();
-    for (const Row& r : rows) {
-      nlohmann::ordered_json e = result_json(r.run);
-      e["solve_time_us"] = r.run.median_us();
-      e["repeats"] = r.run.times_us.size();
-      e["unstable_repeats"] = r.run.unstable_repeats;
-      e["delta_spread"] = r.run.delta_spread;
-      if (r.run.out.status != Status::Optimal) e["reason"] = r.run.out.reason;
-      const PairRun* ref = r.is_reference ? &r.run : r.reference;
-      if (ref != nullptr) {
-        e["reference"] = {{"solver", std::string(reference_solver(r.run.formulation))},
-                          {"status", std::string(to_string(ref->out.status))},
-                          {"delta", ref->out.delta}};
-        e["status_match"] = ref->out.status == r.run.out.status;
-        e["delta_difference"] = r.run.out.delta - ref->out.delta;
-      } else {
-        e["reference"] = nullptr;
-        e["status_match"] = nullptr;
-        e["delta_difference"] = nullptr;
-      }
-      e["expect"] = r.at_least ? "at_least" : "equal";
-      results.push_back(e);
+void print_json(const CompareOptions& o, const Scenario& sc, const RunPlan& plan, const std::vector<Row>& rows,
+                const std::vector<Skipped>& skipped) {
+  nlohmann::ordered_json j;
+  j["scenario"] = o.scenario;
+  j["robot"] = sc.robot.name;
+  j["timing"] = {{"warmup_cycles", plan.warmup},
+                 {"max_repeats", plan.repeats},
+                 {"min_repeats", plan.min_repeats},
+                 {"budget_s", plan.budget_s},
+                 {"hardware_threads", std::thread::hardware_concurrency()}};
+  nlohmann::ordered_json results = nlohmann::ordered_json::array();
+  for (const Row& r : rows) {
+    nlohmann::ordered_json e = result_json(r.run);
+    e["solve_time_us"] = r.run.median_us();
+    e["repeats"] = r.run.times_us.size();
+    e["unstable_repeats"] = r.run.unstable_repeats;
+    e["delta_spread"] = r.run.delta_spread;
+    if (r.run.out.status != Status::Optimal) e["reason"] = r.run.out.reason;
+    const PairRun* ref = r.is_reference ? &r.run : r.reference;
+    if (ref != nullptr) {
+      e["reference"] = {{"solver", std::string(reference_solver(r.run.formulation))},
+                        {"status", std::string(to_string(ref->out.status))},
+                        {"delta", ref->out.delta}};
+      e["status_match"] = ref->out.status == r.run.out.status;
+      e["delta_difference"] = r.run.out.delta - ref->out.delta;
+    } else {
+      e["reference"] = nullptr;
+      e["status_match"] = nullptr;
+      e["delta_difference"] = nullptr;
     }
-    j["results"] = results;
-    nlohmann::ordered_json skip = nlohmann::ordered_json::array();
-    for (const Skipped& s : skipped) skip.push_back({{"pair", s.pair}, {"reason", s.reason}});
-    j["skipped"] = skip;
-    std::cout << j.dump() << '\n';
-    return kExitOk;
+    e["expect"] = r.at_least ? "at_least" : "equal";
+    results.push_back(e);
   }
+  j["results"] = results;
+  nlohmann::ordered_json skip = nlohmann::ordered_json::array();
+  for (const Skipped& s : skipped) skip.push_back({{"pair", s.pair}, {"reason", s.reason}});
+  j["skipped"] = skip;
+  std::cout << j.dump() << '\n';
+}
 
+void print_table(const CompareOptions& o, const Scenario& sc, const RunPlan& plan, const std::vector<Row>& rows,
+                 const std::vector<Skipped>& skipped) {
   std::cout << "scenario   " << o.scenario << '\n'
             << "robot      " << sc.robot.name << '\n'
             << "time       median cycle_time_us over n timed cycles after " << plan.warmup << " warm-up cycles ("
@@ -229,6 +231,25 @@ int run_compare(const CompareOptions& o) {
                  "  last one shown, largest change in --json delta_spread)\n";
   }
   for (const Skipped& s : skipped) std::cout << "skipped    " << s.pair << ": " << s.reason << '\n';
+}
+
+}  // namespace
+
+int run_compare(const CompareOptions& o) {
+  const std::vector<CapsuleRule> rules = selected_rules(o.capsule_rule);
+  if (o.repeat_given && o.repeat < 1) {
+    throw UsageError("--repeat: must be at least 1 (got " + std::to_string(o.repeat) + ")");
+  }
+  const Scenario sc = load_scenario(o.scenario);
+  const RunPlan plan = timing_plan(o);
+  std::vector<Row> rows;
+  std::vector<Skipped> skipped;
+  run_pairs(o, sc, rules, plan, rows, skipped);
+  if (o.json) {
+    print_json(o, sc, plan, rows, skipped);
+  } else {
+    print_table(o, sc, plan, rows, skipped);
+  }
   return kExitOk;
 }
 
