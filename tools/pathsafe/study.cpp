@@ -334,6 +334,106 @@ CLI::App* add_study_command(CLI::App& app, StudyOptions& o) {
   return cmd;
 }
 
+namespace {
+
+nlohmann::ordered_json conservatism_json(const Conservatism& c) {
+  nlohmann::ordered_json j{{"states", c.states},
+                           {"delta_exact_minus_eq14", spread_json(c.gap)},
+                           {"relative_gap", spread_json(c.relative_gap)},
+                           {"eq14_below_one", c.binding},
+                           {"stops", c.stops},
+                           {"certified_exact", {{"gap", spread_json(c.certified_gap)},
+                                                {"bound_evaluations", spread_json(c.bound_evaluations)},
+                                                {"budget_spent", c.budget_spent}}}};
+  if (c.gap_rev1.count > 0) {
+    j["delta_exact_minus_eq14_rev1"] = spread_json(c.gap_rev1);
+    j["relative_gap_rev1"] = spread_json(c.relative_gap_rev1);
+  }
+  return j;
+}
+
+nlohmann::ordered_json redundancy_json(const Redundancy& r, const std::string& lp_name) {
+  return nlohmann::ordered_json{{"robot", r.robot},
+                                {"task", r.task},
+                                {"feedback", r.feedback ? "K eps towards a desired pose" : "none (eps = 0)"},
+                                {"eq11_solver", lp_name},
+                                {"eq11_native_differs", r.cross_check_differs},
+                                {"capsule_rule", "nearest"},
+                                {"states", r.states},
+                                {"mean_delta_eq11", r.eq11.mean()},
+                                {"mean_delta_eq14", r.eq14.mean()},
+                                {"mean_gain", r.gain.mean()},
+                                {"eq11_higher", r.higher},
+                                {"eq11_lower", r.lower},
+                                {"eq11_stops", r.eq11_stops},
+                                {"eq14_stops", r.eq14_stops},
+                                {"exact_criterion", {{"solver", "native"},
+                                                     {"mean_delta_eq11_sound", r.eq11_sound.mean()},
+                                                     {"mean_delta_eq11_exact", r.eq11_exact.mean()},
+                                                     {"gap", spread_json(r.exact_gap)},
+                                                     {"gap_closed", r.exact_closed}}}};
+}
+
+void print_study_json(const StudyOptions& o, const std::string& command, const std::string& lp_name,
+                      const Conservatism& points, const Conservatism& capsules,
+                      const std::vector<Redundancy>& redundancy) {
+  nlohmann::ordered_json j;
+  j["command"] = command;
+  j["count"] = o.count;
+  j["seed"] = o.seed;
+  j["conservatism"] = {{"robot", study_irb140().name},
+                       {"eq14_solver", "closed-form"},
+                       {"exact_solver", "native"},
+                       {"points", conservatism_json(points)},
+                       {"capsules_sound", conservatism_json(capsules)}};
+  j["nearest_vs_exact"] = {{"states", capsules.gap.count},
+                           {"exceeds", capsules.nearest_exceeds},
+                           {"share", capsules.gap.count ? double(capsules.nearest_exceeds) / capsules.gap.count : 0.0},
+                           {"excess", spread_json(capsules.nearest_excess)}};
+  nlohmann::ordered_json red = nlohmann::ordered_json::array();
+  for (const Redundancy& r : redundancy) red.push_back(redundancy_json(r, lp_name));
+  j["redundancy"] = red;
+  std::cout << j.dump() << '\n';
+}
+
+void print_conservatism_line(const char* what, const Conservatism& c) {
+  std::cout << "  " << what << c.gap.count << " states: delta_exact - delta_eq14 mean " << fixed(c.gap.mean())
+            << ", worst " << fixed(c.gap.worst) << ", relative mean " << fixed(c.relative_gap.mean())
+            << " (eq14 < 1 in " << c.binding << "; stops " << c.stops << ")\n";
+  if (c.gap_rev1.count > 0)
+    std::cout << "  capsules, sound rev1 (f = d^2): delta_exact - delta_eq14 mean " << fixed(c.gap_rev1.mean())
+              << ", worst " << fixed(c.gap_rev1.worst) << ", relative mean " << fixed(c.relative_gap_rev1.mean())
+              << "\n";
+  std::cout << "    certified exact: gap mean " << fixed(c.certified_gap.mean(), 6) << ", worst "
+            << fixed(c.certified_gap.worst, 6) << "; bound evaluations mean " << fixed(c.bound_evaluations.mean(), 1)
+            << ", worst " << fixed(c.bound_evaluations.worst, 0) << "; budget spent " << c.budget_spent << "\n";
+}
+
+void print_study_text(const std::string& command, const std::string& lp_name, const Conservatism& points,
+                      const Conservatism& capsules, const std::vector<Redundancy>& redundancy) {
+  std::cout << command << "\n"
+            << "conservatism of eq. (7), " << study_irb140().name << ", eq14 closed-form, exact native:\n";
+  print_conservatism_line("point obstacles     ", points);
+  print_conservatism_line("capsules, sound     ", capsules);
+  std::cout << "  capsules, nearest   eq14 exceeds exact in " << capsules.nearest_exceeds << " of " << capsules.gap.count
+            << " states (" << percent(capsules.nearest_exceeds, capsules.gap.count) << "): mean excess "
+            << fixed(capsules.nearest_excess.mean()) << ", worst " << fixed(capsules.nearest_excess.worst) << "\n"
+            << "redundancy gain of eq. (11) (" << lp_name << ", nearest rule, speed limits) against eq14 with "
+            << "qdot_nom = J+(x' + K eps):\n";
+  for (const Redundancy& r : redundancy)
+    std::cout << "  " << r.robot << ", " << r.task << " task, " << (r.feedback ? "with K eps" : "eps = 0") << ": "
+              << r.states << " states: mean delta eq11 "
+              << fixed(r.eq11.mean()) << ", eq14 " << fixed(r.eq14.mean()) << ", gain " << fixed(r.gain.mean())
+              << "; eq11 higher in " << percent(r.higher, r.states) << ", lower in " << percent(r.lower, r.states)
+              << "; stops eq11 " << r.eq11_stops << ", eq14 " << r.eq14_stops << "; eq11 by native differs in "
+              << r.cross_check_differs << "\n"
+              << "    exact criterion (native, sound capsules): mean delta eq11 rows " << fixed(r.eq11_sound.mean())
+              << ", eq11 exact " << fixed(r.eq11_exact.mean()) << "; certified gap mean " << fixed(r.exact_gap.mean())
+              << ", worst " << fixed(r.exact_gap.worst) << ", closed in " << r.exact_closed << "\n";
+}
+
+}  // namespace
+
 int run_study(const StudyOptions& o) {
   if (o.count < 1 || o.count > kMaxCount) throw UsageError("study: --count must be in [1, " + std::to_string(kMaxCount) + "]");
   const std::string lp_name = make_solver("glpk-simplex") ? "glpk-simplex" : "native";
@@ -354,91 +454,10 @@ int run_study(const StudyOptions& o) {
   const std::string command = "pathsafe study --count " + std::to_string(o.count) + " --seed " + std::to_string(o.seed);
 
   if (o.json) {
-    nlohmann::ordered_json j;
-    j["command"] = command;
-    j["count"] = o.count;
-    j["seed"] = o.seed;
-    auto conservatism = [](const Conservatism& c) {
-      nlohmann::ordered_json j{{"states", c.states},
-                               {"delta_exact_minus_eq14", spread_json(c.gap)},
-                               {"relative_gap", spread_json(c.relative_gap)},
-                               {"eq14_below_one", c.binding},
-                               {"stops", c.stops},
-                               {"certified_exact", {{"gap", spread_json(c.certified_gap)},
-                                                    {"bound_evaluations", spread_json(c.bound_evaluations)},
-                                                    {"budget_spent", c.budget_spent}}}};
-      if (c.gap_rev1.count > 0) {
-        j["delta_exact_minus_eq14_rev1"] = spread_json(c.gap_rev1);
-        j["relative_gap_rev1"] = spread_json(c.relative_gap_rev1);
-      }
-      return j;
-    };
-    j["conservatism"] = {{"robot", study_irb140().name},
-                         {"eq14_solver", "closed-form"},
-                         {"exact_solver", "native"},
-                         {"points", conservatism(points)},
-                         {"capsules_sound", conservatism(capsules)}};
-    j["nearest_vs_exact"] = {{"states", capsules.gap.count},
-                             {"exceeds", capsules.nearest_exceeds},
-                             {"share", capsules.gap.count ? double(capsules.nearest_exceeds) / capsules.gap.count : 0.0},
-                             {"excess", spread_json(capsules.nearest_excess)}};
-    nlohmann::ordered_json red = nlohmann::ordered_json::array();
-    for (const Redundancy& r : redundancy)
-      red.push_back({{"robot", r.robot},
-                     {"task", r.task},
-                     {"feedback", r.feedback ? "K eps towards a desired pose" : "none (eps = 0)"},
-                     {"eq11_solver", lp_name},
-                     {"eq11_native_differs", r.cross_check_differs},
-                     {"capsule_rule", "nearest"},
-                     {"states", r.states},
-                     {"mean_delta_eq11", r.eq11.mean()},
-                     {"mean_delta_eq14", r.eq14.mean()},
-                     {"mean_gain", r.gain.mean()},
-                     {"eq11_higher", r.higher},
-                     {"eq11_lower", r.lower},
-                     {"eq11_stops", r.eq11_stops},
-                     {"eq14_stops", r.eq14_stops},
-                     {"exact_criterion", {{"solver", "native"},
-                                          {"mean_delta_eq11_sound", r.eq11_sound.mean()},
-                                          {"mean_delta_eq11_exact", r.eq11_exact.mean()},
-                                          {"gap", spread_json(r.exact_gap)},
-                                          {"gap_closed", r.exact_closed}}}});
-    j["redundancy"] = red;
-    std::cout << j.dump() << '\n';
-    return kExitOk;
+    print_study_json(o, command, lp_name, points, capsules, redundancy);
+  } else {
+    print_study_text(command, lp_name, points, capsules, redundancy);
   }
-
-  auto conservatism_line = [](const char* what, const Conservatism& c) {
-    std::cout << "  " << what << c.gap.count << " states: delta_exact - delta_eq14 mean " << fixed(c.gap.mean())
-              << ", worst " << fixed(c.gap.worst) << ", relative mean " << fixed(c.relative_gap.mean())
-              << " (eq14 < 1 in " << c.binding << "; stops " << c.stops << ")\n";
-    if (c.gap_rev1.count > 0)
-      std::cout << "  capsules, sound rev1 (f = d^2): delta_exact - delta_eq14 mean " << fixed(c.gap_rev1.mean())
-                << ", worst " << fixed(c.gap_rev1.worst) << ", relative mean " << fixed(c.relative_gap_rev1.mean())
-                << "\n";
-    std::cout << "    certified exact: gap mean " << fixed(c.certified_gap.mean(), 6) << ", worst "
-              << fixed(c.certified_gap.worst, 6) << "; bound evaluations mean " << fixed(c.bound_evaluations.mean(), 1)
-              << ", worst " << fixed(c.bound_evaluations.worst, 0) << "; budget spent " << c.budget_spent << "\n";
-  };
-  std::cout << command << "\n"
-            << "conservatism of eq. (7), " << study_irb140().name << ", eq14 closed-form, exact native:\n";
-  conservatism_line("point obstacles     ", points);
-  conservatism_line("capsules, sound     ", capsules);
-  std::cout << "  capsules, nearest   eq14 exceeds exact in " << capsules.nearest_exceeds << " of " << capsules.gap.count
-            << " states (" << percent(capsules.nearest_exceeds, capsules.gap.count) << "): mean excess "
-            << fixed(capsules.nearest_excess.mean()) << ", worst " << fixed(capsules.nearest_excess.worst) << "\n"
-            << "redundancy gain of eq. (11) (" << lp_name << ", nearest rule, speed limits) against eq14 with "
-            << "qdot_nom = J+(x' + K eps):\n";
-  for (const Redundancy& r : redundancy)
-    std::cout << "  " << r.robot << ", " << r.task << " task, " << (r.feedback ? "with K eps" : "eps = 0") << ": "
-              << r.states << " states: mean delta eq11 "
-              << fixed(r.eq11.mean()) << ", eq14 " << fixed(r.eq14.mean()) << ", gain " << fixed(r.gain.mean())
-              << "; eq11 higher in " << percent(r.higher, r.states) << ", lower in " << percent(r.lower, r.states)
-              << "; stops eq11 " << r.eq11_stops << ", eq14 " << r.eq14_stops << "; eq11 by native differs in "
-              << r.cross_check_differs << "\n"
-              << "    exact criterion (native, sound capsules): mean delta eq11 rows " << fixed(r.eq11_sound.mean())
-              << ", eq11 exact " << fixed(r.eq11_exact.mean()) << "; certified gap mean " << fixed(r.exact_gap.mean())
-              << ", worst " << fixed(r.exact_gap.worst) << ", closed in " << r.exact_closed << "\n";
   return kExitOk;
 }
 
