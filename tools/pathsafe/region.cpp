@@ -193,13 +193,62 @@ CLI::App* add_region_command(CLI::App& app, RegionOptions& o) {
   return cmd;
 }
 
-int run_region(const RegionOptions& o) {
+namespace {
+
+void check_options(const RegionOptions& o) {
   if (!(std::isfinite(o.step) && o.step > 0.0)) throw UsageError("--step: must be a finite number > 0");
   if (!(std::isfinite(o.padding) && o.padding >= 0.0)) throw UsageError("--padding: must be a finite number ≥ 0");
   if (o.scales.empty()) throw UsageError("--scales: at least one scale is required");
   for (double s : o.scales)
     if (!(std::isfinite(s) && s >= 0.0)) throw UsageError("--scales: every scale must be a finite number ≥ 0");
+}
 
+// Every grid point against every scale: the CSV rows, and the unsafe counts per scale.
+void write_grid(const Kinematics& kin, const BrakingTimes& tb, const Grid& grid, double step,
+                const std::vector<double>& scales, const std::vector<PointVelocities>& v, std::FILE* out,
+                std::vector<long>& exact_unsafe, std::vector<long>& rows_unsafe) {
+  const size_t n_scales = scales.size();
+  ConstraintSet rows(rows_needed(kin.link_count(), 1, CapsuleRule::Nearest));
+  PointMargin point_margin(kin, tb);
+  std::fputs("x,y,z,scale,exact_margin_m,exact_unsafe,rows_unsafe\n", out);
+  char line[160];
+  for (long iz = 0; iz < grid.n[2]; ++iz) {
+    for (long iy = 0; iy < grid.n[1]; ++iy) {
+      for (long ix = 0; ix < grid.n[0]; ++ix) {
+        const Vector3 p(grid.extent.lo[0] + ix * step, grid.extent.lo[1] + iy * step, grid.extent.lo[2] + iz * step);
+        const Obstacle obstacle = Obstacle::point(p);
+        assemble_rows(kin, tb, &obstacle, 1, CapsuleRule::Nearest, rows);  // f and g do not depend on the speed
+        for (size_t s = 0; s < n_scales; ++s) {
+          const double margin = point_margin(v[s], obstacle);
+          const bool exact_violated = margin < 0.0;  // ExactMargin::holds() is margin ≥ 0
+          bool rows_violated = false;
+          for (const ConstraintRow& row : rows) rows_violated = rows_violated || row.lhs(v[s]) > row.f;
+          exact_unsafe[s] += exact_violated;
+          rows_unsafe[s] += rows_violated;
+          // The margin keeps its sign in print (%.9g), so exact_unsafe == (margin < 0) on reading.
+          const int len = std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%.6g,%.9g,%d,%d\n", p.x(), p.y(), p.z(),
+                                        scales[s], margin, exact_violated ? 1 : 0, rows_violated ? 1 : 0);
+          std::fwrite(line, 1, static_cast<size_t>(len), out);
+        }
+      }
+    }
+  }
+}
+
+// The chain's points (k, x, y, z) for plots.
+void write_links(const std::string& links_path, const Kinematics& kin) {
+  File links = open_for_writing(links_path, "--links");
+  std::fputs("k,x,y,z\n", links.get());
+  for (int k = 0; k < kin.point_count(); ++k) {
+    std::fprintf(links.get(), "%d,%.6f,%.6f,%.6f\n", k, kin.point[k].x(), kin.point[k].y(), kin.point[k].z());
+  }
+  if (std::fflush(links.get()) != 0 || std::ferror(links.get())) throw UsageError("--links: write failed");
+}
+
+}  // namespace
+
+int run_region(const RegionOptions& o) {
+  check_options(o);
   const Scenario sc = load_scenario(o.scenario);
   Kinematics kin;
   forward_kinematics(sc.robot, sc.q, kin);
@@ -231,43 +280,11 @@ int run_region(const RegionOptions& o) {
     out = out_file.get();
   }
   std::vector<long> exact_unsafe(n_scales, 0), rows_unsafe(n_scales, 0);
-  ConstraintSet rows(rows_needed(kin.link_count(), 1, CapsuleRule::Nearest));
-  PointMargin point_margin(kin, tb);
-  std::fputs("x,y,z,scale,exact_margin_m,exact_unsafe,rows_unsafe\n", out);
-  char line[160];
-  for (long iz = 0; iz < grid.n[2]; ++iz) {
-    for (long iy = 0; iy < grid.n[1]; ++iy) {
-      for (long ix = 0; ix < grid.n[0]; ++ix) {
-        const Vector3 p(grid.extent.lo[0] + ix * step, grid.extent.lo[1] + iy * step, grid.extent.lo[2] + iz * step);
-        const Obstacle obstacle = Obstacle::point(p);
-        assemble_rows(kin, tb, &obstacle, 1, CapsuleRule::Nearest, rows);  // f and g do not depend on the speed
-        for (size_t s = 0; s < n_scales; ++s) {
-          const double margin = point_margin(v[s], obstacle);
-          const bool exact_violated = margin < 0.0;  // ExactMargin::holds() is margin ≥ 0
-          bool rows_violated = false;
-          for (const ConstraintRow& row : rows) rows_violated = rows_violated || row.lhs(v[s]) > row.f;
-          exact_unsafe[s] += exact_violated;
-          rows_unsafe[s] += rows_violated;
-          // The margin keeps its sign in print (%.9g), so exact_unsafe == (margin < 0) on reading.
-          const int len = std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%.6g,%.9g,%d,%d\n", p.x(), p.y(), p.z(),
-                                        o.scales[s], margin, exact_violated ? 1 : 0, rows_violated ? 1 : 0);
-          std::fwrite(line, 1, static_cast<size_t>(len), out);
-        }
-      }
-    }
-  }
+  write_grid(kin, tb, grid, step, o.scales, v, out, exact_unsafe, rows_unsafe);
   if (std::fflush(out) != 0 || std::ferror(out)) throw UsageError("--out: write failed");
 
   const std::string links_path = !o.links.empty() ? o.links : (o.out.empty() ? "" : sidecar_links_path(o.out));
-  if (!links_path.empty()) {
-    File links = open_for_writing(links_path, "--links");
-    std::fputs("k,x,y,z\n", links.get());
-    for (int k = 0; k < kin.point_count(); ++k) {
-      std::fprintf(links.get(), "%d,%.6f,%.6f,%.6f\n", k, kin.point[k].x(), kin.point[k].y(), kin.point[k].z());
-    }
-    if (std::fflush(links.get()) != 0 || std::ferror(links.get())) throw UsageError("--links: write failed");
-  }
-
+  if (!links_path.empty()) write_links(links_path, kin);
   if (!o.out.empty()) {  // stdout is free: a summary
     std::printf("region of %s (robot %s)\n", o.scenario.c_str(), sc.robot.name.c_str());
     std::printf("grid      %ld x %ld x %ld = %ld points, step %.4g m, x [%.3f, %.3f] y [%.3f, %.3f] z [%.3f, %.3f] m\n",
