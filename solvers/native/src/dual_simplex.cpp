@@ -246,6 +246,42 @@ void DualSimplex::price(const InequalityLp& lp, bool bland, int& enter, double& 
   }
 }
 
+// The dual ratio test: the basis position that leaves for the entering row (w = g B⁻¹ in wv_),
+// −1 when none is eligible. Artificial rows leave first: their multiplier must stay 0.
+int DualSimplex::dual_leaving(int d, double piv, bool bland) const noexcept {
+  int leave = -1;
+  double amax = piv;
+  for (int p = 0; p < d; ++p) {
+    if (ids_[p] < 0 && std::abs(wv_[p]) > amax) {
+      amax = std::abs(wv_[p]);
+      leave = p;
+    }
+  }
+  if (leave < 0) {
+    // Harris: the largest pivot among the rows whose ratio is within the relaxed minimum.
+    double mu_max = std::numeric_limits<double>::infinity();
+    double mu_min = std::numeric_limits<double>::infinity();
+    for (int p = 0; p < d; ++p) {
+      if (ids_[p] < 0 || !(wv_[p] > piv)) continue;
+      const double lambda = std::max(lam_[p], 0.0);
+      mu_max = std::min(mu_max, (lambda + kDualTolerance) / wv_[p]);
+      mu_min = std::min(mu_min, lambda / wv_[p]);
+    }
+    double wbest = 0.0;
+    for (int p = 0; p < d && mu_max < std::numeric_limits<double>::infinity(); ++p) {
+      if (ids_[p] < 0 || !(wv_[p] > piv)) continue;
+      const double ratio = std::max(lam_[p], 0.0) / wv_[p];
+      if (bland) {  // exact minimum ratio, smallest id among ties
+        if (ratio <= mu_min * (1.0 + 1e-12) && (leave < 0 || ids_[p] < ids_[leave])) leave = p;
+      } else if (ratio <= mu_max && wv_[p] > wbest) {
+        wbest = wv_[p];
+        leave = p;
+      }
+    }
+  }
+  return leave;
+}
+
 LpStatus DualSimplex::dual_phase(const InequalityLp& lp, LpResult& result) noexcept {
   const int d = lp.d, m = lp.m;
   const long cap = static_cast<long>(kIterationFactor) * (m + d) + 100;
@@ -287,37 +323,7 @@ LpStatus DualSimplex::dual_phase(const InequalityLp& lp, LpResult& result) noexc
     multipliers(d);
     const double piv = kPivotRelative * std::max(1.0, wv_.head(d).lpNorm<Eigen::Infinity>());
 
-    // Dual ratio test. Artificial rows leave first: their multiplier must stay 0.
-    int leave = -1;
-    double amax = piv;
-    for (int p = 0; p < d; ++p) {
-      if (ids_[p] < 0 && std::abs(wv_[p]) > amax) {
-        amax = std::abs(wv_[p]);
-        leave = p;
-      }
-    }
-    if (leave < 0) {
-      // Harris: the largest pivot among the rows whose ratio is within the relaxed minimum.
-      double mu_max = std::numeric_limits<double>::infinity();
-      double mu_min = std::numeric_limits<double>::infinity();
-      for (int p = 0; p < d; ++p) {
-        if (ids_[p] < 0 || !(wv_[p] > piv)) continue;
-        const double lambda = std::max(lam_[p], 0.0);
-        mu_max = std::min(mu_max, (lambda + kDualTolerance) / wv_[p]);
-        mu_min = std::min(mu_min, lambda / wv_[p]);
-      }
-      double wbest = 0.0;
-      for (int p = 0; p < d && mu_max < std::numeric_limits<double>::infinity(); ++p) {
-        if (ids_[p] < 0 || !(wv_[p] > piv)) continue;
-        const double ratio = std::max(lam_[p], 0.0) / wv_[p];
-        if (bland) {  // exact minimum ratio, smallest id among ties
-          if (ratio <= mu_min * (1.0 + 1e-12) && (leave < 0 || ids_[p] < ids_[leave])) leave = p;
-        } else if (ratio <= mu_max && wv_[p] > wbest) {
-          wbest = wv_[p];
-          leave = p;
-        }
-      }
-    }
+    const int leave = dual_leaving(d, piv, bland);
     if (leave < 0) {
       if (!fresh) {
         if (!refactor(d)) break;
@@ -353,115 +359,134 @@ LpStatus DualSimplex::dual_phase(const InequalityLp& lp, LpResult& result) noexc
   return LpStatus::Failed;
 }
 
+// The basis row the primal phase relaxes: a negative multiplier, or an artificial row whose
+// multiplier is not 0 (first); −1 at the optimum.
+int DualSimplex::primal_leaving(int d, bool bland) const noexcept {
+  int leave = -1;
+  double worst = 0.0;
+  for (int p = 0; p < d; ++p) {
+    const double lambda = Binv_(0, p);
+    double badness = ids_[p] < 0 ? std::abs(lambda) : -lambda;
+    if (badness <= kOptimalityTolerance) continue;
+    if (ids_[p] < 0) badness += 1.0;  // artificial rows first
+    if (bland ? (leave < 0 || ids_[p] < ids_[leave]) : badness > worst) {
+      worst = badness;
+      leave = p;
+    }
+  }
+  return leave;
+}
+
+// Every row's value G y and rate G dir along the direction dir_ (and the norm terms' points).
+void DualSimplex::along_direction(const InequalityLp& lp) noexcept {
+  const int d = lp.d, m = lp.m, pv_rows = 3 * lp.points;
+  Gy_.head(m).noalias() = lp.G.topLeftCorner(m, d) * y_.head(d);
+  Gd_.head(m).noalias() = lp.G.topLeftCorner(m, d) * dir_.head(d);
+  if (lp.has_cones) {
+    pv_.head(pv_rows).noalias() = lp.V.topLeftCorner(pv_rows, d) * y_.head(d);
+    pv_.head(pv_rows) += lp.V.col(d).head(pv_rows);
+    pd_.head(pv_rows).noalias() = lp.V.topLeftCorner(pv_rows, d) * dir_.head(d);
+  }
+}
+
+// One pass of the primal ratio test over every row (and ℓ1 sign pattern) not in the basis:
+// pass 0 sets the relaxed minimum ratio t_max and the exact one t_min; pass 1 returns the row id
+// with the largest scaled pivot within t_max (Bland: the first at t_min), −1 for none.
+int DualSimplex::primal_ratio_pass(const InequalityLp& lp, int pass, bool bland, double ynorm, double dnorm,
+                                   double& t_max, double& t_min) const noexcept {
+  const int m = lp.m;
+  double abest = 0.0;
+  int enter = -1;
+  for (int i = 0; i < m; ++i) {
+    const double scale = lp.scale[i];
+    if (scale == 0.0) continue;
+    const double tau =
+        kFeasibilityTolerance * (1.0 + std::abs(lp.h[i])) + kRoundingFloor * scale * (1.0 + ynorm);
+    const int patterns = lp.cone_w[i] > 0.0 ? 8 : 1;
+    for (int s = 0; s < patterns; ++s) {
+      if (mark_[i] & (1 << s)) continue;
+      double alpha = Gd_[i], value = Gy_[i] - lp.h[i];
+      if (patterns == 8) {
+        const int e = lp.cone_pt[i];
+        for (int c = 0; c < 3; ++c) {
+          const double ws = lp.cone_w[i] * sign_of(s, c);
+          alpha += ws * pd_[3 * e + c];
+          value += ws * pv_[3 * e + c];
+        }
+      }
+      if (!(alpha > kPivotRelative * scale * dnorm)) continue;
+      const double slack = std::max(-value, 0.0);
+      if (pass == 0) {
+        t_max = std::min(t_max, (slack + tau) / alpha);
+        t_min = std::min(t_min, slack / alpha);
+        continue;
+      }
+      const double ratio = slack / alpha;
+      if (bland) {
+        if (ratio <= t_min * (1.0 + 1e-12) && enter < 0) enter = make_id(i, s);
+      } else if (ratio <= t_max && alpha / scale > abest) {
+        abest = alpha / scale;
+        enter = make_id(i, s);
+      }
+    }
+  }
+  return enter;
+}
+
 LpStatus DualSimplex::primal_phase(const InequalityLp& lp, LpResult& result) noexcept {
   // From a primal feasible vertex, with the true objective e_δ: relax a basis row whose
   // multiplier is negative (or an artificial one whose multiplier is not 0) and move to the
   // first row that blocks (Harris ratio test).
-  const int d = lp.d, m = lp.m, pv_rows = 3 * lp.points;
+  const int d = lp.d, m = lp.m;
   const long cap = static_cast<long>(kIterationFactor) * (m + d) + 100;
   int degenerate_run = 0;
   bool bland = false;
   for (;;) {
-    int leave = -1;
-    double worst = 0.0;
-    for (int p = 0; p < d; ++p) {
-      const double lambda = Binv_(0, p);
-      double badness = ids_[p] < 0 ? std::abs(lambda) : -lambda;
-      if (badness <= kOptimalityTolerance) continue;
-      if (ids_[p] < 0) badness += 1.0;  // artificial rows first
-      if (bland ? (leave < 0 || ids_[p] < ids_[leave]) : badness > worst) {
-        worst = badness;
-        leave = p;
-      }
-    }
+    const int leave = primal_leaving(d, bland);
     if (leave < 0) return LpStatus::Optimal;
     const double sign = ids_[leave] < 0 ? (Binv_(0, leave) > 0.0 ? 1.0 : -1.0) : -1.0;
     dir_.head(d) = sign * Binv_.col(leave).head(d);
     const double rate = dir_[0];  // objective increase per unit step
 
-    Gy_.head(m).noalias() = lp.G.topLeftCorner(m, d) * y_.head(d);
-    Gd_.head(m).noalias() = lp.G.topLeftCorner(m, d) * dir_.head(d);
-    if (lp.has_cones) {
-      pv_.head(pv_rows).noalias() = lp.V.topLeftCorner(pv_rows, d) * y_.head(d);
-      pv_.head(pv_rows) += lp.V.col(d).head(pv_rows);
-      pd_.head(pv_rows).noalias() = lp.V.topLeftCorner(pv_rows, d) * dir_.head(d);
-    }
+    along_direction(lp);
     const double ynorm = y_.head(d).lpNorm<Eigen::Infinity>();
     const double dnorm = dir_.head(d).lpNorm<Eigen::Infinity>();
     // Pass 1: the relaxed minimum ratio; pass 2: the largest (scaled) pivot within it.
     double t_max = std::numeric_limits<double>::infinity(), t_min = t_max;
-    for (int pass = 0; pass < 2; ++pass) {
-      double abest = 0.0;
-      int enter = -1;
-      for (int i = 0; i < m; ++i) {
-        const double scale = lp.scale[i];
-        if (scale == 0.0) continue;
-        const double tau =
-            kFeasibilityTolerance * (1.0 + std::abs(lp.h[i])) + kRoundingFloor * scale * (1.0 + ynorm);
-        const int patterns = lp.cone_w[i] > 0.0 ? 8 : 1;
-        for (int s = 0; s < patterns; ++s) {
-          if (mark_[i] & (1 << s)) continue;
-          double alpha = Gd_[i], value = Gy_[i] - lp.h[i];
-          if (patterns == 8) {
-            const int e = lp.cone_pt[i];
-            for (int c = 0; c < 3; ++c) {
-              const double ws = lp.cone_w[i] * sign_of(s, c);
-              alpha += ws * pd_[3 * e + c];
-              value += ws * pv_[3 * e + c];
-            }
-          }
-          if (!(alpha > kPivotRelative * scale * dnorm)) continue;
-          const double slack = std::max(-value, 0.0);
-          if (pass == 0) {
-            t_max = std::min(t_max, (slack + tau) / alpha);
-            t_min = std::min(t_min, slack / alpha);
-            continue;
-          }
-          const double ratio = slack / alpha;
-          if (bland) {
-            if (ratio <= t_min * (1.0 + 1e-12) && enter < 0) enter = make_id(i, s);
-          } else if (ratio <= t_max && alpha / scale > abest) {
-            abest = alpha / scale;
-            enter = make_id(i, s);
-          }
-        }
-      }
-      if (pass == 0) {
-        if (!(t_max < std::numeric_limits<double>::infinity())) {
-          result.reason = "native: LP unbounded (numerical)";
-          return LpStatus::Failed;
-        }
-        continue;
-      }
-      if (enter < 0) {
-        result.reason = "native: primal ratio test found no row (numerical)";
-        return LpStatus::Failed;
-      }
-      double hq = 0.0;
-      if (!materialize(lp, enter, g_, hq)) {
-        result.reason = "native: bad row id";
-        return LpStatus::Failed;
-      }
-      const double norm = g_.head(d).norm();
-      g_.head(d) /= norm;
-      hq /= norm;
-      wv_.head(d).noalias() = Binv_.topLeftCorner(d, d).transpose() * g_.head(d);
-      const bool artificial = ids_[leave] < 0;
-      if (!pivot(d, leave, enter, hq)) {
-        result.reason = "native: singular basis";
-        return LpStatus::Failed;
-      }
-      if (++result.iterations > cap) {
-        result.reason = "native: iteration limit";
-        return LpStatus::Failed;
-      }
-      if (!artificial) {
-        if (t_min * rate <= 1e-15) {
-          if (++degenerate_run > 2 * d + 8) bland = true;
-        } else {
-          degenerate_run = 0;
-          bland = false;
-        }
+    primal_ratio_pass(lp, 0, bland, ynorm, dnorm, t_max, t_min);
+    if (!(t_max < std::numeric_limits<double>::infinity())) {
+      result.reason = "native: LP unbounded (numerical)";
+      return LpStatus::Failed;
+    }
+    const int enter = primal_ratio_pass(lp, 1, bland, ynorm, dnorm, t_max, t_min);
+    if (enter < 0) {
+      result.reason = "native: primal ratio test found no row (numerical)";
+      return LpStatus::Failed;
+    }
+    double hq = 0.0;
+    if (!materialize(lp, enter, g_, hq)) {
+      result.reason = "native: bad row id";
+      return LpStatus::Failed;
+    }
+    const double norm = g_.head(d).norm();
+    g_.head(d) /= norm;
+    hq /= norm;
+    wv_.head(d).noalias() = Binv_.topLeftCorner(d, d).transpose() * g_.head(d);
+    const bool artificial = ids_[leave] < 0;
+    if (!pivot(d, leave, enter, hq)) {
+      result.reason = "native: singular basis";
+      return LpStatus::Failed;
+    }
+    if (++result.iterations > cap) {
+      result.reason = "native: iteration limit";
+      return LpStatus::Failed;
+    }
+    if (!artificial) {
+      if (t_min * rate <= 1e-15) {
+        if (++degenerate_run > 2 * d + 8) bland = true;
+      } else {
+        degenerate_run = 0;
+        bland = false;
       }
     }
   }

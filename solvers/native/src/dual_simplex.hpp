@@ -90,6 +90,11 @@ class DualSimplex {
   void price(const InequalityLp& lp, bool bland, int& enter, double& violation) noexcept;
   LpStatus dual_phase(const InequalityLp& lp, LpResult& result) noexcept;
   LpStatus primal_phase(const InequalityLp& lp, LpResult& result) noexcept;
+  int dual_leaving(int d, double piv, bool bland) const noexcept;
+  int primal_leaving(int d, bool bland) const noexcept;
+  void along_direction(const InequalityLp& lp) noexcept;
+  int primal_ratio_pass(const InequalityLp& lp, int pass, bool bland, double ynorm, double dnorm, double& t_max,
+                        double& t_min) const noexcept;
   bool pivot(int d, int leave, int enter, double hq) noexcept;  ///< basis update; false: singular
   /// Row `id` of the LP (not normalised) into g, h; false if the id is out of range.
   bool materialize(const InequalityLp& lp, int id, SmallVector& g, double& h) const noexcept;
