@@ -110,51 +110,11 @@ bool Model::finite_program() const noexcept {
   return true;
 }
 
-Status Model::load(const Problem& problem, const char*& reason) noexcept {
-  rebuilt_ = false;
-  resized_ = false;
-  const Status built = program_.build(problem);
-  if (built == Status::Singular) {
-    reason = "J is not square or is singular (smallest singular value below 1e-6)";
-    return Status::Singular;
-  }
-  if (built == Status::Unsupported) {
-    reason = "glpk solves eq14, eq12 and eq11 only";
-    return Status::Unsupported;
-  }
-  if (built != Status::Optimal) {
-    reason = "more rows or chain points than prepare() reserved";
-    return Status::Failed;
-  }
-  if (program_.dof() + 1 > x_.size() || program_.rows() > max_rows_) {
-    reason = "more rows or joints than prepare() reserved";
-    return Status::Failed;
-  }
-  if (!finite_program()) {
-    reason = "non-finite row, task or bound coefficients";
-    return Status::Failed;
-  }
+// The constraint matrix and the row bounds: the equalities (eq. 11c), the ℓ1 auxiliary rows,
+// the safety rows (eqs. 8–9).
+void Model::load_matrix(const Layout& layout, bool l1) noexcept {
   const DenseProgram& dp = program_;
   const int nx = dp.variables();
-  const bool l1 = dp.formulation() != Formulation::Eq14 && dp.has_cones();
-  const Layout layout{dp.formulation(), nx, dp.equalities(), l1 ? dp.points() : 0};
-  if (layout != layout_) {
-    rebuild(layout);
-    rebuilt_ = true;
-  }
-  if (dp.rows() != safety_rows_) {
-    resize_safety_rows(dp.rows());
-    resized_ = true;
-  }
-
-  // A joint that moves nothing (every coefficient stored as 0) is fixed at 0: free, a simplex
-  // vertex may put it on its speed limit (the iiwa's flange joint in a position task at
-  // −2.36 rad/s), and it changes no δ.
-  for (int j = 1; j < nx; ++j) {
-    const bool inert = dp.inert(j) && dp.lower()[j] <= 0.0 && dp.upper()[j] >= 0.0;
-    set_col_bounds(lp_, j + 1, inert ? 0.0 : dp.lower()[j], inert ? 0.0 : dp.upper()[j]);
-  }
-
   ne_ = 0;
   // Equalities (eq. 11c).
   for (int i = 0; i < layout.eq; ++i) {
@@ -201,6 +161,54 @@ Status Model::load(const Problem& problem, const char*& reason) noexcept {
     glp_set_row_bnds(lp_, r, GLP_UP, 0.0, dp.b()[k]);
   }
   glp_load_matrix(lp_, ne_, ia_.data(), ja_.data(), ar_.data());
+}
+
+Status Model::load(const Problem& problem, const char*& reason) noexcept {
+  rebuilt_ = false;
+  resized_ = false;
+  const Status built = program_.build(problem);
+  if (built == Status::Singular) {
+    reason = "J is not square or is singular (smallest singular value below 1e-6)";
+    return Status::Singular;
+  }
+  if (built == Status::Unsupported) {
+    reason = "glpk solves eq14, eq12 and eq11 only";
+    return Status::Unsupported;
+  }
+  if (built != Status::Optimal) {
+    reason = "more rows or chain points than prepare() reserved";
+    return Status::Failed;
+  }
+  if (program_.dof() + 1 > x_.size() || program_.rows() > max_rows_) {
+    reason = "more rows or joints than prepare() reserved";
+    return Status::Failed;
+  }
+  if (!finite_program()) {
+    reason = "non-finite row, task or bound coefficients";
+    return Status::Failed;
+  }
+  const DenseProgram& dp = program_;
+  const int nx = dp.variables();
+  const bool l1 = dp.formulation() != Formulation::Eq14 && dp.has_cones();
+  const Layout layout{dp.formulation(), nx, dp.equalities(), l1 ? dp.points() : 0};
+  if (layout != layout_) {
+    rebuild(layout);
+    rebuilt_ = true;
+  }
+  if (dp.rows() != safety_rows_) {
+    resize_safety_rows(dp.rows());
+    resized_ = true;
+  }
+
+  // A joint that moves nothing (every coefficient stored as 0) is fixed at 0: free, a simplex
+  // vertex may put it on its speed limit (the iiwa's flange joint in a position task at
+  // −2.36 rad/s), and it changes no δ.
+  for (int j = 1; j < nx; ++j) {
+    const bool inert = dp.inert(j) && dp.lower()[j] <= 0.0 && dp.upper()[j] >= 0.0;
+    set_col_bounds(lp_, j + 1, inert ? 0.0 : dp.lower()[j], inert ? 0.0 : dp.upper()[j]);
+  }
+
+  load_matrix(layout, l1);
   return Status::Optimal;
 }
 

@@ -100,6 +100,7 @@ class Model {
   Status finish_x(int binding, double tolerance, double equality_tolerance, bool project, Solution& out,
                   const char*& reason) noexcept;
   bool finite_program() const noexcept;
+  void load_matrix(const Layout& layout, bool l1) noexcept;
   void rebuild(const Layout& layout) noexcept;
   void resize_safety_rows(int rows) noexcept;
   void push(int row, int col, double value) noexcept {
