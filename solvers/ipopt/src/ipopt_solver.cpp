@@ -165,6 +165,8 @@ struct IpoptSolver::Impl {
   void solve_determined(double tolerance, Solution& out);
   void accept(Solution& out);  // checks x (rows, task equality) and writes the answer
   void solve_exact(const Problem& problem, Solution& out);
+  bool exact_pair(const PairFunction& f, double& delta, Solution& out);
+  bool check_exact(const Problem& problem, PairFunction& f, double& delta, Solution& out);
   bool polish_one_variable(double& delta) const noexcept;
   double max_row_excess(const Eigen::VectorXd& xv, int* argmax) const noexcept;
   // Smallest φ found for one pair from the given start; +inf when nothing was found.
@@ -486,70 +488,73 @@ double IpoptSolver::Impl::minimise_pair(const PairFunction& f, double s0, double
   return best;
 }
 
-void IpoptSolver::Impl::solve_exact(const Problem& problem, Solution& out) {
-  const Kinematics& kin = *problem.kin;
-  const PointVelocities& v = *problem.v_nom;
-  const BrakingTimes& tb = *problem.braking_times;
-  const int links = kin.link_count();
+namespace {
 
-  // Penetration (N < 0 somewhere): eq. (2) fails at δ = 0 already. The clearance carries the
-  // rounding of c − r: a link touching the obstacle (f = 0) computes as ≈ −1e-17 m, and there
-  // δ = 0 satisfies eq. (2) (0 ≥ 0), so only a clearance below that rounding is penetration.
-  for (int i = 1; i <= links; ++i)
+// Penetration (N < 0 somewhere): eq. (2) fails at δ = 0 already. The clearance carries the
+// rounding of c − r: a link touching the obstacle (f = 0) computes as ≈ −1e-17 m, and there
+// δ = 0 satisfies eq. (2) (0 ≥ 0), so only a clearance below that rounding is penetration.
+bool penetrates(const Problem& problem) noexcept {
+  const Kinematics& kin = *problem.kin;
+  for (int i = 1; i <= kin.link_count(); ++i)
     for (int o = 0; o < problem.obstacle_count; ++o)
       if (link_obstacle_geometry(kin.point[i - 1], kin.point[i], problem.obstacles[o]).clearance <
           -contact_roundoff(kin.point[i - 1], kin.point[i], problem.obstacles[o])) {
-        out.status = Status::Infeasible;
-        out.reason = "an obstacle penetrates a link: eq. (2) fails at delta = 0";
-        return;
+        return true;
       }
+  return false;
+}
 
-  double delta = 1.0;
-  PairFunction f;
-  for (int i = 1; i <= links; ++i) {
-    for (int o = 0; o < problem.obstacle_count; ++o) {
-      f.set(kin.point[i - 1], kin.point[i], v[i - 1], v[i], tb.link[i], problem.obstacles[o]);
-      // Grid: m_j = min over u of φ(s_j, u), with its u.
-      std::array<double, kGridS> m_j;
-      std::array<double, kGridS> u_j;
-      const int nu = f.has_axis ? kGridU : 1;
-      for (int j = 0; j < kGridS; ++j) {
-        m_j[j] = kInf;
-        u_j[j] = 0.0;
-        const double s = static_cast<double>(j) / (kGridS - 1);
-        for (int iu = 0; iu < nu; ++iu) {
-          const double u = nu == 1 ? 0.0 : static_cast<double>(iu) / (kGridU - 1);
-          double phi = 0.0;
-          if (f.eval(s, u, phi) && phi < m_j[j]) {
-            m_j[j] = phi;
-            u_j[j] = u;
-          }
-        }
-        delta = std::min(delta, std::max(0.0, m_j[j]));
-      }
-      // Starts: the grid's local minima along s, best first.
-      std::array<int, kGridS> starts;
-      int count = 0;
-      for (int j = 0; j < kGridS; ++j) {
-        const double left = j > 0 ? m_j[j - 1] : kInf, right = j + 1 < kGridS ? m_j[j + 1] : kInf;
-        if (m_j[j] < kRelevantPhi && m_j[j] <= right && m_j[j] < left) starts[count++] = j;
-      }
-      std::sort(starts.begin(), starts.begin() + count, [&](int a, int b) { return m_j[a] < m_j[b]; });
-      for (int k = 0; k < std::min(count, kMaxStarts); ++k) {
-        const int j = starts[k];
-        bool ok = true;
-        const double phi = minimise_pair(f, static_cast<double>(j) / (kGridS - 1), u_j[j], ok);
-        if (!ok) {
-          out.status = Status::Failed;
-          out.reason = failure_reason(static_cast<Ipopt::ApplicationReturnStatus>(stats.last_return));
-          return;
-        }
-        delta = std::min(delta, std::max(0.0, phi));
+}  // namespace
+
+// One pair (f set): δ lowered to the grid's values of φ and to Ipopt's minima from the best
+// local minima along s. false (a stop in `out`) when Ipopt fails.
+bool IpoptSolver::Impl::exact_pair(const PairFunction& f, double& delta, Solution& out) {
+  // Grid: m_j = min over u of φ(s_j, u), with its u.
+  std::array<double, kGridS> m_j;
+  std::array<double, kGridS> u_j;
+  const int nu = f.has_axis ? kGridU : 1;
+  for (int j = 0; j < kGridS; ++j) {
+    m_j[j] = kInf;
+    u_j[j] = 0.0;
+    const double s = static_cast<double>(j) / (kGridS - 1);
+    for (int iu = 0; iu < nu; ++iu) {
+      const double u = nu == 1 ? 0.0 : static_cast<double>(iu) / (kGridU - 1);
+      double phi = 0.0;
+      if (f.eval(s, u, phi) && phi < m_j[j]) {
+        m_j[j] = phi;
+        u_j[j] = u;
       }
     }
+    delta = std::min(delta, std::max(0.0, m_j[j]));
   }
+  // Starts: the grid's local minima along s, best first.
+  std::array<int, kGridS> starts;
+  int count = 0;
+  for (int j = 0; j < kGridS; ++j) {
+    const double left = j > 0 ? m_j[j - 1] : kInf, right = j + 1 < kGridS ? m_j[j + 1] : kInf;
+    if (m_j[j] < kRelevantPhi && m_j[j] <= right && m_j[j] < left) starts[count++] = j;
+  }
+  std::sort(starts.begin(), starts.begin() + count, [&](int a, int b) { return m_j[a] < m_j[b]; });
+  for (int k = 0; k < std::min(count, kMaxStarts); ++k) {
+    const int j = starts[k];
+    bool ok = true;
+    const double phi = minimise_pair(f, static_cast<double>(j) / (kGridS - 1), u_j[j], ok);
+    if (!ok) {
+      out.status = Status::Failed;
+      out.reason = failure_reason(static_cast<Ipopt::ApplicationReturnStatus>(stats.last_return));
+      return false;
+    }
+    delta = std::min(delta, std::max(0.0, phi));
+  }
+  return true;
+}
 
-  // Check with the ball form (as the cycle does); a violation restarts Ipopt where it is.
+// The answer checked with the ball form (as the cycle does); a violation restarts Ipopt where it
+// is, lowering δ. false (a stop in `out`) when the check still fails after kCheckRounds.
+bool IpoptSolver::Impl::check_exact(const Problem& problem, PairFunction& f, double& delta, Solution& out) {
+  const Kinematics& kin = *problem.kin;
+  const PointVelocities& v = *problem.v_nom;
+  const BrakingTimes& tb = *problem.braking_times;
   for (int round = 0;; ++round) {
     for (int k = 0; k < kin.point_count(); ++k) v_check[k] = delta * v[k];
     const ExactMargin margin =
@@ -558,7 +563,7 @@ void IpoptSolver::Impl::solve_exact(const Problem& problem, Solution& out) {
     if (round == kCheckRounds || margin.link < 1 || margin.obstacle < 0) {
       out.status = Status::Failed;
       out.reason = "ipopt: the exact answer fails the exact-criterion check";
-      return;
+      return false;
     }
     const int i = margin.link;
     f.set(kin.point[i - 1], kin.point[i], v[i - 1], v[i], tb.link[i], problem.obstacles[margin.obstacle]);
@@ -576,6 +581,27 @@ void IpoptSolver::Impl::solve_exact(const Problem& problem, Solution& out) {
     const double phi = minimise_pair(f, margin.s, u0, ok);
     if (ok) delta = std::min(delta, std::max(0.0, phi));
   }
+  return true;
+}
+
+void IpoptSolver::Impl::solve_exact(const Problem& problem, Solution& out) {
+  const Kinematics& kin = *problem.kin;
+  const PointVelocities& v = *problem.v_nom;
+  const BrakingTimes& tb = *problem.braking_times;
+  if (penetrates(problem)) {
+    out.status = Status::Infeasible;
+    out.reason = "an obstacle penetrates a link: eq. (2) fails at delta = 0";
+    return;
+  }
+  double delta = 1.0;
+  PairFunction f;
+  for (int i = 1; i <= kin.link_count(); ++i) {
+    for (int o = 0; o < problem.obstacle_count; ++o) {
+      f.set(kin.point[i - 1], kin.point[i], v[i - 1], v[i], tb.link[i], problem.obstacles[o]);
+      if (!exact_pair(f, delta, out)) return;
+    }
+  }
+  if (!check_exact(problem, f, delta, out)) return;
   out.status = Status::Optimal;
   out.delta = delta;
   out.qdot = delta * *problem.qdot_nom;
