@@ -1,10 +1,22 @@
 #include "pathsafe/null_space.hpp"
 
+#include <algorithm>
+#include <limits>
+
 #include "pathsafe/tolerances.hpp"
 
 namespace pathsafe {
 
 int numerical_rank(const double* sigma, int count) noexcept {
+  if (count == 0) return 0;
+  // Eigen's JacobiSVD::rank() rule: the threshold never falls below the smallest normal double.
+  const double floor = std::max(sigma[0] * kRankRelativeTolerance, std::numeric_limits<double>::min());
+  int rank = 0;
+  while (rank < count && sigma[rank] > floor) ++rank;
+  return rank;
+}
+
+int authority_rank(const double* sigma, int count) noexcept {
   int rank = 0;
   while (rank < count && sigma[rank] >= kSingularValueMin) ++rank;
   return rank;
@@ -55,6 +67,7 @@ void SvdNullSpace<MaxCols>::compute(const Input& A) noexcept {
     U_.rightCols(m - q) = Q_.rightCols(m - q);
   }
   rank_ = numerical_rank(sigma_.data(), static_cast<int>(sigma_.size()));
+  authority_ = authority_rank(sigma_.data(), static_cast<int>(sigma_.size()));
 }
 
 template class SvdNullSpace<kMaxJoints>;

@@ -1,9 +1,10 @@
 #pragma once
 // Eq. (11c) eliminated: the task equality J q̇ = δ x' + K ε through a full SVD
-//   A = U Σ Vᵀ,   rank r = #{σ_i ≥ kSingularValueMin},   null(A) ≈ span(V_{r+1..p}),
+//   A = U Σ Vᵀ,   rank r = #{σ_i > kRankRelativeTolerance σ_1},   null(A) = span(V_{r+1..p}),
 // of A = J (native) or A = A_eq = [−x'  J] (NLopt, Ipopt). One factorisation and one rank rule
-// for every backend, so that they all drop the same directions. Fixed-maximum storage, no
-// allocation in compute(): it runs in the 4 ms cycle. Details: docs/solvers.md.
+// for every backend; native also splits off the directions without task authority
+// (σ_i < kSingularValueMin), its documented policy. Fixed-maximum storage, no allocation in
+// compute(): it runs in the 4 ms cycle. Details: docs/solvers.md.
 
 #include <Eigen/Core>
 #include <Eigen/SVD>
@@ -12,9 +13,12 @@
 
 namespace pathsafe {
 
-/// The rank of a matrix from its singular values in decreasing order (the one rank rule,
-/// kSingularValueMin in tolerances.hpp).
+/// The rank of a matrix from its singular values in decreasing order: those above
+/// kRankRelativeTolerance × the largest (the rank rule of tolerances.hpp).
 int numerical_rank(const double* sigma, int count) noexcept;
+/// How many of them (decreasing) are at least kSingularValueMin: the directions with task
+/// authority.
+int authority_rank(const double* sigma, int count) noexcept;
 
 /// Full SVD of an m × p matrix, m ≤ 6, p ≤ MaxCols, with its numerical rank.
 /// Householder QR of the tall one of A and Aᵀ, then a Jacobi SVD of the square triangular
@@ -33,17 +37,19 @@ class SvdNullSpace {
 
   int rows() const noexcept { return m_; }
   int cols() const noexcept { return p_; }
-  /// Singular values σ_i ≥ kSingularValueMin.
+  /// Singular values above kRankRelativeTolerance × the largest (numerical_rank).
   int rank() const noexcept { return rank_; }
+  /// Singular values of at least kSingularValueMin (authority_rank); ≤ rank() for A = O(1).
+  int authority() const noexcept { return authority_; }
   /// min(m, p) singular values, decreasing.
   const Values& singularValues() const noexcept { return sigma_; }
   const Square6& matrixU() const noexcept { return U_; }
   const SquareP& matrixV() const noexcept { return V_; }
-  /// Orthonormal basis of the directions A does not move (the last p − rank columns of V).
+  /// Orthonormal basis of null(A) (the last p − rank columns of V).
   auto null_basis() const noexcept { return V_.rightCols(p_ - rank_); }
 
  private:
-  int m_ = 0, p_ = 0, rank_ = 0;
+  int m_ = 0, p_ = 0, rank_ = 0, authority_ = 0;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxCols, 6> T_, H_;
   SquareP Q_, V_;
   Square6 R_, U_;

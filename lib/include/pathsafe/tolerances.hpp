@@ -18,15 +18,21 @@ inline constexpr double kRowSlack = 1e-12;
 /// c − r. Used by solve_exact and by the NLopt backend's exact solver alike.
 inline constexpr double kMotionRoundoff = 16.0;
 
-/// The one rank rule: a singular value below this [m, or m/s for eq. 11's A_eq] is 0. J counts
-/// as singular (eq. 12) when its smallest one is below it, and eq. 11's equality elimination
-/// (null_space.hpp) drops the directions below it. J is O(1) m for the arms we model, so a
-/// direction this weak would need joint speeds of 1e6 × the task speed: no task authority.
+/// The rank rule of eq. 11's equality elimination (null_space.hpp): a singular value at most
+/// this fraction of the largest is rounding of the matrix's entries, i.e. 0. J and x' are
+/// O(1) [m, m/s], and a kept direction this weak is still solved as stated (GLPK, the
+/// reference, does the same); only rounding is dropped.
+inline constexpr double kRankRelativeTolerance = 1e-10;
+
+/// A direction of J with a singular value below this [m] has no task authority: J counts as
+/// singular in eq. 12, and native's eq. 11 moves along such a direction only within
+/// kNullMotionTaskBudget instead of following it with joint speeds ~1/σ. J is O(1) m for the
+/// arms we model, so such a direction would need joint speeds 1e6 × the task speed.
 inline constexpr double kSingularValueMin = 1e-6;
 
 /// ‖U_⊥ᵀ(δ x' + K ε)‖ [m/s, rad/s] up to which eq. 11's task equality counts as consistent
 /// along the directions J cannot move (U_⊥: the left singular vectors below kSingularValueMin).
-/// With kNullMotionTaskBudget it keeps the task residual of an answer within half of
+/// With kNullMotionTaskBudget it keeps native's task residual within half of
 /// kCycleEqualityTolerance (4e-8 + 6 × 1e-9 < 5e-8 on an O(1) target).
 inline constexpr double kTaskConsistencyTolerance = 4e-8;
 

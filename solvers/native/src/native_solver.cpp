@@ -359,9 +359,10 @@ void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
     return;
   }
 
-  // J = U Σ Vᵀ; singular values below kSingularValueMin count as zero (null_space.hpp).
+  // J = U Σ Vᵀ; directions below kSingularValueMin have no task authority (null_space.hpp):
+  // they join the null space, boxed, and the equality must hold without them.
   svd.compute(J);
-  const int rank = svd.rank();
+  const int rank = svd.authority();
   double lo = 0.0, hi = 1.0;
   if (!consistent_deltas(*pb.xdot, *pb.feedback, rank, lo, hi)) {
     out.stop(n, Status::Infeasible, "task equality J qdot = delta x' + K eps has no solution (J rank-deficient)");
