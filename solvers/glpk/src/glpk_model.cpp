@@ -110,51 +110,11 @@ bool Model::finite_program() const noexcept {
   return true;
 }
 
-Status Model::load(const Problem& problem, const char*& reason) noexcept {
-  rebuilt_ = false;
-  resized_ = false;
-  const Status built = program_.build(problem);
-  if (built == Status::Singular) {
-    reason = "J is not square or is singular (smallest singular value below 1e-6)";
-    return Status::Singular;
-  }
-  if (built == Status::Unsupported) {
-    reason = "glpk solves eq14, eq12 and eq11 only";
-    return Status::Unsupported;
-  }
-  if (built != Status::Optimal) {
-    reason = "more rows or chain points than prepare() reserved";
-    return Status::Failed;
-  }
-  if (program_.dof() + 1 > x_.size() || program_.rows() > max_rows_) {
-    reason = "more rows or joints than prepare() reserved";
-    return Status::Failed;
-  }
-  if (!finite_program()) {
-    reason = "non-finite row, task or bound coefficients";
-    return Status::Failed;
-  }
+// The constraint matrix and the row bounds: the equalities (eq. 11c), the ℓ1 auxiliary rows,
+// the safety rows (eqs. 8–9).
+void Model::load_matrix(const Layout& layout, bool l1) noexcept {
   const DenseProgram& dp = program_;
   const int nx = dp.variables();
-  const bool l1 = dp.formulation() != Formulation::Eq14 && dp.has_cones();
-  const Layout layout{dp.formulation(), nx, dp.equalities(), l1 ? dp.points() : 0};
-  if (layout != layout_) {
-    rebuild(layout);
-    rebuilt_ = true;
-  }
-  if (dp.rows() != safety_rows_) {
-    resize_safety_rows(dp.rows());
-    resized_ = true;
-  }
-
-  // A joint that moves nothing (every coefficient stored as 0) is fixed at 0: free, a simplex
-  // vertex may put it on its speed limit (the iiwa's flange joint in a position task at
-  // −2.36 rad/s), and it changes no δ.
-  for (int j = 1; j < nx; ++j) {
-    const bool inert = dp.inert(j) && dp.lower()[j] <= 0.0 && dp.upper()[j] >= 0.0;
-    set_col_bounds(lp_, j + 1, inert ? 0.0 : dp.lower()[j], inert ? 0.0 : dp.upper()[j]);
-  }
-
   ne_ = 0;
   // Equalities (eq. 11c).
   for (int i = 0; i < layout.eq; ++i) {
@@ -201,6 +161,54 @@ Status Model::load(const Problem& problem, const char*& reason) noexcept {
     glp_set_row_bnds(lp_, r, GLP_UP, 0.0, dp.b()[k]);
   }
   glp_load_matrix(lp_, ne_, ia_.data(), ja_.data(), ar_.data());
+}
+
+Status Model::load(const Problem& problem, const char*& reason) noexcept {
+  rebuilt_ = false;
+  resized_ = false;
+  const Status built = program_.build(problem);
+  if (built == Status::Singular) {
+    reason = "J is not square or is singular (smallest singular value below 1e-6)";
+    return Status::Singular;
+  }
+  if (built == Status::Unsupported) {
+    reason = "glpk solves eq14, eq12 and eq11 only";
+    return Status::Unsupported;
+  }
+  if (built != Status::Optimal) {
+    reason = "more rows or chain points than prepare() reserved";
+    return Status::Failed;
+  }
+  if (program_.dof() + 1 > x_.size() || program_.rows() > max_rows_) {
+    reason = "more rows or joints than prepare() reserved";
+    return Status::Failed;
+  }
+  if (!finite_program()) {
+    reason = "non-finite row, task or bound coefficients";
+    return Status::Failed;
+  }
+  const DenseProgram& dp = program_;
+  const int nx = dp.variables();
+  const bool l1 = dp.formulation() != Formulation::Eq14 && dp.has_cones();
+  const Layout layout{dp.formulation(), nx, dp.equalities(), l1 ? dp.points() : 0};
+  if (layout != layout_) {
+    rebuild(layout);
+    rebuilt_ = true;
+  }
+  if (dp.rows() != safety_rows_) {
+    resize_safety_rows(dp.rows());
+    resized_ = true;
+  }
+
+  // A joint that moves nothing (every coefficient stored as 0) is fixed at 0: free, a simplex
+  // vertex may put it on its speed limit (the iiwa's flange joint in a position task at
+  // −2.36 rad/s), and it changes no δ.
+  for (int j = 1; j < nx; ++j) {
+    const bool inert = dp.inert(j) && dp.lower()[j] <= 0.0 && dp.upper()[j] >= 0.0;
+    set_col_bounds(lp_, j + 1, inert ? 0.0 : dp.lower()[j], inert ? 0.0 : dp.upper()[j]);
+  }
+
+  load_matrix(layout, l1);
   return Status::Optimal;
 }
 
@@ -220,8 +228,8 @@ Status Model::finish_x(int binding, double tolerance, double equality_tolerance,
     const double target = (dp.b_eq() - dp.A_eq().col(0) * x[0]).norm();
     return residual <= equality_tolerance * (1.0 + target);
   };
-  // The simplex's basis solve is refined the same way when it misses the equality (seen once in
-  // 20000 instances: 6.5e-9 relative at ‖q̇‖ = 0.2 rad/s, an ill-conditioned basis).
+  // The simplex's basis solve is refined the same way when it misses the equality (an
+  // ill-conditioned basis can; docs/solvers.md, "GLPK's restarts").
   if (dp.equalities() > 0 && (project || !equality_holds())) {
     // Interior point: J q̇ − (δ x' + K ε) is only ~1e-8 relative; the least-norm correction
     // of q̇ (J's complete orthogonal decomposition, so a rank-deficient J is fine) removes it.
@@ -303,10 +311,9 @@ bool basis_trouble(int ret) noexcept {
 }
 
 // glp_simplex with `parm`; if that stalls (iteration limit or basis trouble), once more with
-// `fallback` from the standard basis on the scaled problem. Seen once in 20000 instances: a
-// chain at a degenerate contact, rows like 9.8e-8 δ ≤ 3.3e-33 beside rows of size 0.1, where
-// both simplex methods cycle even on the one-variable eq12; GLPK's row and column scaling
-// equilibrates them and the primal simplex ends in one iteration. Only on this path, so every
+// `fallback` from the standard basis on the scaled problem: at a degenerate contact, rows of
+// size 1e-7 beside rows of size 0.1 can make both simplex methods cycle, and GLPK's row and
+// column scaling equilibrates them (docs/solvers.md, "GLPK's restarts"). Only on this path, so every
 // other answer and its time are those of the unscaled problem; the scale factors are reset at
 // once (the solution is kept in the problem's own units).
 int simplex_or_scaled(glp_prob* lp, const glp_smcp& parm, const glp_smcp& fallback, GlpkStats& stats) noexcept {
@@ -348,9 +355,9 @@ void run_simplex(Model& model, const glp_smcp& parm, double tolerance, int n, So
   }
   if (basis_trouble(ret) || ret == GLP_EITLIM) {
     // Our LPs have at most a few hundred rows and 1 + n (+ 3 per point) columns: a simplex
-    // that reaches the iteration limit is stalling on degeneracy (seen once in eq11 `sound`
-    // with the tight tol_bnd), not working. Restart on another path: the standard basis
-    // (B = I, never singular) and the dual simplex, which converged there in 29 iterations.
+    // that reaches the iteration limit is stalling on degeneracy (eq11 `sound` with the tight
+    // tol_bnd can), not working. Restart on another path: the standard basis (B = I, never
+    // singular) and the dual simplex.
     glp_std_basis(lp);
     stats.warm_start = false;
     ++stats.restarts;
@@ -361,8 +368,8 @@ void run_simplex(Model& model, const glp_smcp& parm, double tolerance, int n, So
   int status = ret == 0 ? glp_get_status(lp) : GLP_UNDEF;
   if (ret == 0 && (status == GLP_NOFEAS || glp_get_prim_stat(lp) == GLP_NOFEAS)) {
     // Confirm an infeasibility verdict: with tol_bnd = 1e-11 phase 1 can stop on rounding-level
-    // infeasibilities of a degenerate feasible LP (seen once: an eq11 position task, where
-    // δ = 0, q̇ = 0 is feasible). Re-solve with tol_bnd = 1e-9; an optimum found there still
+    // infeasibilities of a degenerate feasible LP (an eq11 position task where δ = 0, q̇ = 0 is
+    // feasible, say). Re-solve with tol_bnd = 1e-9; an optimum found there still
     // has to pass the re-check against `tolerance` in finish().
     glp_std_basis(lp);
     ++stats.restarts;
@@ -371,7 +378,7 @@ void run_simplex(Model& model, const glp_smcp& parm, double tolerance, int n, So
     ret = simplex_or_scaled(lp, relaxed, parm, stats);
     status = ret == 0 ? glp_get_status(lp) : GLP_UNDEF;
     if (ret == 0 && (status == GLP_NOFEAS || glp_get_prim_stat(lp) == GLP_NOFEAS)) {
-      // Still "infeasible" (seen once more, on a feasible eq11 position task): the verdict is
+      // Still "infeasible" (which a feasible eq11 position task can also give): the verdict is
       // a stop, so it is settled by GLPK's exact rational simplex, exact for the given data.
       ++stats.restarts;
       ret = glp_exact(lp, &parm);

@@ -5,12 +5,11 @@
 #include <cmath>
 #include <exception>
 
-#include <Eigen/SVD>
-
 #include "dual_simplex.hpp"
 #include "pathsafe/eq12.hpp"
 #include "pathsafe/eq14.hpp"
 #include "pathsafe/certified_exact.hpp"
+#include "pathsafe/null_space.hpp"
 #include "pathsafe/one_variable_lp.hpp"
 
 namespace pathsafe {
@@ -22,80 +21,15 @@ using native::kMaxDim;
 using native::kMaxLpPoints;
 using native::LpStatus;
 
-// Relative tolerance of the task equality after a solve: half the cycle's (cycle.cpp), so
-// that an answer this solver returns always passes the cycle's own check.
-constexpr double kEqualityCheck = 0.5e-7;
+// Relative tolerance of the task equality after a solve: half the cycle's, so that an answer
+// this solver returns always passes the cycle's own check.
+constexpr double kEqualityCheck = 0.5 * kCycleEqualityTolerance;
 // Speed-limit violation accepted by the self-check [rad/s] per (1 + q̇_max).
 constexpr double kSpeedCheck = 1e-9;
 // Violation [row units] per (1 + |h|) of a zero row (d ≥ 2) that still counts as satisfied.
 constexpr double kZeroRowSlack = 1e-12;
 // Bound rows besides the safety rows: δ ≤ hi, −δ ≤ −lo, 2 per joint, 2 per small σ.
 constexpr int extra_rows(int dof) noexcept { return 2 + 2 * dof + 2 * 6; }
-
-using Square6 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
-using JointSquare = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, kMaxJoints>;
-using TallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, 6>;
-using SingularValues = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
-
-/// Full SVD J = U diag(σ) Vᵀ of an m×n task Jacobian (m ≤ 6), in fixed-maximum storage:
-/// Householder QR of the tall one of J and Jᵀ (full Q), then a Jacobi SVD of the square
-/// triangular factor (≤ 6×6). Same factorisation as Eigen's JacobiSVD with its QR
-/// preconditioner, without its blocked Householder code (no allocation, no GCC warnings).
-class TaskSvd {
- public:
-  void compute(const TaskJacobian& J) noexcept {
-    const int m = static_cast<int>(J.rows()), n = static_cast<int>(J.cols());
-    const bool wide = m <= n;  // QR of Jᵀ (n × m); else of J (m × n)
-    const int p = wide ? n : m, q = wide ? m : n;
-    A_.resize(p, q);
-    if (wide) A_ = J.transpose();
-    else A_ = J;
-    H_.setZero(p, q);
-    for (int k = 0; k < q; ++k) {
-      const double alpha = A_.col(k).tail(p - k).norm();
-      if (alpha == 0.0) continue;
-      auto v = H_.col(k).tail(p - k);
-      v = A_.col(k).tail(p - k);
-      v[0] += v[0] >= 0.0 ? alpha : -alpha;
-      v /= v.norm();
-      for (int j = k; j < q; ++j) A_.col(j).tail(p - k) -= 2.0 * v.dot(A_.col(j).tail(p - k)) * v;
-    }
-    // Q = H_0 ⋯ H_{q−1} (p × p), applied to the identity from the last reflector back.
-    Q_.setIdentity(p, p);
-    for (int k = q - 1; k >= 0; --k) {
-      const auto v = H_.col(k).tail(p - k);
-      if (v.squaredNorm() == 0.0) continue;
-      for (int j = 0; j < p; ++j) Q_.col(j).tail(p - k) -= 2.0 * v.dot(Q_.col(j).tail(p - k)) * v;
-    }
-    // wide: J = R1ᵀ Q1ᵀ, R1ᵀ = W Σ Zᵀ  →  U = W, V = [Q1 Z, Q2].
-    // tall: J = Q1 R1,   R1  = W Σ Zᵀ  →  U = [Q1 W, Q2], V = Z.
-    R_ = A_.topRows(q).triangularView<Eigen::Upper>();
-    if (wide) R_.transposeInPlace();
-    small_.compute(R_, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    sigma_ = small_.singularValues();
-    if (wide) {
-      U_ = small_.matrixU();
-      V_.resize(n, n);
-      V_.leftCols(q).noalias() = Q_.leftCols(q) * small_.matrixV();
-      V_.rightCols(n - q) = Q_.rightCols(n - q);
-    } else {
-      V_ = small_.matrixV();
-      U_.resize(m, m);
-      U_.leftCols(q).noalias() = Q_.leftCols(q) * small_.matrixU();
-      U_.rightCols(m - q) = Q_.rightCols(m - q);
-    }
-  }
-  const SingularValues& singularValues() const noexcept { return sigma_; }
-  const Square6& matrixU() const noexcept { return U_; }
-  const JointSquare& matrixV() const noexcept { return V_; }
-
- private:
-  TallMatrix A_, H_;
-  JointSquare Q_, V_;
-  Square6 R_, U_;
-  SingularValues sigma_;
-  Eigen::JacobiSVD<Square6, Eigen::NoQRPreconditioner> small_;
-};
 
 /// n × (d + 1): q̇(y) = Mq.leftCols(d) y + Mq.col(d).
 using ColumnMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, kMaxDim + 1>;
@@ -124,7 +58,7 @@ struct NativeSolver::Impl {
   JointVector u, w;
   PointVelocities v_u{}, v_w{}, v_check{};
   // eq11
-  TaskSvd svd;
+  TaskNullSpace svd;
   ColumnMatrix Mq;
   OmegaMatrix omega;
   InequalityLp lp;
@@ -137,13 +71,23 @@ struct NativeSolver::Impl {
   Signature basis_signature;
   std::array<int, kMaxDim> basis{};
 
+  void solve_eq14(const Problem& pb, Solution& out) noexcept;
+  void solve_eq12(const Problem& pb, Solution& out) noexcept;
+  void solve_exact(const Problem& pb, Solution& out) noexcept;
   void solve_eq11(const Problem& pb, Solution& out) noexcept;
+  // The steps of solve_eq11.
+  bool consistent_deltas(const TaskVector& xdot, const TaskVector& fb, int rank, double& lo, double& hi) const noexcept;
+  void eliminate_task(const TaskVector& xdot, const TaskVector& fb, int rank, int n) noexcept;
+  bool solve_one_variable(int m, int n, Solution& out) noexcept;
+  bool solve_simplex(const Problem& pb, int d, int m, int rank, int limited, Solution& out) noexcept;
   // The LP point of link `link` at s ∈ (0, 1), made once per build: V's rows (1 − s) V_a + s V_b.
   std::array<int, native::kMaxLinkPoints> link_point_link{};
   std::array<double, native::kMaxLinkPoints> link_point_s{};
   int link_point(int link, double s, int cols) noexcept;
   int build_rows(const Problem& pb, int d, double lo, double hi, int rank, int boxes_from, int boxes_to,
                  int& limited) noexcept;
+  void column_velocities(const Kinematics& kin, int cols) noexcept;
+  int add_safety_rows(const ConstraintSet& rows, int d, int m) noexcept;
   bool check_answer(const Problem& pb, int d, Solution& out) noexcept;
 };
 
@@ -204,74 +148,78 @@ void NativeSolver::solve(const Problem& pb, Solution& out) noexcept {
       return;
     }
     switch (pb.formulation) {
-      case Formulation::Eq14: {
-        if (pb.qdot_nom == nullptr || pb.v_nom == nullptr || pb.qdot_nom->size() != n) {
-          out.stop(n, Status::Failed, "native: eq14 needs the nominal joint velocity");
-          return;
-        }
-        const OneVariableLp::Result r = solve_eq14(*pb.rows, *pb.v_nom);
-        out.binding_row = r.binding;
-        if (r.status != Status::Optimal) {
-          out.stop(n, r.status, r.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
-                                                                  : "non-finite row coefficients");
-          return;
-        }
-        out.status = Status::Optimal;
-        out.delta = r.delta;
-        out.qdot = r.delta * *pb.qdot_nom;
-        return;
-      }
-      case Formulation::Eq12: {
-        if (pb.J == nullptr || pb.xdot == nullptr || pb.feedback == nullptr) {
-          out.stop(n, Status::Failed, "native: eq12 needs J, x' and K eps");
-          return;
-        }
-        if (eq12_line(*pb.J, *pb.xdot, *pb.feedback, s.u, s.w) != Status::Optimal) {
-          out.stop(n, Status::Singular, "J is not square or is singular (smallest singular value below 1e-6)");
-          return;
-        }
-        point_velocities(*pb.kin, s.u, s.v_u);
-        point_velocities(*pb.kin, s.w, s.v_w);
-        const OneVariableLp::Result r = solve_eq12(*pb.rows, s.v_u, s.v_w);
-        out.binding_row = r.binding;
-        if (r.status != Status::Optimal) {
-          out.stop(n, r.status, r.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
-                                                                  : "non-finite row coefficients");
-          return;
-        }
-        out.status = Status::Optimal;
-        out.delta = r.delta;
-        out.qdot = r.delta * s.u + s.w;
-        return;
-      }
-      case Formulation::Exact: {
-        if (pb.qdot_nom == nullptr || pb.v_nom == nullptr || pb.braking_times == nullptr ||
-            pb.qdot_nom->size() != n || (pb.obstacle_count > 0 && pb.obstacles == nullptr)) {
-          out.stop(n, Status::Failed, "native: exact needs q'_nom, braking times and obstacles");
-          return;
-        }
-        const CertifiedExactResult r = s.certified.solve(*pb.kin, *pb.v_nom, *pb.braking_times, pb.obstacles,
-                                                         pb.obstacle_count, pb.exact);
-        out.certificate = Certificate{true, r.upper, r.gap, r.evaluations, r.budget_spent};
-        if (r.status != Status::Optimal || !std::isfinite(r.delta)) {
-          out.stop(n, r.status == Status::Optimal ? Status::Failed : r.status,
-               r.status == Status::Infeasible ? "an obstacle penetrates a link: eq. (2) fails at delta = 0"
-                                              : "native: exact solve failed");
-          return;
-        }
-        out.status = Status::Optimal;
-        out.delta = r.delta;
-        out.qdot = r.delta * *pb.qdot_nom;
-        return;
-      }
-      case Formulation::Eq11:
-        s.solve_eq11(pb, out);
-        return;
+      case Formulation::Eq14: return s.solve_eq14(pb, out);
+      case Formulation::Eq12: return s.solve_eq12(pb, out);
+      case Formulation::Exact: return s.solve_exact(pb, out);
+      case Formulation::Eq11: return s.solve_eq11(pb, out);
     }
     out.stop(n, Status::Failed, "native: unknown formulation");
   } catch (...) {
     out.stop(n, Status::Failed, "native: internal error");
   }
+}
+
+void NativeSolver::Impl::solve_eq14(const Problem& pb, Solution& out) noexcept {
+  const int n = pb.robot->dof();
+  if (pb.qdot_nom == nullptr || pb.v_nom == nullptr || pb.qdot_nom->size() != n) {
+    out.stop(n, Status::Failed, "native: eq14 needs the nominal joint velocity");
+    return;
+  }
+  const OneVariableLp::Result r = pathsafe::solve_eq14(*pb.rows, *pb.v_nom);
+  out.binding_row = r.binding;
+  if (r.status != Status::Optimal) {
+    out.stop(n, r.status, r.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
+                                                            : "non-finite row coefficients");
+    return;
+  }
+  out.status = Status::Optimal;
+  out.delta = r.delta;
+  out.qdot = r.delta * *pb.qdot_nom;
+}
+
+void NativeSolver::Impl::solve_eq12(const Problem& pb, Solution& out) noexcept {
+  const int n = pb.robot->dof();
+  if (pb.J == nullptr || pb.xdot == nullptr || pb.feedback == nullptr) {
+    out.stop(n, Status::Failed, "native: eq12 needs J, x' and K eps");
+    return;
+  }
+  if (eq12_line(*pb.J, *pb.xdot, *pb.feedback, u, w) != Status::Optimal) {
+    out.stop(n, Status::Singular, "J is not square or is singular (smallest singular value below 1e-6)");
+    return;
+  }
+  point_velocities(*pb.kin, u, v_u);
+  point_velocities(*pb.kin, w, v_w);
+  const OneVariableLp::Result r = pathsafe::solve_eq12(*pb.rows, v_u, v_w);
+  out.binding_row = r.binding;
+  if (r.status != Status::Optimal) {
+    out.stop(n, r.status, r.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
+                                                            : "non-finite row coefficients");
+    return;
+  }
+  out.status = Status::Optimal;
+  out.delta = r.delta;
+  out.qdot = r.delta * u + w;
+}
+
+void NativeSolver::Impl::solve_exact(const Problem& pb, Solution& out) noexcept {
+  const int n = pb.robot->dof();
+  if (pb.qdot_nom == nullptr || pb.v_nom == nullptr || pb.braking_times == nullptr ||
+      pb.qdot_nom->size() != n || (pb.obstacle_count > 0 && pb.obstacles == nullptr)) {
+    out.stop(n, Status::Failed, "native: exact needs q'_nom, braking times and obstacles");
+    return;
+  }
+  const CertifiedExactResult r = certified.solve(*pb.kin, *pb.v_nom, *pb.braking_times, pb.obstacles,
+                                                   pb.obstacle_count, pb.exact);
+  out.certificate = Certificate{true, r.upper, r.gap, r.evaluations, r.budget_spent};
+  if (r.status != Status::Optimal || !std::isfinite(r.delta)) {
+    out.stop(n, r.status == Status::Optimal ? Status::Failed : r.status,
+             r.status == Status::Infeasible ? "an obstacle penetrates a link: eq. (2) fails at delta = 0"
+                                            : "native: exact solve failed");
+    return;
+  }
+  out.status = Status::Optimal;
+  out.delta = r.delta;
+  out.qdot = r.delta * *pb.qdot_nom;
 }
 
 int NativeSolver::Impl::link_point(int link, double s, int cols) noexcept {
@@ -294,7 +242,7 @@ int NativeSolver::Impl::link_point(int link, double s, int cols) noexcept {
 int NativeSolver::Impl::build_rows(const Problem& pb, int d, double lo, double hi, int rank, int boxes_from,
                                    int boxes_to, int& limited) noexcept {
   const Kinematics& kin = *pb.kin;
-  const int n = kin.dof, cols = d + 1, points = kin.point_count();
+  const int n = kin.dof, cols = d + 1;
   auto& G = lp.G;
   int m = 0;
   const auto bound_row = [&](int j, double sign, double h) {
@@ -330,8 +278,18 @@ int NativeSolver::Impl::build_rows(const Problem& pb, int d, double lo, double h
     bound_row(1 + (i - rank), -1.0, bound);
   }
 
-  // Point velocities of every column of Mq by the recursion of point_velocities(), for all
-  // columns at once: V_k = V_{k−1} + Ω_k × (P_k − P_{k−1}), Ω_k = Σ_{j ≤ k} z_{j−1} Mq_{j−1,:}.
+  column_velocities(kin, cols);
+  m = add_safety_rows(*pb.rows, d, m);
+  if (m < 0) return -1;
+  lp.d = d;
+  lp.m = m;
+  return m;
+}
+
+// Point velocities of every column of Mq by the recursion of point_velocities(), for all
+// columns at once: V_k = V_{k−1} + Ω_k × (P_k − P_{k−1}), Ω_k = Σ_{j ≤ k} z_{j−1} Mq_{j−1,:}.
+void NativeSolver::Impl::column_velocities(const Kinematics& kin, int cols) noexcept {
+  const int n = kin.dof;
   auto& V = lp.V;
   omega.setZero(3, cols);
   V.block(0, 0, 3, cols).setZero();
@@ -345,10 +303,16 @@ int NativeSolver::Impl::build_rows(const Problem& pb, int d, double lo, double h
     advance(k, kin.point[static_cast<size_t>(k)] - kin.point[static_cast<size_t>(k - 1)]);
   }
   if (kin.has_tool) advance(n + 1, kin.point[static_cast<size_t>(n + 1)] - kin.point[static_cast<size_t>(n)]);
-  lp.points = points;
+  lp.points = kin.point_count();
   lp.link_points = 0;
+}
 
-  const ConstraintSet& rows = *pb.rows;
+// The safety rows after the first m LP rows; returns the new row count (−1: more norm-term
+// link points than the LP holds).
+int NativeSolver::Impl::add_safety_rows(const ConstraintSet& rows, int d, int m) noexcept {
+  auto& G = lp.G;
+  auto& V = lp.V;
+  const int cols = d + 1;
   lp.has_cones = false;
   for (int k = 0; k < rows.size(); ++k) {
     const ConstraintRow& row = rows[k];
@@ -375,175 +339,182 @@ int NativeSolver::Impl::build_rows(const Problem& pb, int d, double lo, double h
     source[m] = k;
     ++m;
   }
-  lp.d = d;
-  lp.m = m;
   return m;
 }
 
 void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
-  const Kinematics& kin = *pb.kin;
-  const int n = kin.dof;
+  const int n = pb.kin->dof;
   if (pb.J == nullptr || pb.xdot == nullptr || pb.feedback == nullptr) {
     out.stop(n, Status::Failed, "native: eq11 needs J, x' and K eps");
     return;
   }
   const TaskJacobian& J = *pb.J;
-  const TaskVector& xdot = *pb.xdot;
-  const TaskVector& fb = *pb.feedback;
   const int mt = static_cast<int>(J.rows());
-  if (J.cols() != n || xdot.size() != mt || fb.size() != mt || mt < 1) {
+  if (J.cols() != n || pb.xdot->size() != mt || pb.feedback->size() != mt || mt < 1) {
     out.stop(n, Status::Failed, "native: task sizes do not match the robot");
     return;
   }
-  if (!J.allFinite() || !xdot.allFinite() || !fb.allFinite()) {
+  if (!J.allFinite() || !pb.xdot->allFinite() || !pb.feedback->allFinite()) {
     out.stop(n, Status::Failed, "native: non-finite task");
     return;
   }
 
-  // J = U Σ Vᵀ; singular values below kSingularValueMin count as zero (SPEC §2).
+  // J = U Σ Vᵀ; directions below kSingularValueMin have no task authority (null_space.hpp):
+  // they join the null space, boxed, and the equality must hold without them.
   svd.compute(J);
+  const int rank = svd.authority();
+  double lo = 0.0, hi = 1.0;
+  if (!consistent_deltas(*pb.xdot, *pb.feedback, rank, lo, hi)) {
+    out.stop(n, Status::Infeasible, "task equality J qdot = delta x' + K eps has no solution (J rank-deficient)");
+    return;
+  }
+  const int d = 1 + (n - rank);
+  stats.dimension = d;
+  eliminate_task(*pb.xdot, *pb.feedback, rank, n);
+
+  int limited = 0;
+  const int m = build_rows(pb, d, lo, hi, rank, rank, std::min(mt, n), limited);
+  if (m < 0) {
+    out.stop(n, Status::Failed, "native: more norm-term link points than the LP holds");
+    return;
+  }
+  stats.lp_rows = m;
+  const bool solved = d == 1 ? solve_one_variable(m, n, out) : solve_simplex(pb, d, m, rank, limited, out);
+  if (!solved) return;
+  y[0] = std::min(hi, std::max(lo, y[0]));
+  if (!check_answer(pb, d, out)) return;
+  out.status = Status::Optimal;
+  out.delta = y[0];
+}
+
+// Rank-deficient J: the equality needs U_⊥ᵀ(δ x' + K ε) = 0 to kTaskConsistencyTolerance,
+// i.e. a δ² + 2 b δ + c ≤ 0, which narrows [lo, hi]. False when no δ ∈ [0, 1] satisfies it.
+bool NativeSolver::Impl::consistent_deltas(const TaskVector& xdot, const TaskVector& fb, int rank, double& lo,
+                                           double& hi) const noexcept {
+  const int mt = static_cast<int>(xdot.size());
+  if (rank >= mt) return true;
+  const auto& U = svd.matrixU();
+  double a = 0.0, b = 0.0, c = 0.0;
+  for (int i = rank; i < mt; ++i) {
+    const double e = U.col(i).dot(xdot), g = U.col(i).dot(fb);
+    a += e * e;
+    b += e * g;
+    c += g * g;
+  }
+  c -= kTaskConsistencyTolerance * kTaskConsistencyTolerance;
+  if (a <= 0.0) return !(c > 0.0);
+  const double disc = b * b - a * c;
+  if (disc < 0.0) return false;
+  const double root = std::sqrt(disc);
+  lo = std::max(lo, (-b - root) / a);
+  hi = std::min(hi, (-b + root) / a);
+  return !(lo > hi);
+}
+
+// q̇(y) = δ J⁺x' + J⁺K ε + N z into Mq (J⁺ over the singular values kept, N = V's last n − rank
+// columns).
+void NativeSolver::Impl::eliminate_task(const TaskVector& xdot, const TaskVector& fb, int rank, int n) noexcept {
   const auto& sigma = svd.singularValues();
   const auto& U = svd.matrixU();
   const auto& Vr = svd.matrixV();
-  const int k = std::min(mt, n);
-  int rank = 0;
-  while (rank < k && sigma[rank] >= kSingularValueMin) ++rank;
-
-  // Rank-deficient: U_⊥ᵀ(δ x' + K ε) = 0 to kConsistencyTolerance, an interval of δ.
-  double lo = 0.0, hi = 1.0;
-  if (rank < mt) {
-    double a = 0.0, b = 0.0, c = 0.0;
-    for (int i = rank; i < mt; ++i) {
-      const double e = U.col(i).dot(xdot), g = U.col(i).dot(fb);
-      a += e * e;
-      b += e * g;
-      c += g * g;
-    }
-    c -= kConsistencyTolerance * kConsistencyTolerance;
-    // a δ² + 2 b δ + c ≤ 0 on [0, 1].
-    bool empty = false;
-    if (a <= 0.0) {
-      empty = c > 0.0;
-    } else {
-      const double disc = b * b - a * c;
-      if (disc < 0.0) {
-        empty = true;
-      } else {
-        const double root = std::sqrt(disc);
-        lo = std::max(lo, (-b - root) / a);
-        hi = std::min(hi, (-b + root) / a);
-        empty = lo > hi;
-      }
-    }
-    if (empty) {
-      out.stop(n, Status::Infeasible, "task equality J qdot = delta x' + K eps has no solution (J rank-deficient)");
-      return;
-    }
-  }
-
-  // q̇(y) = δ J⁺x' + J⁺K ε + N z, J⁺ over the singular values kept.
   const int r = n - rank, d = 1 + r;
-  stats.dimension = d;
   Mq.setZero(n, d + 1);
   for (int i = 0; i < rank; ++i) {
     Mq.col(0) += (U.col(i).dot(xdot) / sigma[i]) * Vr.col(i);
     Mq.col(d) += (U.col(i).dot(fb) / sigma[i]) * Vr.col(i);
   }
   for (int j = 0; j < r; ++j) Mq.col(1 + j) = Vr.col(rank + j);
+}
 
-  int limited = 0;
-  const int m = build_rows(pb, d, lo, hi, rank, rank, k, limited);
-  if (m < 0) {
-    out.stop(n, Status::Failed, "native: more norm-term link points than the LP holds");
-    return;
-  }
-  stats.lp_rows = m;
-
-  if (d == 1) {
-    // One variable: the rule of SPEC §2 (as eq. 12), ℓ1 rows as their 8 linear rows.
-    OneVariableLp lp1;
-    for (int i = 0; i < m; ++i) {
-      if (lp.cone_w[i] > 0.0) {
-        const int e = lp.cone_pt[i];
-        for (int pattern = 0; pattern < 8; ++pattern) {
-          double a = lp.G(i, 0), b = lp.h[i];
-          for (int c = 0; c < 3; ++c) {
-            const double ws = lp.cone_w[i] * (((pattern >> c) & 1) ? -1.0 : 1.0);
-            a += ws * lp.V(3 * e + c, 0);
-            b -= ws * lp.V(3 * e + c, 1);
-          }
-          lp1.add(a, b, source[i]);
+// d = 1 (no null space): the one-variable rule (conventions.md), as eq. 12, with each ℓ1 norm
+// row as its 8 linear rows. Sets y; false after a stop.
+bool NativeSolver::Impl::solve_one_variable(int m, int n, Solution& out) noexcept {
+  OneVariableLp lp1;
+  for (int i = 0; i < m; ++i) {
+    if (lp.cone_w[i] > 0.0) {
+      const int e = lp.cone_pt[i];
+      for (int pattern = 0; pattern < 8; ++pattern) {
+        double a = lp.G(i, 0), b = lp.h[i];
+        for (int c = 0; c < 3; ++c) {
+          const double ws = lp.cone_w[i] * (((pattern >> c) & 1) ? -1.0 : 1.0);
+          a += ws * lp.V(3 * e + c, 0);
+          b -= ws * lp.V(3 * e + c, 1);
         }
-      } else {
-        lp1.add(lp.G(i, 0), lp.h[i], source[i]);
+        lp1.add(a, b, source[i]);
       }
-    }
-    const OneVariableLp::Result res = lp1.solve();
-    out.binding_row = res.binding;
-    if (res.status != Status::Optimal) {
-      out.stop(n, res.status, res.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
-                                                                : "non-finite row coefficients");
-      return;
-    }
-    y.setZero(1);
-    y[0] = res.delta;
-  } else {
-    // Zero rows (all coefficients ≤ 1e-12): satisfied or a certificate of infeasibility.
-    for (int i = 0; i < m; ++i) {
-      if (lp.scale[i] > kZeroRowCoefficient) continue;
-      double constant = -lp.h[i];
-      if (lp.cone_w[i] > 0.0) constant += lp.cone_w[i] * lp.V.block(3 * lp.cone_pt[i], d, 3, 1).lpNorm<1>();
-      if (constant > kZeroRowSlack * (1.0 + std::abs(lp.h[i]))) {
-        out.binding_row = source[i];
-        out.stop(n, Status::Infeasible, "a row that no joint velocity changes is violated (K eps)");
-        return;
-      }
-      lp.scale[i] = 0.0;
-    }
-    Signature sig;
-    sig.formulation = pb.formulation;
-    sig.rule = pb.capsule_rule;
-    sig.d = d;
-    sig.m = m;
-    sig.safety = pb.rows->size();
-    sig.rank = rank;
-    sig.limited = limited;
-    sig.boxes = m - 2 - 2 * limited - sig.safety;
-    const bool warm = warm_enabled && have_basis && sig == basis_signature;
-    const native::LpResult res = simplex.solve(lp, warm ? basis.data() : nullptr);
-    stats.iterations = res.iterations;
-    stats.warm_started = simplex.warm_used();
-    if (res.status != LpStatus::Optimal) {
-      have_basis = false;
-      if (res.status == LpStatus::Infeasible) {
-        out.binding_row = res.infeasible_row >= 0 ? source[res.infeasible_row] : -1;
-        out.stop(n, Status::Infeasible, "no delta in [0, 1] and joint velocity satisfy the rows (eq. 11)");
-      } else {
-        out.stop(n, Status::Failed, res.reason);
-      }
-      return;
-    }
-    basis = simplex.basis();
-    basis_signature = sig;
-    have_basis = warm_enabled;
-    y = simplex.y().head(d);
-    // The binding row: the safety row of the basis with the largest multiplier.
-    double best = 0.0;
-    for (int p = 0; p < d; ++p) {
-      const int id = simplex.basis()[static_cast<size_t>(p)];
-      if (id < 0) continue;
-      const int row = source[id >> 3];
-      const double lambda = simplex.multiplier(p);
-      if (row >= 0 && lambda > best) {
-        best = lambda;
-        out.binding_row = row;
-      }
+    } else {
+      lp1.add(lp.G(i, 0), lp.h[i], source[i]);
     }
   }
-  y[0] = std::min(hi, std::max(lo, y[0]));
-  if (!check_answer(pb, d, out)) return;
-  out.status = Status::Optimal;
-  out.delta = y[0];
+  const OneVariableLp::Result res = lp1.solve();
+  out.binding_row = res.binding;
+  if (res.status != Status::Optimal) {
+    out.stop(n, res.status, res.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
+                                                              : "non-finite row coefficients");
+    return false;
+  }
+  y.setZero(1);
+  y[0] = res.delta;
+  return true;
+}
+
+// d ≥ 2: zero rows decided first, then the dual simplex (warm from the previous basis when the
+// row structure is the same). Sets y and the binding row; false after a stop.
+bool NativeSolver::Impl::solve_simplex(const Problem& pb, int d, int m, int rank, int limited,
+                                       Solution& out) noexcept {
+  const int n = pb.kin->dof;
+  // Zero rows (all coefficients ≤ kZeroRowCoefficient): satisfied or a certificate of infeasibility.
+  for (int i = 0; i < m; ++i) {
+    if (lp.scale[i] > kZeroRowCoefficient) continue;
+    double constant = -lp.h[i];
+    if (lp.cone_w[i] > 0.0) constant += lp.cone_w[i] * lp.V.block(3 * lp.cone_pt[i], d, 3, 1).lpNorm<1>();
+    if (constant > kZeroRowSlack * (1.0 + std::abs(lp.h[i]))) {
+      out.binding_row = source[i];
+      out.stop(n, Status::Infeasible, "a row that no joint velocity changes is violated (K eps)");
+      return false;
+    }
+    lp.scale[i] = 0.0;
+  }
+  Signature sig;
+  sig.formulation = pb.formulation;
+  sig.rule = pb.capsule_rule;
+  sig.d = d;
+  sig.m = m;
+  sig.safety = pb.rows->size();
+  sig.rank = rank;
+  sig.limited = limited;
+  sig.boxes = m - 2 - 2 * limited - sig.safety;
+  const bool warm = warm_enabled && have_basis && sig == basis_signature;
+  const native::LpResult res = simplex.solve(lp, warm ? basis.data() : nullptr);
+  stats.iterations = res.iterations;
+  stats.warm_started = simplex.warm_used();
+  if (res.status != LpStatus::Optimal) {
+    have_basis = false;
+    if (res.status == LpStatus::Infeasible) {
+      out.binding_row = res.infeasible_row >= 0 ? source[res.infeasible_row] : -1;
+      out.stop(n, Status::Infeasible, "no delta in [0, 1] and joint velocity satisfy the rows (eq. 11)");
+    } else {
+      out.stop(n, Status::Failed, res.reason);
+    }
+    return false;
+  }
+  basis = simplex.basis();
+  basis_signature = sig;
+  have_basis = warm_enabled;
+  y = simplex.y().head(d);
+  // The binding row: the safety row of the basis with the largest multiplier.
+  double best = 0.0;
+  for (int p = 0; p < d; ++p) {
+    const int id = simplex.basis()[static_cast<size_t>(p)];
+    if (id < 0) continue;
+    const int row = source[id >> 3];
+    const double lambda = simplex.multiplier(p);
+    if (row >= 0 && lambda > best) {
+      best = lambda;
+      out.binding_row = row;
+    }
+  }
+  return true;
 }
 
 // q̇ from y, then the rows, the speed limits and the task equality at q̇, as the cycle will

@@ -19,11 +19,12 @@
 #include <nlopt.hpp>
 
 #include "pathsafe/dense_program.hpp"
+#include "pathsafe/null_space.hpp"
 #include "pathsafe/solvers/nlopt.hpp"
 
 namespace pathsafe::nlopt_backend {
 
-// --- named tolerances (STYLE §6), each with its reason ---------------------------------
+// --- named tolerances, each with its reason ---------------------------------
 
 /// ε of the smoothed norm sqrt(‖v‖² + ε²) − ε [m/s] that SLSQP sees: differentiable at
 /// v = 0, exact there (so a row at contact, f = 0, still holds at q̇ = 0), and below ‖v‖ by
@@ -52,8 +53,6 @@ inline constexpr double kBoxSlack = 1e-10;
 inline constexpr double kMaxPullBackLoss = 1e-6;
 /// A least residual of A_eq x = b_eq above this (relative) proves the task infeasible.
 inline constexpr double kEqualityInfeasible = 1e-9;
-/// Singular values of A_eq below this × the largest count as 0 (the null space basis N).
-inline constexpr double kNullSpaceThreshold = 1e-10;
 /// Several variables, phase 0/1: at most this many runs of at most kPhaseRunEvaluations
 /// evaluations, each from the last end point; a run that ends by itself and lowers the
 /// largest excess by less than kPhase1Progress has settled.
@@ -80,7 +79,7 @@ inline constexpr double kLdpResidual = 1e-12;
 inline constexpr double kLdpMargins[] = {1e-6, 1e-9, 0.0};
 /// Several variables, when some joint has no speed limit (z unbounded): Infeasible is proved
 /// for every ‖z‖ = ‖x − x_p‖ up to this [rad/s]: joint speeds of 1e6 rad/s are no answer
-/// (their rows cannot even be evaluated to the 1e-9 m² tolerance, see
+/// (their rows cannot even be evaluated to kRowCheckTolerance, see
 /// DenseProgram::verifiable()).
 inline constexpr double kUnlimitedReach = 1e6;
 /// Several variables: rounds of cuts; still violated after them → pull back or Failed.
@@ -201,6 +200,8 @@ struct NloptSolver::Impl {
   // x = x_p + N z, and δ = x_0 = x_p[0] + c · z.
   Eigen::VectorXd x_p, c;
   Eigen::MatrixXd N;
+  EqualityNullSpace equality;  // eq11: A_eq = U Σ Vᵀ, N its null basis
+  EqualityNullSpace::Input aeq;
 
   // SLSQP on a line z (one variable) and its phase 1 [z, t].
   std::unique_ptr<nlopt::opt> line, line_p1;
@@ -224,11 +225,38 @@ struct NloptSolver::Impl {
   void ensure(const Problem& pb);
 
   void solve_lp(const Problem& pb, Solution& out);
+  // The steps of solve_lp (lp.cpp).
+  bool build_program(const Problem& pb, Solution& out);
+  bool eliminate_equality(Solution& out);
+  void reduce_rows();
+  bool add_box_rows(Solution& out);
+  bool box_interval(double& lo, double& hi);
   /// One variable z ∈ [lo, hi], δ increasing in z: SLSQP, then the exact polish.
   void solve_line(double lo, double hi, Solution& out);
+  // The steps of solve_line (lp.cpp).
+  bool line_feasible_point(double lo, double hi, double& zf, double& level, Solution& out);
+  bool line_infeasible(double m, double lo, double hi) const;
+  double line_polish(double lo, double hi, double zf, double ds, double level) const;
   /// Several variables (eq11 with a redundant or singular J); `warm`: from the previous answer.
   void solve_general(Solution& out, bool warm);
+  // The steps of solve_general (lp.cpp).
+  void make_general_optimisers(int nz);
+  bool acceptable(const std::vector<double>& z) const;
+  double delta_of(const std::vector<double>& z) const;
+  double reach_of_box() const;
+  bool run_phase(nlopt::opt& opt, bool box_phase, double& t, bool& settled);
+  nlopt_backend::PhaseBound certify_phase(bool cut_rows, double t) const;
+  void stack_cut_rows(double margin, Eigen::MatrixXd& A, Eigen::VectorXd& b) const;
+  void least_distance_start();
+  bool find_feasible_point(Solution& out);
+  bool solve_cut_program(Solution& out, bool& hard_error);
+  double dual_bound(const std::vector<double>& z) const;
+  bool cutting_planes(Solution& out, double& upper_bound);
+  void pull_back(Solution& out, double upper_bound);
+  double general_reach = 0.0;  ///< bound on ‖z‖ over the box (reach_of_box) for this solve
   void solve_exact(const Problem& pb, Solution& out);
+  /// One link × obstacle pair of solve_exact (exact.cpp).
+  const char* exact_pair(const Problem& pb, int link, const Obstacle& ob, double& delta, Solution& out);
 
   /// Adds the safety rows (with t when `rows_with_t`) and the box rows (with t when
   /// `box_with_t`) to an SLSQP object, and the bounds (t ≥ −kPhase1Floor when a t is present).
