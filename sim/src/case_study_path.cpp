@@ -3,9 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <set>
-#include <sstream>
 #include <string_view>
 #include <vector>
 
@@ -22,11 +20,6 @@ namespace fs = std::filesystem;
 
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 constexpr double kMinQuaternionNorm = 1e-12;  // shorter cannot be normalised meaningfully
-
-bool is_documentary(std::string_view key) {
-  return key == "source" || key == "notes" || key == "assumptions" || key == "description" ||
-         (!key.empty() && key.front() == '_');
-}
 
 std::string number(double x) {
   char buf[32];
@@ -88,32 +81,11 @@ class Reader {
   const Json& j_;
 };
 
+// The library's strict JSON check (repeated keys at any depth, overflowing numbers), then parse.
 Json parse_file(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file, "file", "cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  // Duplicate top-level keys are an error (nlohmann would keep the last one silently).
-  int depth = 0;
-  std::set<std::string> keys;
-  Json::parser_callback_t callback = [&](int, Json::parse_event_t event, Json& parsed) {
-    switch (event) {
-      case Json::parse_event_t::object_start: ++depth; break;
-      case Json::parse_event_t::object_end: --depth; break;
-      case Json::parse_event_t::key:
-        if (depth == 1 && !keys.insert(parsed.get<std::string>()).second) {
-          throw InputError(file, parsed.get<std::string>(), "duplicate key");
-        }
-        break;
-      default: break;
-    }
-    return true;
-  };
-  try {
-    return Json::parse(ss.str(), callback);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(file, "JSON", e.what());
-  }
+  const std::string text = read_text_file(file);
+  check_json(text, file);
+  return Json::parse(text);
 }
 
 }  // namespace
@@ -125,7 +97,7 @@ CaseStudyPath load_case_study_path(const std::string& file) {
                                               "iterations", "step", "direction", "repetitions", "q_seed_deg",
                                               "grid_step", "sigma_min_threshold"};
   for (auto it = j.begin(); it != j.end(); ++it) {
-    if (!is_documentary(it.key()) && known.count(it.key()) == 0) throw InputError(file, it.key(), "unknown key");
+    if (!is_documentary_key(it.key()) && known.count(it.key()) == 0) throw InputError(file, it.key(), "unknown key");
   }
   const Reader in(file, j);
   CaseStudyPath cs;
