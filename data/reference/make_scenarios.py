@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes the reference scenarios, data/reference/scenarios/*.json (SPEC section 4).
+"""Writes the reference scenarios, data/reference/scenarios/*.json (the scenario format of docs/conventions.md).
 
 Independent of the library on purpose (plain Python, no numpy): standard-DH forward
 kinematics Rz(theta) Tz(d) Tx(a) Rx(alpha) and the geometric Jacobian of the flange, so that
