@@ -1,29 +1,9 @@
 #pragma once
-// The motion task of section IV-A as a Cartesian path.
-//
-// The RAPID listing of the paper (one pass of its WHILE loop):
-//
-//   off := 0;
-//   FOR j FROM 0 TO 15 DO
-//     MoveL Offs(p0,-10*off,0,0),v300,...;   MoveL Offs(p1,-10*off,0,0),v300,...;
-//     off := off + 1;
-//     MoveL Offs(p1,-10*off,0,0),v300,...;   MoveL Offs(p0,-10*off,0,0),v300,...;
-//     off := off + 1;
-//   ENDFOR
-//
-// Offs(p, x, y, z) displaces p along the base axes by (x, y, z) mm: the targets step by
-// 10 mm along −x, 64 targets and offsets 0 … 310 mm. Each MoveL is a straight line at the
-// constant tool orientation with a trapezoidal speed profile (cruise at v300 = 0.300 m/s,
-// constant acceleration a up and down) and stops at its target: the listing elides the
-// zone argument, so every target is modelled as a fine point (zone `fine`, no corner
-// blending). A segment too short to reach the cruise speed has a triangular profile.
-//
-// τ is the nominal time of eq. (13): at δ = 1 the path is run in `duration()` seconds, and
-// sample(τ).velocity = dp/dτ is the programmed TCP velocity. The nominal task twist is
-// x'(τ) = [v(τ); 0] (constant orientation).
-//
-// Not modelled: ABB's jerk limitation and path-planner look-ahead (acceleration steps
-// between phases are instantaneous here).
+// The motion task of section IV-A as a Cartesian path: the RAPID zig-zag (data/case_study/
+// README.md) as MoveL segments, each a straight line at constant tool orientation with a
+// trapezoidal speed profile (triangular when too short) ending at a fine point. τ is the
+// nominal time of eq. (13); sample(τ).velocity = dp/dτ is the programmed TCP velocity and the
+// task twist is x'(τ) = [v(τ); 0]. Modelling choices: docs/case-study.md.
 
 #include <vector>
 

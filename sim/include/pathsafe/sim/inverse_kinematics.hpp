@@ -1,22 +1,9 @@
 #pragma once
-// Pose inverse kinematics of a DH chain by nonlinear least squares (Ceres).
-//
-// Residual (6 rows), "current minus desired" in both blocks:
-//   r(q) = [ p(q) − p_d ;  e(q) ],   e = ½ Σ_i r_d,i × r_i
-// with r_i, r_d,i the columns of the TCP rotation R(q) and of R_d. e is minus Siciliano's
-// orientation error e_O = ½ Σ r_i × r_d,i (Siciliano et al., Robotics, §3.7.3), whose
-// derivative at a fixed R_d is ė_O = −L ω with L = −½ Σ S(r_d,i) S(r_i). Hence the exact
-// analytic Jacobian
-//   ∂r/∂q = [ J_v ;  L J_ω ],
-// J_v, J_ω the position and rotation rows of the geometric Jacobian (task_jacobian).
-// Computed in closed form from M = R R_dᵀ: e = ½ vee(M − Mᵀ), L = ½ (tr(M) I − M)
-// (L = I at R = R_d, where e is the rotation vector of R R_dᵀ to first order).
-// e vanishes at R = R_d and also at a half-turn from it, so a solution is accepted on the
-// true errors ‖p − p_d‖ and the angle of R_d Rᵀ, not on e.
-//
-// Joint limits (q_min, q_max of the robot, where declared) are parameter bounds; the
-// solve starts from the caller's q (the previous solution along a path: warm start),
-// clamped into the bounds.
+// Pose inverse kinematics of a DH chain by nonlinear least squares (Ceres), with the analytic
+// Jacobian of the residual r(q) = [p(q) − p_d; e(q)], e = ½ Σ r_d,i × r_i (derivation:
+// docs/case-study.md). Joint limits, where declared, are bounds; the solve starts from the
+// caller's q (a warm start along a path). A solution is accepted on the true position and
+// angle errors, not on e, which also vanishes a half-turn away.
 
 #include <memory>
 #include <string_view>

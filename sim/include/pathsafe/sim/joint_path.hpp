@@ -1,25 +1,10 @@
 #pragma once
 // The case study's joint path: the Cartesian path solved by inverse kinematics on a uniform
-// grid of τ, warm-started along it, every sample checked.
-//
-// Set-up (the constructor, which throws): for τ_k = k·h (k = 0 … N, τ_N = duration), solve
-// the pose IK of (p(τ_k), R) starting from the predictor q_{k−1} + h·q̇_{k−1} (q_seed at
-// k = 0), and require at every sample
-//   ‖p(q_k) − p(τ_k)‖ and ∠(R Rᵀ(q_k))  < residual_tolerance   (1e-9 m / rad),
-//   σ_min(J(q_k))                       ≥ sigma_min_threshold  (6×6 geometric J),
-//   |q_k − q_{k−1}|_∞                   ≤ max_joint_step       (no branch switch),
-// else std::runtime_error naming τ and the reason. Joint limits are IK bounds.
-//
-// Lookups (the per-cycle loop; const, no allocation, no throw), at δ = 1:
-//   q(τ)    = the grid interpolated (cubic Hermite on q_k, q̇_k — q̇ is dq/dτ), then refined
-//             by Newton steps on the IK residual (analytic 6×6 Jacobian) onto the exact pose
-//             p(τ), R: FK(q(τ)) is the Cartesian path to round-off (~1e-15 m), not to the
-//             interpolation error of the grid (case study: Hermite ≤ 1.3e-11 m, as its
-//             phase switches fall on grid points; linear would be ≤ 2.3e-6 m).
-//             One or two Newton steps; ≈ 3–4 µs per lookup on the IRB 140.
-//   q̇(τ)   = J(q(τ))⁻¹ x'(τ), recomputed at that q (not interpolated), so J q̇ = x' holds
-//             exactly at the configuration the loop uses — what eq. (14) assumes of q̇_nom.
-// The robot must have 6 joints (J square).
+// grid of τ, warm-started along it, every sample checked (residual, σ_min of J, no branch
+// switch: JointPathOptions). Lookups are const, allocate nothing and throw nothing: q(τ) is
+// the grid interpolated and refined by Newton steps onto the exact pose, so FK(q(τ)) is the
+// Cartesian path to round-off; q̇(τ) = J(q(τ))⁻¹ x'(τ) at that q, so J q̇ = x' holds exactly
+// where eq. (14) assumes it. Measured errors and costs: docs/case-study.md. 6 joints (J square).
 
 #include <iosfwd>
 #include <vector>
