@@ -11,3 +11,5 @@ endif()
 if(PATHSAFE_WITH_NLOPT)
   add_subdirectory(nlopt)
 endif()
+# Last: the one table of the backends built above (pathsafe/solvers/registry.hpp).
+add_subdirectory(registry)

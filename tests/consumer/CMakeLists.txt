@@ -1,4 +1,4 @@
-# A downstream project built against the installed pathsafe package (STYLE point 10).
+# A downstream project built against the installed pathsafe package.
 # Run by ctest's consumer_project (run_consumer_test.cmake); by hand:
 #   cmake --install build --prefix /tmp/pathsafe-prefix
 #   cmake -S tests/consumer -B /tmp/consumer -DCMAKE_PREFIX_PATH=/tmp/pathsafe-prefix
@@ -17,7 +17,7 @@ add_executable(pathsafe_consumer main.cpp)
 target_link_libraries(pathsafe_consumer PRIVATE pathsafe::core)
 # Every installed backend (and pathsafe::sim) too, so that their native libraries, found
 # again by the package config, must resolve on the link line.
-foreach(backend closed_form native glpk ipopt nlopt sim)
+foreach(backend closed_form native glpk ipopt nlopt registry sim)
   if(TARGET pathsafe::${backend})
     target_link_libraries(pathsafe_consumer PRIVATE pathsafe::${backend})
     message(STATUS "pathsafe::${backend} linked")

@@ -1,5 +1,6 @@
-// Downstream use of the installed package: the generated config header and one library
-// call. A one-link planar arm (a = 0.5 m) at q = 90° has its flange origin at (0, 0.5, 0).
+// Downstream use of the installed package: the generated config header, the backend table
+// (which must list what config.hpp says was built) and one library call. A one-link planar
+// arm (a = 0.5 m) at q = 90° has its flange origin at (0, 0.5, 0).
 
 #include <cmath>
 #include <cstdio>
@@ -7,10 +8,23 @@
 #include <pathsafe/config.hpp>
 #include <pathsafe/kinematics.hpp>
 #include <pathsafe/robot.hpp>
+#include <pathsafe/solvers/registry.hpp>
 
 int main() {
   std::printf("pathsafe %s (glpk %d, ipopt %d, nlopt %d, ceres %d)\n", PATHSAFE_VERSION_STRING,
               PATHSAFE_HAS_GLPK, PATHSAFE_HAS_IPOPT, PATHSAFE_HAS_NLOPT, PATHSAFE_HAS_CERES);
+
+  std::printf("backends:");
+  for (const pathsafe::Backend& b : pathsafe::backends()) std::printf(" %.*s", static_cast<int>(b.name.size()), b.name.data());
+  std::printf("\n");
+  const bool table_matches_config = pathsafe::find_backend("native") != nullptr &&
+                                    (pathsafe::find_backend("glpk-simplex") != nullptr) == (PATHSAFE_HAS_GLPK == 1) &&
+                                    (pathsafe::find_backend("ipopt") != nullptr) == (PATHSAFE_HAS_IPOPT == 1) &&
+                                    (pathsafe::find_backend("nlopt") != nullptr) == (PATHSAFE_HAS_NLOPT == 1);
+  if (!table_matches_config) {
+    std::printf("the backend table does not match config.hpp\n");
+    return 1;
+  }
 
   pathsafe::Robot robot;
   robot.name = "consumer";
