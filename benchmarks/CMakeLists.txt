@@ -18,14 +18,9 @@ if(NOT TARGET nlohmann_json::nlohmann_json)
 endif()
 
 # What both executables share: the state sequences, the backend list, statistics, the machine.
-add_library(pathsafe_bench_support STATIC states.cpp problems.cpp backends.cpp statistics.cpp machine.cpp)
+add_library(pathsafe_bench_support STATIC states.cpp problems.cpp statistics.cpp machine.cpp)
 target_include_directories(pathsafe_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pathsafe_bench_support PUBLIC pathsafe::core pathsafe::sim pathsafe::closed_form pathsafe::native)
-foreach(backend glpk ipopt nlopt)
-  if(TARGET pathsafe::${backend})
-    target_link_libraries(pathsafe_bench_support PUBLIC pathsafe::${backend})
-  endif()
-endforeach()
+target_link_libraries(pathsafe_bench_support PUBLIC pathsafe::core pathsafe::sim pathsafe::registry)
 target_compile_definitions(pathsafe_bench_support PUBLIC
   PATHSAFE_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 

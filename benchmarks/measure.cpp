@@ -7,10 +7,10 @@
 #include <stdexcept>
 
 #include "allocation_counter.hpp"
-#include "backends.hpp"
 #include "pathsafe/cycle.hpp"
 #include "pathsafe/geometry.hpp"
 #include "pathsafe/kinematics.hpp"
+#include "pathsafe/solvers/registry.hpp"
 #include "problems.hpp"
 
 namespace pathsafe::bench {
@@ -67,7 +67,7 @@ const char* to_string(TaskKind t) noexcept {
 
 bool measure_cycle(const StateSequence& seq, int capsules, const CaseSpec& spec, const Budget& budget,
                    CaseResult& out) {
-  const std::unique_ptr<Solver> solver = make_backend(spec.solver);
+  const std::unique_ptr<Solver> solver = make_solver(spec.solver);
   if (!solver || !solver->supports(spec.formulation, spec.capsule_rule) || seq.states.empty()) return false;
   CycleOptions options;
   options.formulation = spec.formulation;
@@ -126,7 +126,7 @@ bool measure_cycle(const StateSequence& seq, int capsules, const CaseSpec& spec,
 
 bool measure_solve(const StateSequence& seq, int capsules, const CaseSpec& spec, const Budget& budget,
                    SolveResult& out) {
-  const std::unique_ptr<Solver> solver = make_backend(spec.solver);
+  const std::unique_ptr<Solver> solver = make_solver(spec.solver);
   if (!solver || !solver->supports(spec.formulation, spec.capsule_rule) || seq.states.empty()) return false;
   const std::unique_ptr<PreparedSet> set = prepare_problems(
       seq, capsules, spec.formulation, spec.task == TaskKind::Position ? TaskSpace::Position : TaskSpace::Pose);

@@ -14,12 +14,12 @@
 #include <string>
 #include <vector>
 
-#include "backends.hpp"
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/geometry.hpp"
 #include "pathsafe/io.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/solver.hpp"
+#include "pathsafe/solvers/registry.hpp"
 #include "pathsafe/task.hpp"
 #include "problems.hpp"
 #include "states.hpp"
@@ -114,7 +114,7 @@ BENCHMARK(BM_AssembleRows)->Arg(1)->Arg(15)->Arg(64)->Arg(256);
 
 // A backend's solve alone, on prepared problems of consecutive states.
 void solve_only(benchmark::State& st, const char* solver_name, Formulation f, const StateSequence& seq, TaskSpace space) {
-  const std::unique_ptr<Solver> solver = make_backend(solver_name);
+  const std::unique_ptr<Solver> solver = make_solver(solver_name);
   if (!solver || !solver->supports(f, CapsuleRule::Nearest)) {
     st.SkipWithError("backend not built or formulation unsupported");
     return;

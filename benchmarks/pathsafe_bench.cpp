@@ -21,10 +21,10 @@
 
 #include <CLI/CLI.hpp>
 
-#include "backends.hpp"
 #include "machine.hpp"
 #include "measure.hpp"
 #include "pathsafe/io.hpp"
+#include "pathsafe/solvers/registry.hpp"
 #include "report.hpp"
 #include "states.hpp"
 #include "sweeps.hpp"
@@ -89,16 +89,15 @@ int print_scenario(const std::string& spec, const StateSequence& irb140, const S
 std::vector<std::string> selected_solvers(const std::string& list) {
   std::vector<std::string> out;
   if (list.empty()) {
-    for (std::string_view s : built_backends()) out.emplace_back(s);
+    for (const Backend& b : backends()) out.emplace_back(b.name);
     return out;
   }
   std::stringstream in(list);
   for (std::string name; std::getline(in, name, ',');) {
-    bool known = false;
-    for (std::string_view s : built_backends()) known = known || s == name;
+    const bool known = find_backend(name) != nullptr;
     if (!known) {
       std::string valid;
-      for (std::string_view s : built_backends()) valid += (valid.empty() ? "" : ", ") + std::string(s);
+      for (const Backend& b : backends()) valid += (valid.empty() ? "" : ", ") + std::string(b.name);
       throw UsageError("--solvers: '" + name + "' is not a backend of this build; valid: " + valid);
     }
     out.push_back(name);

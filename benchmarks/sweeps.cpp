@@ -1,7 +1,5 @@
 #include "sweeps.hpp"
 
-#include "backends.hpp"
-
 namespace pathsafe::bench {
 
 namespace {

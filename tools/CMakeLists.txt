@@ -1,6 +1,6 @@
-# The `pathsafe` command line (SPEC §4): thin over the library (pathsafe::core) and the
-# backends. Subcommands live one per file in pathsafe/; the backends it can use are listed
-# in pathsafe/registry.cpp.
+# The `pathsafe` command line: thin over the library (pathsafe::core) and the backends.
+# Subcommands live one per file in pathsafe/; the backends it can use are those of
+# pathsafe::registry (solvers/registry/), which links every backend that was built.
 if(NOT TARGET CLI11::CLI11)
   find_package(CLI11 CONFIG REQUIRED)
 endif()
@@ -14,24 +14,12 @@ add_executable(pathsafe ${PATHSAFE_CLI_SOURCES})
 target_compile_features(pathsafe PRIVATE cxx_std_17)
 target_link_libraries(pathsafe PRIVATE
   pathsafe::core
-  pathsafe::closed_form
+  pathsafe::registry
   CLI11::CLI11
   nlohmann_json::nlohmann_json)
 if(TARGET pathsafe_warnings)
   target_link_libraries(pathsafe PRIVATE pathsafe_warnings)
 endif()
-
-# Optional backends: each one that was built is linked and announced to registry.cpp as
-# PATHSAFE_CLI_WITH_<NAME>=1 (e.g. PATHSAFE_CLI_WITH_GLPK). To add a backend, put its
-# target's export name here and its factory in pathsafe/registry.cpp.
-set(PATHSAFE_CLI_OPTIONAL_BACKENDS glpk ipopt nlopt native)
-foreach(backend IN LISTS PATHSAFE_CLI_OPTIONAL_BACKENDS)
-  if(TARGET pathsafe::${backend})
-    string(TOUPPER "${backend}" upper)
-    target_link_libraries(pathsafe PRIVATE pathsafe::${backend})
-    target_compile_definitions(pathsafe PRIVATE PATHSAFE_CLI_WITH_${upper}=1)
-  endif()
-endforeach()
 
 # `pathsafe case-study` runs the section IV simulation of pathsafe::sim (which needs Ceres).
 # Without that target the command is still listed and exits 2 saying why.

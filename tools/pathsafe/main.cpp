@@ -11,15 +11,9 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "pathsafe/config.hpp"
 #include "pathsafe/io.hpp"
 #include "registry.hpp"
-
-#if __has_include("pathsafe/config.hpp")
-#include "pathsafe/config.hpp"
-#endif
-#ifndef PATHSAFE_VERSION_STRING
-#define PATHSAFE_VERSION_STRING "unknown (built without the generated pathsafe/config.hpp)"
-#endif
 
 namespace {
 

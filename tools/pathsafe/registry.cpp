@@ -3,65 +3,8 @@
 #include <algorithm>
 
 #include "common.hpp"
-#include "pathsafe/solvers/closed_form.hpp"
-#ifdef PATHSAFE_CLI_WITH_GLPK
-#include "pathsafe/solvers/glpk.hpp"
-#endif
-#ifdef PATHSAFE_CLI_WITH_IPOPT
-#include "pathsafe/solvers/ipopt.hpp"
-#endif
-#ifdef PATHSAFE_CLI_WITH_NLOPT
-#include "pathsafe/solvers/nlopt.hpp"
-#endif
-#ifdef PATHSAFE_CLI_WITH_NATIVE
-#include "pathsafe/solvers/native.hpp"
-#endif
-
-// Optional backends: tools/CMakeLists.txt defines PATHSAFE_CLI_WITH_<NAME> for each one
-// that was built, and its factory goes in the table below under the same #ifdef.
 
 namespace pathsafe::cli {
-
-namespace {
-
-template <class T>
-std::unique_ptr<Solver> make() {
-  return std::make_unique<T>();
-}
-
-}  // namespace
-
-const std::vector<std::string_view>& known_solver_names() {
-  static const std::vector<std::string_view> names = {"closed-form", "glpk-simplex", "glpk-interior",
-                                                      "ipopt",       "nlopt",        "native"};
-  return names;
-}
-
-const std::vector<SolverFactory>& built_solvers() {
-  static const std::vector<SolverFactory> table = {
-      {"closed-form", &make<ClosedFormSolver>},
-#ifdef PATHSAFE_CLI_WITH_GLPK
-      {"glpk-simplex", &make<GlpkSimplexSolver>},
-      {"glpk-interior", &make<GlpkInteriorSolver>},
-#endif
-#ifdef PATHSAFE_CLI_WITH_IPOPT
-      {"ipopt", &make<IpoptSolver>},
-#endif
-#ifdef PATHSAFE_CLI_WITH_NLOPT
-      {"nlopt", &make<NloptSolver>},
-#endif
-#ifdef PATHSAFE_CLI_WITH_NATIVE
-      {"native", &make<NativeSolver>},
-#endif
-  };
-  return table;
-}
-
-std::unique_ptr<Solver> make_solver(std::string_view name) {
-  for (const SolverFactory& f : built_solvers())
-    if (f.name == name) return f.make();
-  return nullptr;
-}
 
 const std::vector<std::string_view>& formulation_names() {
   static const std::vector<std::string_view> names = {to_string(Formulation::Eq11), to_string(Formulation::Eq12),
@@ -73,7 +16,7 @@ std::vector<Pair> available_pairs() {
   std::vector<Pair> pairs;
   for (std::string_view fname : formulation_names()) {
     const Formulation f = *parse_formulation(fname);
-    for (const SolverFactory& entry : built_solvers()) {
+    for (const Backend& entry : backends()) {
       const std::unique_ptr<Solver> s = entry.make();
       if (s->supports(f, CapsuleRule::Nearest) || s->supports(f, CapsuleRule::Sound)) pairs.push_back({f, entry.name});
     }
@@ -115,7 +58,7 @@ Selection select(std::string_view formulation, std::string_view solver, std::str
                      "'; valid: " + join(formulation_names()));
   }
   sel.formulation = *f;
-  const auto& known = known_solver_names();
+  const auto& known = known_backend_names();
   if (std::find(known.begin(), known.end(), solver) == known.end()) {
     throw UsageError("--solver: unknown solver '" + std::string(solver) + "'; valid: " + join(known));
   }

@@ -1,11 +1,8 @@
 #pragma once
-// The backends this build of the command line can use: solver name → factory, and the
-// formulation × solver pairs they cover. A pair exists when the backend supports the
-// formulation under at least one capsule rule; whether it takes the requested rule is
-// checked separately (`unsupported`).
-//
-// Adding a backend: link its target in tools/CMakeLists.txt (PATHSAFE_CLI_OPTIONAL_BACKENDS)
-// and add its factory to the table in registry.cpp under #ifdef PATHSAFE_CLI_WITH_<NAME>.
+// The command line's view of the backend table (pathsafe/solvers/registry.hpp): the
+// formulation × solver pairs this build covers, and the lookup of the names given on the
+// command line. A pair exists when the backend supports the formulation under at least one
+// capsule rule; whether it takes the requested rule is checked separately (`unsupported`).
 
 #include <memory>
 #include <optional>
@@ -16,23 +13,9 @@
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/formulation.hpp"
 #include "pathsafe/solver.hpp"
+#include "pathsafe/solvers/registry.hpp"
 
 namespace pathsafe::cli {
-
-struct SolverFactory {
-  std::string_view name;               ///< command-line name, = Solver::name()
-  std::unique_ptr<Solver> (*make)();
-};
-
-/// Every solver name SPEC §3 defines, built or not: a name outside this list is "unknown",
-/// a name in it but not built is "not in this build".
-const std::vector<std::string_view>& known_solver_names();
-
-/// The backends compiled into this build.
-const std::vector<SolverFactory>& built_solvers();
-
-/// A new instance of the named backend, or nullptr when it is not built.
-std::unique_ptr<Solver> make_solver(std::string_view name);
 
 struct Pair {
   Formulation formulation;
