@@ -6,6 +6,7 @@
 #   PATHSAFE_BUILD_DIR   build folder (default: build, relative to the repository root)
 #   PATHSAFE_WERROR      ON/OFF: warnings as errors (default: ON when CI is set, else OFF)
 #   PATHSAFE_JOBS        parallel build jobs (default: 2)
+#   PATHSAFE_CMAKE_ARGS  more configure arguments, split on spaces (e.g. -DPATHSAFE_WITH_GLPK=OFF)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -18,7 +19,9 @@ else
   werror=OFF
 fi
 
+read -r -a extra_args <<< "${PATHSAFE_CMAKE_ARGS:-}"
 cmake -S . -B "$build_dir" \
   -DCMAKE_BUILD_TYPE=Release \
-  -DPATHSAFE_WARNINGS_AS_ERRORS="$werror"
+  -DPATHSAFE_WARNINGS_AS_ERRORS="$werror" \
+  "${extra_args[@]}"
 cmake --build "$build_dir" --parallel "${PATHSAFE_JOBS:-2}" "$@"
