@@ -1,4 +1,4 @@
-// The certified exact δ (SPEC §3): never above a dense (s, u) brute force of eq. (2)'s N/D,
+// The certified exact δ (docs/formulations.md, "The certified exact δ"): never above a dense (s, u) brute force of eq. (2)'s N/D,
 // within its tolerance of it, at least the `sound` rows' δ, the budget path, contact and
 // penetration, and the native backend's answer through the cycle.
 
@@ -74,7 +74,7 @@ Case random_case(const char* stream, int k) {
   return c;
 }
 
-// min N/D over a grid of (s, u) per link and obstacle, from the ball form's own terms (SPEC §2),
+// min N/D over a grid of (s, u) per link and obstacle, from the ball form's own terms (eq. 2),
 // refined on a finer grid around the grid's minimiser. Every value is attained, so the result
 // is never below the exact δ*; 1 when nothing moves toward an obstacle.
 double brute_force(const Case& c) {
@@ -275,11 +275,7 @@ TEST(CertifiedExact, NativeBackendReportsTheCertificateThroughTheCycle) {
     opt.capsule_probability = 0.5;
     const test::RandomState st = test::random_state(rnd, opt);
     SafetyCycle cycle(st.robot, options, solver);
-    CycleInput in;
-    in.q = st.q;
-    in.qdot_nom = st.qdot;
-    in.obstacles = st.obstacles.data();
-    in.obstacle_count = static_cast<int>(st.obstacles.size());
+    const CycleInput in = st.cycle_input();
     CycleOutput out;
     cycle.update(in, out);
     PointVelocities v;

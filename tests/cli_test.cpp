@@ -36,12 +36,6 @@ fs::path scratch_dir() { return pathsafe::test::scratch_dir("cli_test"); }
 /// Runs the CLI from the repository root (so that relative paths in messages stay short).
 CliRun run_cli(const std::vector<std::string>& args) { return pathsafe::test::run_cli(args); }
 
-#define REQUIRE_CLI()                                                                  \
-  do {                                                                                 \
-    if (cli_path().empty() || !fs::exists(cli_path()))                                 \
-      GTEST_SKIP() << "pathsafe executable not built (PATHSAFE_CLI not defined)";      \
-  } while (0)
-
 std::vector<std::string> eval_args(const std::string& scenario, const std::string& formulation = "eq14",
                                    const std::string& solver = "closed-form") {
   return {"eval", scenario, "--formulation", formulation, "--solver", solver, "--json"};
@@ -73,7 +67,7 @@ size_t lines(const std::string& s) { return static_cast<size_t>(std::count(s.beg
 // ---------------------------------------------------------------- eval
 
 TEST(CliEval, Fig3JsonHasEverySpecField) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   const std::string scenario = "data/scenarios/fig3.json";
   const Json j = eval_json(scenario);
   for (const char* key : {"formulation", "solver", "capsule_rule", "status", "delta", "qdot", "min_distance",
@@ -103,7 +97,7 @@ TEST(CliEval, Fig3JsonHasEverySpecField) {
 }
 
 TEST(CliEval, FreeSpaceGivesFullSpeed) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   const Json j = eval_json("data/scenarios/free_space.json");
   EXPECT_EQ(j.value("status", ""), "optimal");
   EXPECT_EQ(j.value("delta", -1.0), 1.0);
@@ -114,7 +108,7 @@ TEST(CliEval, FreeSpaceGivesFullSpeed) {
 }
 
 TEST(CliEval, ContactGivesAStop) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   const Json j = eval_json("data/scenarios/contact_forearm.json");
   EXPECT_EQ(j.value("status", ""), "optimal");  // δ = 0 is the solution here, not a failure
   EXPECT_EQ(j.value("delta", -1.0), 0.0);
@@ -124,7 +118,7 @@ TEST(CliEval, ContactGivesAStop) {
 }
 
 TEST(CliEval, NoObstaclesGivesNullDistance) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   const fs::path file = scratch_dir() / "no_obstacles.json";
   std::ofstream(file) << R"({"robot": ")" << source_dir() << R"(/data/robots/abb_irb140.json",
     "q_deg": [20, -20, 40, 0, 0, 0], "qdot_deg_s": [100, 20, 50, 0, 10, 10], "obstacles": []})";
@@ -134,7 +128,7 @@ TEST(CliEval, NoObstaclesGivesNullDistance) {
 }
 
 TEST(CliEval, AStopIsAResultAndExitsZero) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   // q5 = 0 is a wrist singularity of the Table I chain: eq. 12 must stop with `singular`.
   const CliRun r = run_cli(eval_args("data/scenarios/fig3.json", "eq12", "closed-form"));
   if (r.code == 2 && r.err.find("no solver") != std::string::npos) GTEST_SKIP() << "eq12/closed-form not built";
@@ -147,7 +141,7 @@ TEST(CliEval, AStopIsAResultAndExitsZero) {
 }
 
 TEST(CliEval, HumanReadableSummaryHasTheSameFacts) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   const Json j = eval_json("data/scenarios/fig3.json");
   const CliRun r = run_cli({"eval", "data/scenarios/fig3.json", "--formulation", "eq14", "--solver", "closed-form"});
   ASSERT_EQ(r.code, 0) << r.err;
@@ -161,7 +155,7 @@ TEST(CliEval, HumanReadableSummaryHasTheSameFacts) {
 }
 
 TEST(CliEval, SoundCapsuleRuleIsAccepted) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   const CliRun r = run_cli({"eval", "data/scenarios/fig3.json", "--formulation", "eq14", "--solver", "closed-form",
                      "--capsule-rule", "sound", "--json"});
   ASSERT_EQ(r.code, 0) << r.err;
@@ -172,7 +166,7 @@ TEST(CliEval, SoundCapsuleRuleIsAccepted) {
 }
 
 TEST(CliVersion, PrintsTheVersion) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   const CliRun r = run_cli({"--version"});
   EXPECT_EQ(r.code, 0);
   EXPECT_EQ(r.out.rfind("pathsafe ", 0), 0u) << r.out;
@@ -201,7 +195,7 @@ std::vector<std::string> eval_bad(const std::string& fixture) {
 }
 
 TEST(CliBadInput, EveryKindExitsTwoWithOneLineNamingFileAndField) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   const std::vector<BadCase> cases = {
       {"missing file", eval_bad("does_not_exist.json"), {"does_not_exist.json", "file"}},
       {"malformed JSON", eval_bad("malformed.json"), {"malformed.json", "JSON", "byte"}},
@@ -247,7 +241,7 @@ TEST(CliBadInput, EveryKindExitsTwoWithOneLineNamingFileAndField) {
 }
 
 TEST(CliBadInput, FormulationThatNeedsATaskWithoutOne) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   const fs::path file = scratch_dir() / "no_task.json";
   std::ofstream(file) << R"({"robot": ")" << source_dir() << R"(/data/robots/abb_irb140.json",
     "q_deg": [20, -20, 40, 0, 30, 0], "qdot_deg_s": [100, 20, 50, 0, 10, 10], "obstacles": []})";
@@ -257,7 +251,7 @@ TEST(CliBadInput, FormulationThatNeedsATaskWithoutOne) {
 }
 
 TEST(CliBadInput, PairNotInThisBuildListsTheAvailablePairs) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   // The pairs of this build are on the second line of --version; pick one that is not.
   const CliRun version = run_cli({"--version"});
   const std::string pairs = version.out.substr(version.out.find('\n') + 1);
@@ -282,7 +276,7 @@ struct RegionLine {
 };
 
 TEST(CliRegion, BallsShrinkWithSpeedAndRowsAreSufficient) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   const fs::path csv = scratch_dir() / "fig3_region.csv";
   const fs::path links = scratch_dir() / "fig3_region.links.csv";
   fs::remove(csv);
@@ -340,7 +334,7 @@ TEST(CliRegion, BallsShrinkWithSpeedAndRowsAreSufficient) {
 }
 
 TEST(CliRegion, AutoExtentCoversTheChainWithPadding) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   const CliRun r = run_cli({"region", "data/scenarios/fig3.json", "--step", "0.4", "--scales", "1"});
   ASSERT_EQ(r.code, 0) << r.err;
   std::istringstream in(r.out);
@@ -364,7 +358,7 @@ TEST(CliRegion, AutoExtentCoversTheChainWithPadding) {
 }
 
 TEST(CliRegion, ExplicitExtentAndScalesToStdout) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   const CliRun r = run_cli({"region", "data/scenarios/fig3.json", "--extent", "0,1,0,0.5,-0.6,-0.6", "--step", "0.1",
                      "--scales", "1,0.25,0"});
   ASSERT_EQ(r.code, 0) << r.err;
@@ -390,7 +384,7 @@ TEST(CliRegion, ExplicitExtentAndScalesToStdout) {
 }
 
 TEST(CliRegion, BadOptionsExitTwo) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   expect_bad({"negative step", {"region", "data/scenarios/fig3.json", "--step", "-0.1"}, {"--step"}});
   expect_bad({"bad extent", {"region", "data/scenarios/fig3.json", "--extent", "0,1,2"}, {"--extent"}});
   expect_bad({"bad scale", {"region", "data/scenarios/fig3.json", "--scales", "1,-1"}, {"--scales"}});

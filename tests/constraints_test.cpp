@@ -1,4 +1,4 @@
-// The safety rows of eqs. (8)–(9), the capsule rules and the link–obstacle geometry (SPEC §2).
+// The safety rows of eqs. (8)–(9), the capsule rules and the link–obstacle geometry (README, "Conventions and tolerances").
 
 #include <gtest/gtest.h>
 
@@ -157,7 +157,7 @@ TEST(Constraints, SoundRulesCornerRowsAndPointRows) {
           EXPECT_EQ(row.corner, corner) << what;
           EXPECT_EQ(row.link, i) << what;
           EXPECT_EQ(row.obstacle, o) << what;
-          EXPECT_NEAR(row.f, d > 0 ? d * d + 2.0 * obs.radius * d : 0.0, 1e-12) << what;  // SPEC §2, rev. 2
+          EXPECT_NEAR(row.f, d > 0 ? d * d + 2.0 * obs.radius * d : 0.0, 1e-12) << what;  // f_s = d² + 2ρd
           const double expected = tb.link[i] * ((c_k - r_e).dot(v_e) + obs.radius * v_e.norm());
           EXPECT_NEAR(row.lhs(v), v_e.norm() < 1e-12 ? 0.0 : expected, kRowTolerance) << what << " corner " << corner;
         }
@@ -166,7 +166,7 @@ TEST(Constraints, SoundRulesCornerRowsAndPointRows) {
   }
 }
 
-// min over s, u ∈ [0, 1] of ‖c(u) − r_s‖² − ρ², the left side of the ball form (SPEC §2), by
+// min over s, u ∈ [0, 1] of ‖c(u) − r_s‖² − ρ², the left side of the ball form of eq. (2), by
 // a grid that zooms in on its best node: the squared distance is convex in (s, u), and each
 // window keeps ±5 cells of the last grid around its best node. No closest-point formula.
 double grid_min_ball_form(const Vector3& r_a, const Vector3& r_b, const Obstacle& o) {
@@ -193,7 +193,7 @@ double grid_min_ball_form(const Vector3& r_a, const Vector3& r_b, const Obstacle
 }
 
 TEST(Constraints, SoundRowsRightSideIsTheMinimumOfTheBallFormOverLinkAndAxis) {
-  // f_s = d² + 2ρd (SPEC §2, revision 2) re-derived as what it stands for: the smallest
+  // f_s = d² + 2ρd (README, "Conventions and tolerances") re-derived as what it stands for: the smallest
   // ‖c(u) − r_s‖² − ρ² over the link and the axis when the link is outside the capsule. Not
   // above it, or the corner rows would not be sufficient; not below it, or they would be
   // looser than they need to be. Inside the capsule f_s = 0.

@@ -1,4 +1,4 @@
-// Cross-validation of every formulation on every backend (issue 3, item 5), over seeded
+// Cross-validation of every formulation on every backend, over seeded
 // random instances: the ABB IRB 140 (Table I), the KUKA iiwa (7 DOF, redundant for a pose
 // task) and random DH chains of 2–9 joints; pose and position tasks with K ε feedback; point
 // and capsule obstacles; three regimes — feasible (clear of the arm, small K ε), pushed
@@ -6,7 +6,7 @@
 // obstacle touching a link); joint speed limits on half of them.
 //
 //   - every backend agrees with glpk-simplex on status and δ, to the tolerance stated per
-//     backend in tests/support/backends.cpp, on the same program: for `sound` eq11/eq12 a
+//     backend in solvers/registry/src/registry.cpp, on the same program: for `sound` eq11/eq12 a
 //     backend that takes the true norm (cone / convex row) is compared with the exact 1-D
 //     answer (closed-form, eq12) and must be at least glpk's ℓ1 answer; `exact` backends
 //     equal lib's solve_exact; at contact, where a program can flip between infeasible and
@@ -53,6 +53,7 @@
 #include "pathsafe/solver.hpp"
 #include "pathsafe/task.hpp"
 #include "pathsafe/tolerances.hpp"
+#include "support/answers.hpp"
 #include "support/backends.hpp"
 #include "support/randomizer.hpp"
 #include "support/reference.hpp"
@@ -66,6 +67,7 @@ using test::Backend;
 using test::deg;
 using test::kPi;
 using test::NormModel;
+using test::solve_with;
 
 constexpr int kDefaultInstances = 1000;
 /// A slow backend (ipopt, ~15 ms per solve) runs every kSlowStride-th instance.
@@ -109,21 +111,8 @@ using test::irb140;
 
 /// The KUKA LBR iiwa 14 of data/robots/kuka_iiwa14.json (standard DH, assumed braking times).
 Robot iiwa(bool limits) {
-  Robot robot;
-  robot.name = "KUKA LBR iiwa 14 R820 (tests)";
-  const double d[7] = {0.36, 0.0, 0.42, 0.0, 0.40, 0.0, 0.126};
-  const double alpha_deg[7] = {-90, 90, 90, -90, -90, 90, 0};
-  const double limits_deg[7] = {85, 85, 100, 75, 130, 135, 135};
-  const double tb[7] = {0.35, 0.33, 0.28, 0.26, 0.22, 0.20, 0.18};
-  for (int i = 0; i < 7; ++i) {
-    DhJoint j;
-    j.d = d[i];
-    j.alpha = deg(alpha_deg[i]);
-    j.braking_time = tb[i];
-    if (limits) j.qdot_max = deg(limits_deg[i]);
-    robot.joints.push_back(j);
-  }
-  return robot;
+  constexpr double kBrakingTimes[7] = {0.35, 0.33, 0.28, 0.26, 0.22, 0.20, 0.18};
+  return test::iiwa_dh("KUKA LBR iiwa 14 R820 (tests)", kBrakingTimes, limits);
 }
 
 // --- instances -----------------------------------------------------------------------------
@@ -175,7 +164,7 @@ struct Instance {
     return std::any_of(obstacles.begin(), obstacles.end(), [](const Obstacle& o) { return !o.is_point(); });
   }
   bool has_limits() const { return robot.has_speed_limits(); }
-  /// J's smallest singular value (of min(m, n)) below kSingularValueMin (SPEC §2), on the test's J.
+  /// J's smallest singular value (of min(m, n)) below kSingularValueMin (pathsafe/tolerances.hpp), on the test's J.
   bool singular_J() const {
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(ref_J);
     return !(svd.singularValues().minCoeff() >= kSingularValueMin);
@@ -265,7 +254,7 @@ double ref_row_excess(const Instance& in, CapsuleRule rule, const JointVector& q
       const Vector3 r_s = r_a + s * (r_b - r_a);
       const Vector3 c = closest_on_segment(o.c0, o.c1, r_s);
       const double d = (r_s - c).norm() - o.radius;
-      // SPEC §2: d² for the paper's rows; for `sound` corner rows the smallest ‖c(u) − r_s‖² − ρ²,
+      // d² for the paper's rows (README, "Conventions and tolerances"); for `sound` corner rows the smallest ‖c(u) − r_s‖² − ρ²,
       // (d + ρ)² − ρ² with d + ρ the link–axis distance.
       const bool corner_rows = rule == CapsuleRule::Sound && !o.is_point();
       const double f = d > 0.0 ? (corner_rows ? (d + o.radius) * (d + o.radius) - o.radius * o.radius : d * d) : 0.0;
@@ -427,14 +416,6 @@ Instance make_instance(test::Randomizer& rnd, const InstanceOptions& opt = {}) {
 
 // --- answers -------------------------------------------------------------------------------
 
-Solution solve_with(Solver& solver, const Instance& in, Formulation f) {
-  Solution out;
-  out.qdot = JointVector::Constant(in.robot.dof(), 123.0);  // must be overwritten
-  out.delta = -7.0;
-  solver.solve(in.problem(f), out);
-  return out;
-}
-
 /// Why the answer is malformed, or "" when it is well formed (see the header comment).
 std::string answer_defect(const Instance& in, Formulation f, const Solution& s, double row_tolerance) {
   std::ostringstream why;
@@ -475,7 +456,7 @@ std::string answer_defect(const Instance& in, Formulation f, const Solution& s, 
 }
 
 /// Open backend defects this suite found, as counted at the default seed and count (the
-/// README's cross-validation section and issue 3 describe each class). At the default run a
+/// cross-validation section of docs/formulations.md describes each class). At the default run a
 /// test may show at most this many failing cases (plus a fifth, for run-to-run variation of the
 /// iterative solvers), printed as [ KNOWN ]; more fails. Any other seed or count (the long
 /// mode) allows none: there the suite shows every defect as a failure.
@@ -485,7 +466,7 @@ struct KnownDefects {
   int count;
   const char* what;
 };
-// None open at the default seed (2026-12-17): the classes found when the suite landed (GLPK
+// None open at the default seed: the classes found when the suite landed (GLPK
 // vertices at |q̇| ~ 1e17, glpk-interior's singular normal matrices, Ipopt's missing degrees of
 // freedom, NLopt's phase 1, `exact` at contact) are fixed, each with a regression test.
 constexpr std::array<KnownDefects, 0> kKnownDefects{};
@@ -799,7 +780,7 @@ struct Spread {
 
 // Eq. (7) is sufficient for eq. (2) for point obstacles and, under `sound`, for capsules:
 // the exact δ is never below eq14's. Under `nearest` a capsule can let eq14 exceed `exact`
-// (SPEC §2): counted and recorded, not asserted.
+// (README, "Conventions and tolerances"): counted and recorded, not asserted.
 TEST(CrossVal, ExactIsAtLeastEq14AndNearestCapsulesAreMeasured) {
   const int count = test::test_count(kDefaultInstances);
   std::vector<std::pair<const Backend*, std::unique_ptr<Solver>>> exact_backends;

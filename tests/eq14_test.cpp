@@ -9,6 +9,7 @@
 #include <functional>
 #include <string>
 #include <limits>
+#include <tuple>
 #include <vector>
 
 #include "pathsafe/constraints.hpp"
@@ -70,13 +71,14 @@ double max_row_excess(const Eq14& e, const JointVector& qdot_nom, double d) {
   return worst;
 }
 
-// --- the one-variable LP (SPEC §2) -----------------------------------------------------
+// --- the one-variable LP, eq. (15) ----------------------------------------------------
+
+// (status, δ, binding row) of a one-variable LP, compared as one.
+std::tuple<Status, double, int> outcome(const OneVariableLp::Result& r) { return {r.status, r.delta, r.binding}; }
 
 TEST(OneVariableLp, NoRowsGivesOneByTheBound) {
   const OneVariableLp::Result r = OneVariableLp{}.solve();
-  EXPECT_EQ(r.status, Status::Optimal);
-  EXPECT_EQ(r.delta, 1.0);
-  EXPECT_EQ(r.binding, -1);
+  EXPECT_EQ(outcome(r), std::make_tuple(Status::Optimal, 1.0, -1));
 }
 
 TEST(OneVariableLp, ZeroCoefficientWithNegativeRightHandSideIsInfeasible) {
@@ -85,9 +87,7 @@ TEST(OneVariableLp, ZeroCoefficientWithNegativeRightHandSideIsInfeasible) {
     lp.add(1.0, 0.5, 0);
     lp.add(a, -1e-9, 7);
     const OneVariableLp::Result r = lp.solve();
-    EXPECT_EQ(r.status, Status::Infeasible) << "a = " << a;
-    EXPECT_EQ(r.delta, 0.0) << "a = " << a;
-    EXPECT_EQ(r.binding, 7) << "a = " << a;
+    EXPECT_EQ(outcome(r), std::make_tuple(Status::Infeasible, 0.0, 7)) << "a = " << a;
   }
 }
 
@@ -97,9 +97,7 @@ TEST(OneVariableLp, ZeroCoefficientWithNonNegativeRightHandSideIsIgnored) {
       OneVariableLp lp;
       lp.add(a, b, 3);
       const OneVariableLp::Result r = lp.solve();
-      EXPECT_EQ(r.status, Status::Optimal) << a << " " << b;
-      EXPECT_EQ(r.delta, 1.0) << a << " " << b;
-      EXPECT_EQ(r.binding, -1) << a << " " << b;
+      EXPECT_EQ(outcome(r), std::make_tuple(Status::Optimal, 1.0, -1)) << a << " " << b;
     }
   }
   // Just above the threshold the row counts: 2e-12 δ ≤ 1e-12 → δ = 0.5.
@@ -116,9 +114,7 @@ TEST(OneVariableLp, ContactWithMotionTowardStops) {
   lp.add(0.3, 0.0, 1);   // moving toward, in contact
   lp.add(0.1, 0.5, 2);
   const OneVariableLp::Result r = lp.solve();
-  EXPECT_EQ(r.status, Status::Optimal);
-  EXPECT_EQ(r.delta, 0.0);
-  EXPECT_EQ(r.binding, 1);
+  EXPECT_EQ(outcome(r), std::make_tuple(Status::Optimal, 0.0, 1));
 }
 
 TEST(OneVariableLp, EveryRowMovingAwayGivesOne) {
@@ -127,9 +123,7 @@ TEST(OneVariableLp, EveryRowMovingAwayGivesOne) {
   lp.add(-0.5, 0.2, 1);
   lp.add(-3.0, 1e-6, 2);
   const OneVariableLp::Result r = lp.solve();
-  EXPECT_EQ(r.status, Status::Optimal);
-  EXPECT_EQ(r.delta, 1.0);
-  EXPECT_EQ(r.binding, -1);
+  EXPECT_EQ(outcome(r), std::make_tuple(Status::Optimal, 1.0, -1));
   EXPECT_EQ(lp.lower(), 0.0);  // b/a ≤ 0 for every row
 }
 
@@ -138,9 +132,7 @@ TEST(OneVariableLp, ClampsToOne) {
   lp.add(0.5, 1.0, 0);  // δ ≤ 2
   lp.add(1.0, 1.0, 1);  // δ ≤ 1, equal to the bound: the bound is reported
   const OneVariableLp::Result r = lp.solve();
-  EXPECT_EQ(r.status, Status::Optimal);
-  EXPECT_EQ(r.delta, 1.0);
-  EXPECT_EQ(r.binding, -1);
+  EXPECT_EQ(outcome(r), std::make_tuple(Status::Optimal, 1.0, -1));
 }
 
 TEST(OneVariableLp, LowerAboveUpperIsInfeasible) {
@@ -181,9 +173,7 @@ TEST(OneVariableLp, RoundingSizedViolationsAtContactHold) {
   OneVariableLp negative_upper;
   negative_upper.add(0.5, -1e-15, 5);  // δ ≤ −2e-15: δ = 0 violates it by 1e-15 m²
   const OneVariableLp::Result r = negative_upper.solve();
-  EXPECT_EQ(r.status, Status::Optimal);
-  EXPECT_EQ(r.delta, 0.0);
-  EXPECT_EQ(r.binding, 5);
+  EXPECT_EQ(outcome(r), std::make_tuple(Status::Optimal, 0.0, 5));
   EXPECT_LE(0.5 * r.delta - (-1e-15), kRowSlack);
   // Beyond the slack, both stay infeasible.
   OneVariableLp far;
@@ -218,8 +208,8 @@ TEST(OneVariableLp, RoundingSizedViolationsAtContactHold) {
 
 TEST(ConvexRow, MinimumWithinRoundingIsThatOnePoint) {
   // g(δ) = β + ‖δ p + r‖ with p = (1, 0, 0), r = (−0.5, 0, 0): min g = β at δ = 0.5, where the
-  // link point stands still (seen at contact under eq. 12 `sound`: cross-validation seed 13,
-  // case 576). Within kRowSlack of 0 it holds at that point; beyond, the row is empty.
+  // link point stands still (seen at contact under eq. 12 `sound` by the cross-validation;
+  // tests/data/regression/eq12_sound_contact_point.json). Within kRowSlack of 0 it holds at that point; beyond, the row is empty.
   const Vector3 p(1.0, 0.0, 0.0), r(-0.5, 0.0, 0.0);
   const RowInterval at = convex_row_interval(0.0, 0.5 * kRowSlack, 1.0, p, r);
   ASSERT_FALSE(at.empty);
@@ -236,7 +226,7 @@ TEST(ConvexRow, MinimumWithinRoundingIsThatOnePoint) {
 }
 
 TEST(OneVariableLp, Eq12SoundAtAStandingContactPointIsFeasible) {
-  // tests/data/regression/eq12_sound_contact_point.json (cross-validation seed 13, case 576): an
+  // tests/data/regression/eq12_sound_contact_point.json (found by the cross-validation): an
   // IRB 140 link 6 mm into a capsule, K ε pulling it out. Under `sound` the rows hold only near
   // δ ≈ 4.2e-5, where the link point stands still: the norm term's row has min g ≈ rounding, and
   // its upper end meets another row's lower end to rounding. GLPK's ℓ1 program (sufficient, so
@@ -285,8 +275,7 @@ TEST(Eq14, MatchesEq15OnRandomStates) {
   const int count = test::test_count(300);
   for (int c = 0; c < count; ++c) {
     test::Randomizer rnd("Eq14.MatchesEq15OnRandomStates", c);
-    test::StateOptions options;
-    options.irb140 = c % 2 == 0;
+    test::StateOptions options = test::alternating_robots(c);
     options.min_clearance = -kInf;
     options.min_gap = -0.05;
     const test::RandomState st = test::random_state(rnd, options);
@@ -433,8 +422,7 @@ TEST(Eq14, AddingAnObstacleNeverRaisesDelta) {
   const int count = test::test_count(300);
   for (int c = 0; c < count; ++c) {
     test::Randomizer rnd("Eq14.AddingAnObstacleNeverRaisesDelta", c);
-    test::StateOptions options;
-    options.irb140 = c % 2 == 0;
+    test::StateOptions options = test::alternating_robots(c);
     options.min_obstacles = 2;
     options.max_obstacles = 5;
     const test::RandomState st = test::random_state(rnd, options);
@@ -451,8 +439,7 @@ TEST(Eq14, LongerBrakingTimeNeverRaisesDelta) {
   int lowered = 0;
   for (int c = 0; c < count; ++c) {
     test::Randomizer rnd("Eq14.LongerBrakingTimeNeverRaisesDelta", c);
-    test::StateOptions options;
-    options.irb140 = c % 2 == 0;
+    test::StateOptions options = test::alternating_robots(c);
     options.random_delays = true;
     const test::RandomState st = test::random_state(rnd, options);
     for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
@@ -482,8 +469,7 @@ TEST(Eq14, ScalingNominalVelocityDividesDelta) {
   int checked = 0;
   for (int c = 0; c < count; ++c) {
     test::Randomizer rnd("Eq14.ScalingNominalVelocityDividesDelta", c);
-    test::StateOptions options;
-    options.irb140 = c % 2 == 0;
+    test::StateOptions options = test::alternating_robots(c);
     const test::RandomState st = test::random_state(rnd, options);
     for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
       const double base = delta(st, rule);
@@ -591,6 +577,12 @@ struct CycleFixture {
     in.obstacle_count = static_cast<int>(obstacles.size());
     cycle.update(in, out);
   }
+  // The last output is `status` with δ = 0 and q̇ = 0.
+  void expect_stop(Status status) const {
+    EXPECT_EQ(out.status, status);
+    EXPECT_EQ(out.delta, 0.0);
+    EXPECT_EQ(out.qdot, JointVector::Zero(6));
+  }
 };
 
 TEST(Eq14Cycle, FreeSpaceRunsAtFullSpeed) {
@@ -637,9 +629,7 @@ TEST(Eq14Cycle, PointObstacleInContactWithAMovingLinkStops) {
   fx.obstacles = {Obstacle::point(Vector3(5, 5, 5)), Obstacle::point(kin.point[3])};
   SafetyCycle cycle(fx.robot, fx.options, fx.solver);
   fx.run(cycle);
-  EXPECT_EQ(fx.out.status, Status::Optimal);
-  EXPECT_EQ(fx.out.delta, 0.0);
-  EXPECT_EQ(fx.out.qdot, JointVector::Zero(6));
+  fx.expect_stop(Status::Optimal);
   EXPECT_EQ(fx.out.min_clearance, 0.0);
   ASSERT_GE(fx.out.binding_row, 0);
   const ConstraintRow& row = cycle.rows()[fx.out.binding_row];
@@ -658,9 +648,7 @@ TEST(Eq14Cycle, PenetratingCapsuleStopsUnderBothRules) {
     fx.obstacles = {Obstacle::capsule(mid - Vector3(0, 0, 0.2), mid + Vector3(0, 0.01, 0.2), 0.04)};
     SafetyCycle cycle(fx.robot, fx.options, fx.solver);
     fx.run(cycle);
-    EXPECT_EQ(fx.out.status, Status::Optimal);
-    EXPECT_EQ(fx.out.delta, 0.0);
-    EXPECT_EQ(fx.out.qdot, JointVector::Zero(6));
+    fx.expect_stop(Status::Optimal);
     EXPECT_LT(fx.out.min_clearance, 0.0);
     EXPECT_EQ(fx.out.binding_obstacle, 0);
   }
@@ -670,8 +658,7 @@ TEST(Eq14Cycle, OutputIsDeltaTimesNominalAndBindingRowSetsDelta) {
   const int count = test::test_count(300);
   for (int c = 0; c < count; ++c) {
     test::Randomizer rnd("Eq14Cycle.OutputIsDeltaTimesNominalAndBindingRowSetsDelta", c);
-    test::StateOptions options;
-    options.irb140 = c % 2 == 0;
+    test::StateOptions options = test::alternating_robots(c);
     options.random_delays = true;
     const test::RandomState st = test::random_state(rnd, options);
     for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
@@ -681,11 +668,7 @@ TEST(Eq14Cycle, OutputIsDeltaTimesNominalAndBindingRowSetsDelta) {
       cycle_options.t_react = st.t_react;
       cycle_options.t_comm = st.t_comm;
       SafetyCycle cycle(st.robot, cycle_options, solver);
-      CycleInput in;
-      in.q = st.q;
-      in.qdot_nom = st.qdot;
-      in.obstacles = st.obstacles.data();
-      in.obstacle_count = static_cast<int>(st.obstacles.size());
+      const CycleInput in = st.cycle_input();
       CycleOutput out;
       cycle.update(in, out);
       const Eq14 e = solve(st, rule);
@@ -848,9 +831,7 @@ TEST(Eq14Cycle, InvalidInputStops) {
   SafetyCycle cycle(fx.robot, fx.options, fx.solver);
   fx.in.q = JointVector::Zero(5);
   fx.run(cycle);
-  EXPECT_EQ(fx.out.status, Status::InvalidInput);
-  EXPECT_EQ(fx.out.delta, 0.0);
-  EXPECT_EQ(fx.out.qdot, JointVector::Zero(6));
+  fx.expect_stop(Status::InvalidInput);
   fx.in.q = test::fig3_q();
   fx.obstacles.assign(3, Obstacle::point(Vector3(5, 5, 5)));  // more than max_obstacles
   fx.out.delta = 1.0;
@@ -860,7 +841,7 @@ TEST(Eq14Cycle, InvalidInputStops) {
 }
 
 TEST(Eq14Cycle, NonFiniteInputStops) {
-  // SPEC §2, fail-safe: a problem that is non-finite yields δ = 0 and q̇ = 0 with a status
+  // Fail-safe: a problem that is non-finite yields δ = 0 and q̇ = 0 with a status
   // that says why. Every number of the input, one at a time, under both capsule rules.
   const double nan = std::nan(""), inf = kInf;
   const Vector3 hand(0.5, 0.48, -0.48);  // fig. 3: binding, δ ≈ 0.687

@@ -1,4 +1,4 @@
-// The exact criterion, eq. (2) in its ball form (SPEC §2), and the counterexample showing that
+// The exact criterion, eq. (2) in its ball form (docs/formulations.md), and the counterexample showing that
 // the `nearest` capsule rule is not sufficient for it.
 
 #include <gtest/gtest.h>
@@ -129,8 +129,7 @@ TEST(ExactCriterion, CriterionMarginMatchesDenseMinimum) {
   const int count = test::test_count(150);
   for (int c = 0; c < count; ++c) {
     test::Randomizer rnd("ExactCriterion.CriterionMarginMatchesDenseMinimum", c);
-    test::StateOptions options;
-    options.irb140 = c % 2 == 0;
+    test::StateOptions options = test::alternating_robots(c);
     options.min_clearance = -kInf;
     options.min_gap = -0.05;
     const test::RandomState rs = test::random_state(rnd, options);
@@ -173,8 +172,7 @@ TEST(ExactCriterion, ExactDeltaIsAtLeastEq14DeltaForSoundRows) {
   int strictly = 0;
   for (int c = 0; c < count; ++c) {
     test::Randomizer rnd("ExactCriterion.ExactDeltaIsAtLeastEq14DeltaForSoundRows", c);
-    test::StateOptions options;
-    options.irb140 = c % 2 == 0;
+    test::StateOptions options = test::alternating_robots(c);
     const test::RandomState rs = test::random_state(rnd, options);
     if (rs.obstacles.empty()) continue;
     const State st(rs.robot, rs.q, rs.qdot, rs.obstacles);
@@ -198,8 +196,7 @@ TEST(ExactCriterion, SolveExactMatchesBisectionOnTheMargin) {
   int interior = 0;
   for (int c = 0; c < count; ++c) {
     test::Randomizer rnd("ExactCriterion.SolveExactMatchesBisectionOnTheMargin", c);
-    test::StateOptions options;
-    options.irb140 = c % 2 == 0;
+    test::StateOptions options = test::alternating_robots(c);
     options.qdot_max = 2.5;
     const test::RandomState rs = test::random_state(rnd, options);
     if (rs.obstacles.empty()) continue;
@@ -410,8 +407,8 @@ TEST(ExactCriterion, ContactAtRoundingIsNotPenetration) {
 
 TEST(ExactCriterion, PenetrationBetweenSamplesIsInfeasible) {
   // A sphere 0.1 µm into link 2 halfway between two of the 64 samples of s: at every sample the
-  // link point lies outside it, so sampling alone missed the penetration (cross-validation seed
-  // 7, case 529: −6.4e-7 m, which NLopt and Ipopt called infeasible). 0.1 µm out, it is contact
+  // link point lies outside it, so sampling alone missed the penetration (found by the
+  // cross-validation: −6.4e-7 m, which NLopt and Ipopt called infeasible). 0.1 µm out, it is contact
   // no longer, and δ is whatever the motion allows.
   const Robot robot = test::irb140_table1();
   Kinematics kin;

@@ -32,6 +32,14 @@ void expect_consistent(const SegmentSegment& r, const Vector3& p1, const Vector3
   EXPECT_NEAR(r.distance, (r.c1 - r.c2).norm(), 1e-15) << what;
 }
 
+// closest_points_segments, checked for consistency (expect_consistent) under `what`.
+SegmentSegment consistent_closest(const Vector3& p1, const Vector3& q1, const Vector3& p2, const Vector3& q2,
+                                  const std::string& what) {
+  const SegmentSegment r = closest_points_segments(p1, q1, p2, q2);
+  expect_consistent(r, p1, q1, p2, q2, what);
+  return r;
+}
+
 // --- point to segment --------------------------------------------------------------------
 
 TEST(Geometry, ClosestPointOnSegmentExplicitCases) {
@@ -83,15 +91,13 @@ TEST(Geometry, ClosestPointOnSegmentMatchesBruteForce) {
 
 TEST(Geometry, ParallelOverlappingSegments) {
   const Vector3 p1(0, 0, 0), q1(2, 0, 0), p2(1, 1, 0), q2(3, 1, 0);
-  const SegmentSegment r = closest_points_segments(p1, q1, p2, q2);
-  expect_consistent(r, p1, q1, p2, q2, "parallel overlapping");
+  const SegmentSegment r = consistent_closest(p1, q1, p2, q2, "parallel overlapping");
   EXPECT_NEAR(r.distance, 1.0, 1e-15);
   EXPECT_GE(r.c1.x(), 1.0 - 1e-15);  // any pair over the overlap [1, 2] is a closest pair
   EXPECT_LE(r.c1.x(), 2.0 + 1e-15);
   EXPECT_LE((r.c2 - r.c1 - Vector3(0, 1, 0)).norm(), 1e-15);
   // Anti-parallel, same overlap.
-  const SegmentSegment r2 = closest_points_segments(p1, q1, q2, p2);
-  expect_consistent(r2, p1, q1, q2, p2, "anti-parallel overlapping");
+  const SegmentSegment r2 = consistent_closest(p1, q1, q2, p2, "anti-parallel overlapping");
   EXPECT_NEAR(r2.distance, 1.0, 1e-15);
 }
 
@@ -100,8 +106,7 @@ TEST(Geometry, ParallelDisjointSegments) {
   for (int flip = 0; flip < 4; ++flip) {
     const Vector3 a1 = flip & 1 ? q1 : p1, b1 = flip & 1 ? p1 : q1;
     const Vector3 a2 = flip & 2 ? q2 : p2, b2 = flip & 2 ? p2 : q2;
-    const SegmentSegment r = closest_points_segments(a1, b1, a2, b2);
-    expect_consistent(r, a1, b1, a2, b2, "parallel disjoint, flip " + std::to_string(flip));
+    const SegmentSegment r = consistent_closest(a1, b1, a2, b2, "parallel disjoint, flip " + std::to_string(flip));
     EXPECT_NEAR(r.distance, std::sqrt(5.0), 1e-15) << flip;
     EXPECT_LE((r.c1 - Vector3(1, 0, 0)).norm(), 1e-15) << flip;
     EXPECT_LE((r.c2 - Vector3(3, 1, 0)).norm(), 1e-15) << flip;
@@ -110,8 +115,7 @@ TEST(Geometry, ParallelDisjointSegments) {
 
 TEST(Geometry, CrossingSegmentsHaveDistanceZero) {
   const Vector3 p1(-1, 0, 0), q1(1, 0, 0), p2(0, -1, 0), q2(0, 3, 0);
-  const SegmentSegment r = closest_points_segments(p1, q1, p2, q2);
-  expect_consistent(r, p1, q1, p2, q2, "crossing");
+  const SegmentSegment r = consistent_closest(p1, q1, p2, q2, "crossing");
   EXPECT_NEAR(r.distance, 0.0, 1e-15);
   EXPECT_NEAR(r.s, 0.5, 1e-15);
   EXPECT_NEAR(r.t, 0.25, 1e-15);
@@ -120,24 +124,21 @@ TEST(Geometry, CrossingSegmentsHaveDistanceZero) {
 TEST(Geometry, SkewSegments) {
   {  // interior closest points
     const Vector3 p1(-1, 0, 0), q1(1, 0, 0), p2(0, -1, 2), q2(0, 1, 2);
-    const SegmentSegment r = closest_points_segments(p1, q1, p2, q2);
-    expect_consistent(r, p1, q1, p2, q2, "skew interior");
+    const SegmentSegment r = consistent_closest(p1, q1, p2, q2, "skew interior");
     EXPECT_NEAR(r.distance, 2.0, 1e-15);
     EXPECT_NEAR(r.s, 0.5, 1e-15);
     EXPECT_NEAR(r.t, 0.5, 1e-15);
   }
   {  // the infinite lines' closest point is outside the first segment: clamped to its end
     const Vector3 p1(-1, 0, 0), q1(1, 0, 0), p2(3, -1, 2), q2(3, 1, 2);
-    const SegmentSegment r = closest_points_segments(p1, q1, p2, q2);
-    expect_consistent(r, p1, q1, p2, q2, "skew clamped");
+    const SegmentSegment r = consistent_closest(p1, q1, p2, q2, "skew clamped");
     EXPECT_NEAR(r.distance, std::sqrt(8.0), 1e-15);
     EXPECT_EQ(r.s, 1.0);
     EXPECT_NEAR(r.t, 0.5, 1e-15);
   }
   {  // both clamped: end to end
     const Vector3 p1(0, 0, 0), q1(1, 0, 0), p2(2, 1, 1), q2(2, 5, 1);
-    const SegmentSegment r = closest_points_segments(p1, q1, p2, q2);
-    expect_consistent(r, p1, q1, p2, q2, "skew end to end");
+    const SegmentSegment r = consistent_closest(p1, q1, p2, q2, "skew end to end");
     EXPECT_NEAR(r.distance, std::sqrt(3.0), 1e-15);
     EXPECT_EQ(r.s, 1.0);
     EXPECT_EQ(r.t, 0.0);
@@ -147,15 +148,13 @@ TEST(Geometry, SkewSegments) {
 TEST(Geometry, ZeroLengthSegments) {
   const Vector3 point(0.5, 1, 0), p(-1, 0, 0), q(1, 0, 0);
   {  // first is a point
-    const SegmentSegment r = closest_points_segments(point, point, p, q);
-    expect_consistent(r, point, point, p, q, "first zero-length");
+    const SegmentSegment r = consistent_closest(point, point, p, q, "first zero-length");
     EXPECT_NEAR(r.distance, 1.0, 1e-15);
     EXPECT_NEAR(r.t, 0.75, 1e-15);
     EXPECT_EQ(r.c1, point);
   }
   {  // second is a point
-    const SegmentSegment r = closest_points_segments(p, q, point, point);
-    expect_consistent(r, p, q, point, point, "second zero-length");
+    const SegmentSegment r = consistent_closest(p, q, point, point, "second zero-length");
     EXPECT_NEAR(r.distance, 1.0, 1e-15);
     EXPECT_NEAR(r.s, 0.75, 1e-15);
     EXPECT_EQ(r.c2, point);
@@ -168,8 +167,7 @@ TEST(Geometry, ZeroLengthSegments) {
   }
   {  // both are points
     const Vector3 other(0.5, 1, 2);
-    const SegmentSegment r = closest_points_segments(point, point, other, other);
-    expect_consistent(r, point, point, other, other, "both zero-length");
+    const SegmentSegment r = consistent_closest(point, point, other, other, "both zero-length");
     EXPECT_DOUBLE_EQ(r.distance, 2.0);
     EXPECT_EQ(r.c1, point);
     EXPECT_EQ(r.c2, other);
@@ -179,8 +177,7 @@ TEST(Geometry, ZeroLengthSegments) {
 TEST(Geometry, CollinearSegments) {
   {  // overlapping
     const Vector3 p1(0, 0, 0), q1(2, 0, 0), p2(1, 0, 0), q2(3, 0, 0);
-    const SegmentSegment r = closest_points_segments(p1, q1, p2, q2);
-    expect_consistent(r, p1, q1, p2, q2, "collinear overlapping");
+    const SegmentSegment r = consistent_closest(p1, q1, p2, q2, "collinear overlapping");
     EXPECT_NEAR(r.distance, 0.0, 1e-15);
   }
   {  // disjoint, both orders and directions
@@ -188,8 +185,7 @@ TEST(Geometry, CollinearSegments) {
     for (int flip = 0; flip < 4; ++flip) {
       const Vector3 a1 = flip & 1 ? q1 : p1, b1 = flip & 1 ? p1 : q1;
       const Vector3 a2 = flip & 2 ? q2 : p2, b2 = flip & 2 ? p2 : q2;
-      SegmentSegment r = closest_points_segments(a1, b1, a2, b2);
-      expect_consistent(r, a1, b1, a2, b2, "collinear disjoint");
+      SegmentSegment r = consistent_closest(a1, b1, a2, b2, "collinear disjoint");
       EXPECT_NEAR(r.distance, 1.0, 1e-15) << flip;
       EXPECT_LE((r.c1 - Vector3(1, 0, 0)).norm(), 1e-15) << flip;
       EXPECT_LE((r.c2 - Vector3(2, 0, 0)).norm(), 1e-15) << flip;
@@ -214,8 +210,7 @@ TEST(Geometry, NearlyParallelCrossingSegments) {
     const Vector3 p1(-0.5, 0, 0), q1(0.5, 0, 0);
     const Vector3 dir(std::cos(theta), std::sin(theta), 0);
     const Vector3 p2 = -0.5 * dir, q2 = 0.5 * dir;
-    const SegmentSegment r = closest_points_segments(p1, q1, p2, q2);
-    expect_consistent(r, p1, q1, p2, q2, "nearly parallel");
+    const SegmentSegment r = consistent_closest(p1, q1, p2, q2, "nearly parallel");
     if (theta * theta > 1e-13) {
       EXPECT_NEAR(r.distance, 0.0, 1e-12 + 1e-15 / theta) << "θ = " << theta;
     } else {

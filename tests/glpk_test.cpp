@@ -15,6 +15,11 @@
 //     printed on stdout or stderr.
 // PATHSAFE_TEST_SEED / PATHSAFE_TEST_COUNT change the seed and the number of cases.
 
+#include "pathsafe/config.hpp"
+
+// Compiled only when the glpk backend is built (PATHSAFE_WITH_GLPK), like its target.
+#if PATHSAFE_HAS_GLPK
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -35,6 +40,7 @@
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/solvers/closed_form.hpp"
 #include "pathsafe/solvers/glpk.hpp"
+#include "support/answers.hpp"
 #include "support/print.hpp"
 #include "support/randomizer.hpp"
 #include "support/robots.hpp"
@@ -46,65 +52,29 @@ namespace {
 
 using test::deg;
 using test::irb140;
-using test::kPi;
+using test::closed_form;
 using test::Scene;
+using test::solve_with;
 
 // Both LPs are solved exactly to rounding (a simplex vertex and eq. 15 / the 1-D rule).
 constexpr double kSameDelta = 1e-9;
 // eq11 vs eq12: the simplex solves a 7-variable basis with J inside; a few ulps of cond(J).
 constexpr double kSameDeltaEq11 = 1e-8;
 
+// glpk-simplex and glpk-interior, both prepared for the scene.
+struct BothMethods {
+  explicit BothMethods(const Scene& scene) {
+    simplex.prepare(scene.robot, scene.capacity());
+    interior.prepare(scene.robot, scene.capacity());
+  }
+  GlpkSimplexSolver simplex;
+  GlpkInteriorSolver interior;
+};
 
-
-// A random IRB 140 state: q ∈ [−π, π]⁶, q̇_nom within 90 % of the speed limits, obstacles
-// near random link points (capsules with probability 0.7), K ε of size `feedback`.
-void randomize(Scene& s, test::Randomizer& r, int obstacles, double min_gap, double max_gap, double feedback) {
-  s.q = r.joint_vector(6, -kPi, kPi);
-  for (int i = 0; i < 6; ++i) s.qdot_nom[i] = r.uniform(-0.9, 0.9) * deg(test::kIrb140SpeedLimitsDeg[i]);
-  forward_kinematics(s.robot, s.q, s.kin);
-  s.obstacles.clear();
-  for (int o = 0; o < obstacles; ++o) s.obstacles.push_back(r.obstacle_near(s.kin, 0.7, min_gap, max_gap));
-  for (int i = 0; i < 6; ++i) s.feedback6[i] = feedback * r.uniform(-1.0, 1.0);
-}
-
-template <class S>
-Solution solve_with(S& solver, const Scene& scene, Formulation f) {
-  Solution out;
-  out.qdot = JointVector::Constant(scene.robot.dof(), 123.0);  // must be overwritten
-  out.delta = -7.0;
-  solver.solve(scene.problem(f), out);
-  return out;
-}
-
-Solution closed_form(const Scene& scene, Formulation f) {
-  ClosedFormSolver cf;
-  cf.prepare(scene.robot, scene.capacity());
-  return solve_with(cf, scene, f);
-}
-
-// Every answer: a stop has δ = 0, q̇ = 0 and a reason; an optimum has δ ∈ [0, 1], a q̇ that
-// satisfies the rows within the tolerance, and the formulation's q̇ relation.
+// Every answer well formed (support/answers.hpp), its rows within `tolerance`.
 void expect_well_formed(const Solution& s, const Scene& scene, Formulation f, double tolerance,
                         const std::string& where) {
-  ASSERT_EQ(s.qdot.size(), scene.robot.dof()) << where;
-  if (s.status != Status::Optimal) {
-    EXPECT_EQ(s.delta, 0.0) << where;
-    EXPECT_TRUE(s.qdot.isZero(0.0)) << where;
-    EXPECT_NE(std::string(s.reason), "") << where;
-    return;
-  }
-  EXPECT_GE(s.delta, 0.0) << where;
-  EXPECT_LE(s.delta, 1.0) << where;
-  EXPECT_LE(scene.violation(s.qdot), tolerance) << where;
-  if (f == Formulation::Eq14) {
-    EXPECT_LE((s.qdot - s.delta * scene.qdot_nom).norm(), 1e-12 * (1 + scene.qdot_nom.norm())) << where;
-  } else {
-    const TaskVector target = s.delta * scene.xdot + scene.feedback;
-    EXPECT_LE((scene.J * s.qdot - target).norm(), 1e-7 * (1 + target.norm())) << where;
-  }
-  if (s.binding_row >= 0) {
-    ASSERT_LT(s.binding_row, scene.rows.size()) << where;
-  }
+  test::expect_well_formed(s, scene, f, {tolerance}, where);
 }
 
 // --- the interface ----------------------------------------------------------------------
@@ -128,9 +98,7 @@ TEST(Glpk, NamesSupportsAndTolerances) {
 }
 
 TEST(Glpk, ExactIsUnsupportedAtSolveTime) {
-  Scene scene(irb140(false));
-  scene.q = test::joints_deg({20, -20, 40, 10, 30, 0});
-  scene.qdot_nom = test::fig3_qdot();
+  Scene scene = test::regular_pose_scene(false);
   scene.update(CapsuleRule::Nearest);
   GlpkSimplexSolver simplex;
   simplex.prepare(scene.robot, scene.capacity());
@@ -150,7 +118,7 @@ TEST(GlpkSimplex, Eq14EqualsClosedFormUnderBothRules) {
   int limited = 0;
   for (int k = 0; k < count; ++k) {
     test::Randomizer r("GlpkSimplex.Eq14", static_cast<std::uint64_t>(k));
-    randomize(scene, r, r.integer(1, 12), r.chance(0.1) ? -0.05 : 0.0, 0.5, 0.0);
+    test::randomize_irb140(scene, r, r.integer(1, 12), r.chance(0.1) ? -0.05 : 0.0, 0.5, 0.0);
     for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
       scene.update(rule);
       const std::string where = r.context() + (rule == CapsuleRule::Sound ? " sound\n" : " nearest\n") + scene.print();
@@ -185,7 +153,7 @@ TEST(GlpkSimplex, Eq12EqualsClosedFormUnderNearest) {
   int optimal = 0, singular = 0, infeasible = 0, borderline = 0;
   for (int k = 0; k < count; ++k) {
     test::Randomizer r("GlpkSimplex.Eq12", static_cast<std::uint64_t>(k));
-    randomize(scene, r, r.integer(1, 12), r.chance(0.1) ? -0.05 : 0.0, 0.5, r.chance(0.5) ? 0.05 : 0.0);
+    test::randomize_irb140(scene, r, r.integer(1, 12), r.chance(0.1) ? -0.05 : 0.0, 0.5, r.chance(0.5) ? 0.05 : 0.0);
     scene.update(CapsuleRule::Nearest);
     const std::string where = r.context() + "\n" + scene.print();
     const Solution ref = closed_form(scene, Formulation::Eq12);
@@ -232,7 +200,7 @@ TEST(GlpkSimplex, Eq12SoundIsBetweenTheConeProgramAndItsSqrt3Version) {
   int strictly_below = 0, compared = 0, borderline = 0;
   for (int k = 0; k < count; ++k) {
     test::Randomizer r("GlpkSimplex.Eq12Sound", static_cast<std::uint64_t>(k));
-    randomize(scene, r, r.integer(1, 10), 0.0, 0.5, r.chance(0.5) ? 0.05 : 0.0);
+    test::randomize_irb140(scene, r, r.integer(1, 10), 0.0, 0.5, r.chance(0.5) ? 0.05 : 0.0);
     scene.update(CapsuleRule::Sound);
     const std::string where = r.context() + "\n" + scene.print();
     JointVector u, w;
@@ -271,10 +239,8 @@ TEST(GlpkSimplex, Eq12SingularOrNonSquareJacobianIsSingular) {
   scene.q = test::fig3_q();  // q5 = 0: the wrist is singular
   scene.qdot_nom = test::fig3_qdot();
   scene.obstacles = {Obstacle::capsule(Vector3(0.5, 0.3, -0.2), Vector3(0.5, 0.3, 0.4), 0.1)};
-  GlpkSimplexSolver simplex;
-  GlpkInteriorSolver interior;
-  simplex.prepare(scene.robot, scene.capacity());
-  interior.prepare(scene.robot, scene.capacity());
+  BothMethods both(scene);
+  auto& [simplex, interior] = both;
   for (bool position_only : {false, true}) {
     if (position_only) scene.q = test::joints_deg({20, -20, 40, 10, 30, 0});  // regular, but J is 3×6
     scene.update(CapsuleRule::Nearest, position_only);
@@ -298,7 +264,7 @@ TEST(GlpkSimplex, Eq11EqualsEq12ForSquareJacobianWithoutSpeedLimits) {
   int compared = 0;
   for (int k = 0; k < count; ++k) {
     test::Randomizer r("GlpkSimplex.Eq11Eq12", static_cast<std::uint64_t>(k));
-    randomize(scene, r, r.integer(1, 10), r.chance(0.1) ? -0.05 : 0.0, 0.5, r.chance(0.5) ? 0.05 : 0.0);
+    test::randomize_irb140(scene, r, r.integer(1, 10), r.chance(0.1) ? -0.05 : 0.0, 0.5, r.chance(0.5) ? 0.05 : 0.0);
     for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
       scene.update(rule);
       const std::string where = r.context() + (rule == CapsuleRule::Sound ? " sound\n" : " nearest\n") + scene.print();
@@ -329,7 +295,7 @@ TEST(GlpkSimplex, Eq11WithSpeedLimitsIsAtMostEq12AndEqualWhenEq12IsWithinThem) {
   int equal = 0, below = 0;
   for (int k = 0; k < count; ++k) {
     test::Randomizer r("GlpkSimplex.Eq11Limits", static_cast<std::uint64_t>(k));
-    randomize(scene, r, r.integer(1, 10), 0.0, 0.5, r.chance(0.5) ? 0.05 : 0.0);
+    test::randomize_irb140(scene, r, r.integer(1, 10), 0.0, 0.5, r.chance(0.5) ? 0.05 : 0.0);
     scene.update(CapsuleRule::Nearest);
     scene.xdot *= 2.0;  // x' = J (2 q̇_nom): eq12's q̇ leaves the speed limits for δ above ~0.5
     const std::string where = r.context() + "\n" + scene.print();
@@ -367,7 +333,7 @@ TEST(GlpkSimplex, Eq11IsAtLeastEq14AndAPositionTaskAtLeastThePoseTask) {
   int above = 0;
   for (int k = 0; k < count; ++k) {
     test::Randomizer r("GlpkSimplex.Eq11Eq14", static_cast<std::uint64_t>(k));
-    randomize(scene, r, r.integer(1, 10), 0.0, 0.5, 0.0);
+    test::randomize_irb140(scene, r, r.integer(1, 10), 0.0, 0.5, 0.0);
     for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
       scene.update(rule);
       const std::string where = r.context() + (rule == CapsuleRule::Sound ? " sound\n" : " nearest\n") + scene.print();
@@ -398,7 +364,7 @@ TEST(GlpkSimplex, Eq11SoundEqualsEq12SoundForSquareJacobianWithoutSpeedLimits) {
   simplex.prepare(scene.robot, scene.capacity());
   for (int k = 0; k < count; ++k) {
     test::Randomizer r("GlpkSimplex.Eq11SoundEq12Sound", static_cast<std::uint64_t>(k));
-    randomize(scene, r, r.integer(1, 8), 0.0, 0.5, r.chance(0.5) ? 0.05 : 0.0);
+    test::randomize_irb140(scene, r, r.integer(1, 8), 0.0, 0.5, r.chance(0.5) ? 0.05 : 0.0);
     scene.update(CapsuleRule::Sound);
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Eigen::MatrixXd(scene.J));
     if (svd.singularValues().minCoeff() < 1e-2) continue;
@@ -423,7 +389,7 @@ TEST(DenseProgram, Eq11StoresRoundingSizedCoefficientsAsZero) {
   int rounding_seen = 0;
   for (int k = 0; k < count; ++k) {
     test::Randomizer r("DenseProgram.RoundingColumns", static_cast<std::uint64_t>(k));
-    randomize(scene, r, 3, 0.02, 0.3, 0.01);
+    test::randomize_irb140(scene, r, 3, 0.02, 0.3, 0.01);
     scene.update(CapsuleRule::Sound, true);
     const std::string where = r.context() + "\n" + scene.print();
     ASSERT_EQ(dp.build(scene.problem(Formulation::Eq11)), Status::Optimal) << where;
@@ -441,9 +407,7 @@ TEST(DenseProgram, Eq11StoresRoundingSizedCoefficientsAsZero) {
 // verifiable(): an answer is checkable only while the rounding of its evaluation stays within
 // the tolerance; q̇ ~ 1e17 rad/s (what GLPK returned before the zeroing) is not.
 TEST(DenseProgram, AnswersTooLargeToCheckAreNotVerifiable) {
-  Scene scene(irb140(false));
-  scene.q = test::joints_deg({20, -20, 40, 10, 30, 0});
-  scene.qdot_nom = test::fig3_qdot();
+  Scene scene = test::regular_pose_scene(false);
   scene.obstacles = {Obstacle::point(Vector3(0.4, 0.3, 0.5)), Obstacle::capsule(Vector3(0.5, 0.2, 0.0), Vector3(0.5, 0.2, 0.6), 0.1)};
   scene.update(CapsuleRule::Sound);
   DenseProgram dp;
@@ -469,7 +433,7 @@ TEST(GlpkSimplex, Eq11RoundingColumnGivesTheLpVerdict) {
   // tests/data/regression/glpk_eq11_rounding_column.json (crossval case 221): IRB 140, position
   // task; under `sound` with f = d² the rows could not be met. Native, NLopt and Ipopt said
   // infeasible; GLPK used to return `optimal` δ = 0.118 with q̇_6 = 5.2e17 rad/s through J's
-  // rounding-sized column 6. With f_s = d² + 2ρd (SPEC §2, revision 2) the rows can be met:
+  // rounding-sized column 6. With f_s = d² + 2ρd (README, "Conventions and tolerances") the rows can be met:
   // native's ℓ1 program, the same LP, gives δ = 0.0570807837 (`pathsafe eval
   // tests/data/regression/glpk_eq11_rounding_column.json --formulation eq11 --solver native
   // --capsule-rule sound`; NLopt and Ipopt on the cone rows 0.0615), with |q̇| ≤ 2.6 rad/s.
@@ -487,8 +451,8 @@ TEST(GlpkSimplex, Eq11RoundingColumnGivesTheLpVerdict) {
 }
 
 TEST(GlpkSimplex, ADegenerateContactThatStallsBothMethodsIsSolvedScaled) {
-  // tests/data/regression/glpk_degenerate_contact_stall.json (crossval seed 7, 'CrossVal.square'
-  // case 16165): a 6-joint chain at contact, rows like 9.8e-8 δ ≤ 3.3e-33 beside rows of size
+  // tests/data/regression/glpk_degenerate_contact_stall.json (found by the
+  // cross-validation, 'CrossVal.square'): a 6-joint chain at contact, rows like 9.8e-8 δ ≤ 3.3e-33 beside rows of size
   // 0.1. GLPK's primal and dual simplex both cycled to the iteration limit, even on the
   // one-variable eq12 (failed); on the scaled problem the primal simplex ends at once. δ* is
   // the exact one-variable answer (closed form), 3.3e-26.
@@ -550,10 +514,8 @@ TEST(Glpk, FeedbackIntoAContactIsInfeasible) {
       const std::string where = "x' scale " + std::to_string(xdot_scale) +
                                 (rule == CapsuleRule::Sound ? " sound\n" : " nearest\n") + scene.print();
       EXPECT_EQ(closed_form(scene, Formulation::Eq12).status, Status::Infeasible) << where;
-      GlpkSimplexSolver simplex;
-      GlpkInteriorSolver interior;
-      simplex.prepare(scene.robot, scene.capacity());
-      interior.prepare(scene.robot, scene.capacity());
+      BothMethods both(scene);
+      auto& [simplex, interior] = both;
       for (Formulation f : {Formulation::Eq12, Formulation::Eq11}) {
         for (Solver* solver : {static_cast<Solver*>(&simplex), static_cast<Solver*>(&interior)}) {
           Solution s;
@@ -571,12 +533,7 @@ TEST(Glpk, ContactGivesZeroUnlessEveryRowMovesAway) {
   for (double direction : {1.0, -1.0}) {
     for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
       Scene scene = contact_scene(false, 0.0);
-      forward_kinematics(scene.robot, scene.q, scene.kin);
-      TaskJacobian J;
-      task_jacobian(scene.kin, false, J);
-      // q̇_nom moves the TCP toward (+1) or away from (−1) the capsule's axis, no rotation.
-      scene.qdot_nom = Eigen::MatrixXd(J).fullPivLu().solve(Eigen::VectorXd(direction * scene.feedback6));
-      scene.feedback6.setZero();
+      scene.move_along_feedback(direction);  // toward (+1) or away from (−1) the capsule's axis
       scene.update(rule);
       const std::string where = std::string(direction > 0 ? "toward" : "away") +
                                 (rule == CapsuleRule::Sound ? " sound\n" : " nearest\n") + scene.print();
@@ -592,10 +549,8 @@ TEST(Glpk, ContactGivesZeroUnlessEveryRowMovesAway) {
       }
       const bool stopped = !every_contact_row_moves_away;
       const Solution ref = closed_form(scene, Formulation::Eq14);
-      GlpkSimplexSolver simplex;
-      GlpkInteriorSolver interior;
-      simplex.prepare(scene.robot, scene.capacity());
-      interior.prepare(scene.robot, scene.capacity());
+      BothMethods both(scene);
+      auto& [simplex, interior] = both;
       for (Formulation f : {Formulation::Eq14, Formulation::Eq12, Formulation::Eq11}) {
         const Solution s = solve_with(simplex, scene, f);
         const Solution si = solve_with(interior, scene, f);
@@ -621,16 +576,10 @@ TEST(Glpk, ContactGivesZeroUnlessEveryRowMovesAway) {
 TEST(Glpk, FarObstaclesGiveFullSpeed) {
   for (bool speed_limits : {false, true}) {
     for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
-      Scene scene(irb140(speed_limits));
-      scene.q = test::joints_deg({20, -20, 40, 10, 30, 0});
-      scene.qdot_nom = test::fig3_qdot();
-      scene.obstacles = {Obstacle::capsule(Vector3(8, 8, -1), Vector3(8, 8, 1), 0.2), Obstacle::point(Vector3(-9, 0, 0)),
-                         Obstacle::capsule(Vector3(0, -10, 0), Vector3(0, -10, 0), 0.3)};
+      Scene scene = test::far_obstacles_scene(speed_limits);
       scene.update(rule);
-      GlpkSimplexSolver simplex;
-      GlpkInteriorSolver interior;
-      simplex.prepare(scene.robot, scene.capacity());
-      interior.prepare(scene.robot, scene.capacity());
+      BothMethods both(scene);
+      auto& [simplex, interior] = both;
       for (Formulation f : {Formulation::Eq14, Formulation::Eq12, Formulation::Eq11}) {
         const Solution s = solve_with(simplex, scene, f);
         EXPECT_EQ(s.status, Status::Optimal) << to_string(f) << s.reason;
@@ -649,15 +598,11 @@ TEST(Glpk, FarObstaclesGiveFullSpeed) {
 TEST(Glpk, NoObstaclesGiveFullSpeed) {
   // No safety rows: eq14 and eq12 are max δ over [0, 1] alone (a problem with no rows), eq11
   // keeps its equalities and speed limits.
-  Scene scene(irb140(true));
-  scene.q = test::joints_deg({20, -20, 40, 10, 30, 0});
-  scene.qdot_nom = test::fig3_qdot();
+  Scene scene = test::regular_pose_scene(true);
   scene.update(CapsuleRule::Nearest);
   ASSERT_TRUE(scene.rows.empty());
-  GlpkSimplexSolver simplex;
-  GlpkInteriorSolver interior;
-  simplex.prepare(scene.robot, scene.capacity());
-  interior.prepare(scene.robot, scene.capacity());
+  BothMethods both(scene);
+  auto& [simplex, interior] = both;
   for (Formulation f : {Formulation::Eq14, Formulation::Eq12, Formulation::Eq11}) {
     const Solution s = solve_with(simplex, scene, f);
     const Solution si = solve_with(interior, scene, f);
@@ -692,12 +637,12 @@ TEST(GlpkSimplex, WarmStartOverSlowlyChangingStatesEqualsAFreshSolver) {
       std::uint64_t attempt = 0;
       for (;; ++attempt) {
         test::Randomizer probe("GlpkSimplex.WarmStart", 100 * combo + attempt);
-        randomize(scene, probe, 6, 0.05, 0.4, f == Formulation::Eq14 ? 0.0 : 0.01);
+        test::randomize_irb140(scene, probe, 6, 0.05, 0.4, f == Formulation::Eq14 ? 0.0 : 0.01);
         scene.update(rule);
         if (closed_form(scene, Formulation::Eq12).status == Status::Optimal || attempt == 50) break;
       }
       test::Randomizer r("GlpkSimplex.WarmStart", 100 * combo + attempt);
-      randomize(scene, r, 6, 0.05, 0.4, f == Formulation::Eq14 ? 0.0 : 0.01);
+      test::randomize_irb140(scene, r, 6, 0.05, 0.4, f == Formulation::Eq14 ? 0.0 : 0.01);
       const JointVector q0 = scene.q;
       std::vector<Obstacle> base = scene.obstacles;
       std::vector<Vector3> drift;
@@ -759,7 +704,7 @@ TEST(GlpkSimplex, ChangingTheFormulationRebuildsAndStaysCorrect) {
                                Formulation::Eq12, Formulation::Eq11};
   for (int k = 0; k < 60; ++k) {
     test::Randomizer r("GlpkSimplex.Rebuild", static_cast<std::uint64_t>(k));
-    randomize(scene, r, r.integer(0, 6), 0.0, 0.5, 0.0);
+    test::randomize_irb140(scene, r, r.integer(0, 6), 0.0, 0.5, 0.0);
     const CapsuleRule rule = r.chance(0.5) ? CapsuleRule::Sound : CapsuleRule::Nearest;
     scene.update(rule);
     const Formulation f = order[k % 6];
@@ -804,15 +749,13 @@ TEST(GlpkInterior, Eq11ProjectionKeepsTheSpeedLimits) {
 TEST(GlpkInterior, AgreesWithSimplexWithinItsTolerance) {
   const int count = test::test_count(120);
   Scene scene(irb140(true));
-  GlpkSimplexSolver simplex;
-  GlpkInteriorSolver interior;
-  simplex.prepare(scene.robot, scene.capacity());
-  interior.prepare(scene.robot, scene.capacity());
+  BothMethods both(scene);
+  auto& [simplex, interior] = both;
   double worst_violation = 0.0, worst_delta = 0.0;
   int compared = 0, fallbacks = 0, sensitive = 0, borderline = 0;
   for (int k = 0; k < count; ++k) {
     test::Randomizer r("GlpkInterior.AgreesWithSimplex", static_cast<std::uint64_t>(k));
-    randomize(scene, r, r.integer(1, 12), r.chance(0.1) ? -0.05 : 0.0, 0.5, r.chance(0.5) ? 0.05 : 0.0);
+    test::randomize_irb140(scene, r, r.integer(1, 12), r.chance(0.1) ? -0.05 : 0.0, 0.5, r.chance(0.5) ? 0.05 : 0.0);
     for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
       scene.update(rule);
       for (Formulation f : {Formulation::Eq14, Formulation::Eq12, Formulation::Eq11}) {
@@ -940,20 +883,9 @@ TEST(Glpk, SafetyCycleAcceptsEveryAnswer) {
       Scene scene(irb140(true));
       for (int k = 0; k < count; ++k) {
         test::Randomizer r("Glpk.SafetyCycle", static_cast<std::uint64_t>(k));
-        randomize(scene, r, r.integer(1, 16), 0.0, 0.5, 0.0);
-        Task task;
-        task.space = TaskSpace::Pose;
-        forward_kinematics(scene.robot, scene.q, scene.kin);
-        TaskJacobian J;
-        task_jacobian(scene.kin, false, J);
-        task.xdot = J * scene.qdot_nom;
-        task.K = TaskVector::Constant(6, 5.0);
-        CycleInput in;
-        in.q = scene.q;
-        in.qdot_nom = scene.qdot_nom;
-        in.obstacles = scene.obstacles.data();
-        in.obstacle_count = static_cast<int>(scene.obstacles.size());
-        in.task = &task;
+        test::randomize_irb140(scene, r, r.integer(1, 16), 0.0, 0.5, 0.0);
+        Task task = scene.pose_task(5.0);
+        const CycleInput in = scene.cycle_input(&task);
         CycleOutput out_s, out_i, out_cf;
         cycle_s.update(in, out_s);
         cycle_i.update(in, out_i);
@@ -992,7 +924,7 @@ TEST(GlpkSimplex, IterationLimitIsAFailedStop) {
   Scene scene(irb140(true));
   test::Randomizer r("GlpkSimplex.IterationLimit", 0);
   for (int attempt = 0; attempt < 50; ++attempt) {
-    randomize(scene, r, 12, 0.0, 0.3, 0.0);
+    test::randomize_irb140(scene, r, 12, 0.0, 0.3, 0.0);
     scene.update(CapsuleRule::Sound);
     GlpkSimplexSolver unlimited;
     unlimited.prepare(scene.robot, scene.capacity());
@@ -1062,7 +994,7 @@ TEST(Glpk, PrintsNothing) {
     limited.prepare(scene.robot, scene.capacity());
     for (int k = 0; k < 10; ++k) {
       test::Randomizer r("Glpk.PrintsNothing", static_cast<std::uint64_t>(k));
-      randomize(scene, r, r.integer(0, 8), -0.05, 0.4, 0.05);
+      test::randomize_irb140(scene, r, r.integer(0, 8), -0.05, 0.4, 0.05);
       for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
         scene.update(rule);
         for (Formulation f : {Formulation::Eq14, Formulation::Eq12, Formulation::Eq11, Formulation::Exact}) {
@@ -1102,7 +1034,7 @@ TEST(GlpkTiming, DISABLED_WarmSolveTimeWith15Capsules) {
         if (method == 2 && f == Formulation::Eq11) continue;  // closed-form: eq14 and eq12 only
         test::Randomizer r("GlpkTiming", 1);
         Scene scene(irb140(true), 15);
-        randomize(scene, r, 0, 0.0, 0.0, 0.0);
+        test::randomize_irb140(scene, r, 0, 0.0, 0.0, 0.0);
         scene.q = test::joints_deg({20, -20, 40, 10, 30, 0});
         scene.qdot_nom = 0.5 * test::fig3_qdot();
         forward_kinematics(scene.robot, scene.q, scene.kin);
@@ -1148,3 +1080,5 @@ TEST(GlpkTiming, DISABLED_WarmSolveTimeWith15Capsules) {
 
 }  // namespace
 }  // namespace pathsafe
+
+#endif  // PATHSAFE_HAS_GLPK

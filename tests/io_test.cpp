@@ -1,4 +1,4 @@
-// File formats (SPEC §4): robot and scenario JSON, degrees → radians, the round trip
+// File formats (data/README.md): robot and scenario JSON, degrees → radians, the round trip
 // scenario_to_json → parse_scenario, and one test per kind of bad input, each checking the
 // field the message names.
 
@@ -10,26 +10,18 @@
 #include <vector>
 
 #include "pathsafe/io.hpp"
+#include "support/process.hpp"
 #include "support/robots.hpp"
-
-#include <filesystem>
 
 namespace pathsafe {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double deg(double x) { return x * kPi / 180.0; }
+using test::deg;
+using test::kPi;
 // Degrees ↔ radians in the round trip is not bit-exact; a few ulps of slack.
 constexpr double kRoundTripTol = 1e-12;
 
-std::string root() {
-#ifdef PATHSAFE_SOURCE_DIR
-  return PATHSAFE_SOURCE_DIR;
-#else  // this file lives in <root>/tests/
-  return std::filesystem::path(__FILE__).parent_path().parent_path().string();
-#endif
-}
-std::string data(const std::string& rel) { return root() + "/" + rel; }
+std::string data(const std::string& rel) { return test::source_dir() + "/" + rel; }
 std::string robot_path() { return data("data/robots/abb_irb140.json"); }
 
 // A minimal valid scenario around the Table I robot; `extra` is spliced in at the end.

@@ -1,7 +1,7 @@
 // The `ipopt` backend (solvers/ipopt/): seeded random states of the paper's IRB 140 (Table I,
 // with and without its speed limits) against the closed form (eq14, eq12 under both capsule
 // rules), eq11 against eq12, `exact` against lib's solve_exact and dense sampling of the ball
-// form, the hard cases of issue 3, the stated tolerance, determinism, the cycle's own re-check
+// form, the hard cases (singular J, infeasible K ε, far obstacles, contact), the stated tolerance, determinism, the cycle's own re-check
 // and silence. Ipopt is slow (milliseconds per solve: MUMPS and Ipopt's own per-iteration
 // overhead dominate problems this small), so every randomized test runs 20–40 cases by
 // default; PATHSAFE_TEST_COUNT raises them (e.g. PATHSAFE_TEST_COUNT=300 for a soak).
@@ -354,7 +354,7 @@ TEST_F(IpoptTest, ExactIsAtLeastEq14WithPointObstacles) {
   }
 }
 
-// --- hard cases (issue 3) ----------------------------------------------------------------------
+// --- hard cases ---------------------------------------------------------------------------------
 
 // Fig. 3's joint velocity at a non-singular pose (Fig. 3's own q5 = 0 is a wrist singularity,
 // where eq12 is Singular).

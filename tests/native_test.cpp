@@ -27,7 +27,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -47,28 +46,30 @@
 #include "pathsafe/one_variable_lp.hpp"
 #include "pathsafe/solvers/closed_form.hpp"
 #include "pathsafe/solvers/native.hpp"
+#include "support/answers.hpp"
 #include "support/print.hpp"
 #include "support/randomizer.hpp"
 #include "support/robots.hpp"
 #include "support/scene.hpp"
 
-#if __has_include("pathsafe/solvers/glpk.hpp")
+#include "pathsafe/config.hpp"
+#if PATHSAFE_HAS_GLPK
 #include "pathsafe/solvers/glpk.hpp"
-#define PATHSAFE_NATIVE_TEST_GLPK 1
 #endif
 
 namespace pathsafe {
 namespace {
 
-using test::deg;
 using test::irb140;
 using test::kPi;
+using test::closed_form;
 using test::Scene;
+using test::solve_with;
 
 // Both sides solve the same LP exactly (to rounding).
 constexpr double kSameDelta = 1e-10;
 constexpr double kSameDeltaGlpk = 1e-8;  // glpk-simplex: a vertex, its own feasibility tolerance 1e-11
-constexpr double kWarmCold = 1e-12;      // the brief: warm and cold give the same δ to 1e-12
+constexpr double kWarmCold = 1e-12;      // warm and cold start: the same δ to rounding
 // KKT residual of the certificate (unit objective vector, rows normalised).
 constexpr double kKktResidual = 1e-7;
 // A row counts as active in the certificate at this slack per (1 + |b|) (normalised rows).
@@ -76,24 +77,10 @@ constexpr double kActiveSlack = 1e-9;
 
 // --- robots ---------------------------------------------------------------------------
 
-
-// KUKA LBR iiwa 7 in standard DH (a = 0), braking times decreasing from base to flange.
+// The iiwa with braking times decreasing from base to flange.
 Robot iiwa(bool speed_limits) {
-  Robot robot;
-  robot.name = "iiwa (DH, tests)";
-  const double d[7] = {0.36, 0.0, 0.42, 0.0, 0.40, 0.0, 0.126};
-  const double alpha_deg[7] = {-90, 90, 90, -90, -90, 90, 0};
-  const double limits_deg[7] = {85, 85, 100, 75, 130, 135, 135};
-  const double tb[7] = {0.35, 0.33, 0.30, 0.27, 0.24, 0.21, 0.18};
-  for (int i = 0; i < 7; ++i) {
-    DhJoint j;
-    j.d = d[i];
-    j.alpha = deg(alpha_deg[i]);
-    j.braking_time = tb[i];
-    if (speed_limits) j.qdot_max = deg(limits_deg[i]);
-    robot.joints.push_back(j);
-  }
-  return robot;
+  constexpr double kBrakingTimes[7] = {0.35, 0.33, 0.30, 0.27, 0.24, 0.21, 0.18};
+  return test::iiwa_dh("iiwa (DH, tests)", kBrakingTimes, speed_limits);
 }
 
 Robot chain(test::Randomizer& rnd, int n, bool speed_limits) {
@@ -119,14 +106,6 @@ void randomize(Scene& s, test::Randomizer& r, int obstacles, double min_gap, dou
   for (int i = 0; i < 6; ++i) s.feedback6[i] = feedback * r.uniform(-1.0, 1.0);
 }
 
-Solution solve_with(Solver& solver, const Scene& scene, Formulation f) {
-  Solution out;
-  out.qdot = JointVector::Constant(scene.robot.dof(), 123.0);  // must be overwritten
-  out.delta = -7.0;
-  solver.solve(scene.problem(f), out);
-  return out;
-}
-
 Solution solve_native(const Scene& scene, Formulation f, bool warm = false) {
   NativeSolver native;
   native.prepare(scene.robot, scene.capacity());
@@ -134,38 +113,10 @@ Solution solve_native(const Scene& scene, Formulation f, bool warm = false) {
   return solve_with(native, scene, f);
 }
 
-Solution closed_form(const Scene& scene, Formulation f) {
-  ClosedFormSolver cf;
-  cf.prepare(scene.robot, scene.capacity());
-  return solve_with(cf, scene, f);
-}
-
-// A stop has δ = 0, q̇ = 0 and a reason; an optimum has δ ∈ [0, 1], q̇ within the rows (and
-// the ℓ1 rows of native's eq11), the speed limits (eq11) and the task equality.
+// Every answer well formed (support/answers.hpp), eq11 also within native's ℓ1 rows and the
+// speed limits.
 void expect_well_formed(const Solution& s, const Scene& scene, Formulation f, const std::string& where) {
-  ASSERT_EQ(s.qdot.size(), scene.robot.dof()) << where;
-  if (s.status != Status::Optimal) {
-    EXPECT_EQ(s.delta, 0.0) << where;
-    EXPECT_TRUE(s.qdot.isZero(0.0)) << where;
-    EXPECT_NE(std::string(s.reason), "") << where;
-    return;
-  }
-  EXPECT_GE(s.delta, 0.0) << where;
-  EXPECT_LE(s.delta, 1.0) << where;
-  EXPECT_LE(scene.violation(s.qdot), kRowCheckTolerance) << where;
-  if (f == Formulation::Eq11) {
-    EXPECT_LE(scene.violation(s.qdot, true), kRowCheckTolerance) << where;
-    EXPECT_LE(scene.speed_violation(s.qdot), 1e-9) << where;
-  }
-  if (f == Formulation::Eq14 || f == Formulation::Exact) {
-    EXPECT_LE((s.qdot - s.delta * scene.qdot_nom).norm(), 1e-12 * (1 + scene.qdot_nom.norm())) << where;
-  } else {
-    const TaskVector target = s.delta * scene.xdot + scene.feedback;
-    EXPECT_LE((scene.J * s.qdot - target).norm(), 1e-7 * (1 + target.norm())) << where;
-  }
-  if (s.binding_row >= 0) {
-    EXPECT_LT(s.binding_row, scene.rows.size()) << where;
-  }
+  test::expect_well_formed(s, scene, f, {kRowCheckTolerance, true, 1e-7, true}, where);
 }
 
 // --- the independent optimality certificate -------------------------------------------------
@@ -283,7 +234,7 @@ Certificate certify(const Scene& scene, const Solution& s) {
   return cert;
 }
 
-#ifdef PATHSAFE_NATIVE_TEST_GLPK
+#if PATHSAFE_HAS_GLPK
 // glpk-simplex, the reference, on the same scene. Native's answer is certified on its own
 // (feasible, KKT), so a disagreement is judged by GLPK's own answer: an Optimal GLPK answer
 // is feasible (its backend re-checks it), hence native's δ must be at least GLPK's; GLPK
@@ -453,7 +404,7 @@ const RobotCase kCases[] = {
 
 TEST(Native, Eq11AnswersCarryAnOptimalityCertificate) {
   int optimal = 0, infeasible = 0, scaled = 0, certified = 0;
-#ifdef PATHSAFE_NATIVE_TEST_GLPK
+#if PATHSAFE_HAS_GLPK
   GlpkComparison glpk;
 #endif
   for (const RobotCase& rc : kCases) {
@@ -481,7 +432,7 @@ TEST(Native, Eq11AnswersCarryAnOptimalityCertificate) {
                                                       << where;
           ++certified;
         }
-#ifdef PATHSAFE_NATIVE_TEST_GLPK
+#if PATHSAFE_HAS_GLPK
         if (rule == CapsuleRule::Nearest) compare_with_glpk(scene, s, where, glpk);
 #endif
       }
@@ -493,7 +444,7 @@ TEST(Native, Eq11AnswersCarryAnOptimalityCertificate) {
   EXPECT_GT(infeasible, 0);
   EXPECT_EQ(certified, optimal);
   std::printf("[ info ] eq11: %d optimal (%d with 0 < delta < 1), %d infeasible\n", optimal, scaled, infeasible);
-#ifdef PATHSAFE_NATIVE_TEST_GLPK
+#if PATHSAFE_HAS_GLPK
   std::printf("[ info ] glpk-simplex (nearest): %d compared, %d agree to 1e-8, %d GLPK misses\n", glpk.compared,
               glpk.agreed, glpk.glpk_missed);
   EXPECT_GT(glpk.compared, 100);
@@ -749,7 +700,7 @@ TEST(Native, FarObstaclesAndNoObstaclesGiveOne) {
 // and just above kSingularValueMin. Above it the LP is the regular one (GLPK's, if built);
 // below it the singular direction has no task authority (native.hpp).
 TEST(Native, SingularAndNearSingularJ) {
-#ifdef PATHSAFE_NATIVE_TEST_GLPK
+#if PATHSAFE_HAS_GLPK
   GlpkComparison glpk;
 #endif
   for (bool limits : {true, false}) {
@@ -798,13 +749,13 @@ TEST(Native, SingularAndNearSingularJ) {
           const Certificate cert = certify(scene, s);
           EXPECT_LE(cert.kkt_residual, kKktResidual) << where;
         }
-#ifdef PATHSAFE_NATIVE_TEST_GLPK
+#if PATHSAFE_HAS_GLPK
         if (sigma >= kSingularValueMin) compare_with_glpk(scene, s, where, glpk);
 #endif
       }
     }
   }
-#ifdef PATHSAFE_NATIVE_TEST_GLPK
+#if PATHSAFE_HAS_GLPK
   EXPECT_EQ(glpk.agreed, glpk.compared);  // σ_min ≥ 1e-6: the regular LP, GLPK's too
 #endif
 }

@@ -15,12 +15,18 @@
 // PATHSAFE_TEST_SEED / PATHSAFE_TEST_COUNT change the seed and the number of cases. The
 // agreement measured is printed once per comparison test ("[nlopt] ... max |Δδ| = ...").
 
+#include "pathsafe/config.hpp"
+
+// Compiled only when the nlopt backend is built (PATHSAFE_WITH_NLOPT), like its target.
+#if PATHSAFE_HAS_NLOPT
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -37,10 +43,8 @@
 #include "pathsafe/scenario.hpp"
 #include "pathsafe/solvers/closed_form.hpp"
 #include "pathsafe/solvers/nlopt.hpp"
-#if __has_include("pathsafe/solvers/native.hpp")
 #include "pathsafe/solvers/native.hpp"
-#define PATHSAFE_NLOPT_TEST_HAS_NATIVE 1
-#endif
+#include "support/answers.hpp"
 #include "support/randomizer.hpp"
 #include "support/robots.hpp"
 #include "support/scene.hpp"
@@ -51,8 +55,9 @@ namespace {
 
 using test::deg;
 using test::irb140;
-using test::kPi;
+using test::closed_form;
 using test::Scene;
+using test::solve_with;
 
 // eq14 / eq12: both sides exact to rounding (bisection on the exact rows vs. b / a).
 constexpr double kSameDelta = 1e-10;
@@ -63,64 +68,27 @@ constexpr double kSameDeltaEq11 = 1e-7;
 // and golden section on s), both converged far below this.
 constexpr double kSameDeltaExact = 1e-7;
 
-// A random state: q ∈ [−π, π]⁶, q̇_nom within 90 % of the speed limits, 1–4 obstacles near
-// random link points (capsules with probability 0.7), K ε with entries up to `feedback`.
-void randomize(Scene& s, test::Randomizer& r, double min_gap, double max_gap, double feedback) {
-  s.q = r.joint_vector(6, -kPi, kPi);
-  for (int i = 0; i < 6; ++i) s.qdot_nom[i] = r.uniform(-0.9, 0.9) * deg(test::kIrb140SpeedLimitsDeg[i]);
-  forward_kinematics(s.robot, s.q, s.kin);
-  s.obstacles.clear();
-  const int count = r.integer(1, 4);
-  for (int o = 0; o < count; ++o) s.obstacles.push_back(r.obstacle_near(s.kin, 0.7, min_gap, max_gap));
-  for (int i = 0; i < 6; ++i) s.feedback6[i] = feedback * r.uniform(-1.0, 1.0);
-}
-
-Solution solve_with(Solver& solver, const Scene& scene, Formulation f) {
-  Solution out;
-  out.qdot = JointVector::Constant(scene.robot.dof(), 123.0);  // must be overwritten
-  out.delta = -7.0;
-  solver.solve(scene.problem(f), out);
-  return out;
-}
-
 Solution solve_exact_with(Solver& solver, const Scene& scene) { return solve_with(solver, scene, Formulation::Exact); }
 
-Solution closed_form(const Scene& scene, Formulation f) {
-  ClosedFormSolver cf;
-  cf.prepare(scene.robot, scene.capacity());
-  return solve_with(cf, scene, f);
-}
-
-// Every answer: a stop has δ = 0, q̇ = 0 and a reason; an optimum has δ ∈ [0, 1], rows within
-// the tolerance and the formulation's q̇ relation.
+// Every answer well formed (support/answers.hpp); `exact`'s rows are not its criterion.
 void expect_well_formed(const Solution& s, const Scene& scene, Formulation f, const std::string& where) {
-  ASSERT_EQ(s.qdot.size(), scene.robot.dof()) << where;
-  if (s.status != Status::Optimal) {
-    EXPECT_EQ(s.delta, 0.0) << where;
-    EXPECT_TRUE(s.qdot.isZero(0.0)) << where;
-    EXPECT_NE(std::string(s.reason), "") << where;
-    return;
-  }
-  EXPECT_GE(s.delta, 0.0) << where;
-  EXPECT_LE(s.delta, 1.0) << where;
-  if (f != Formulation::Exact) {
-    EXPECT_LE(scene.violation(s.qdot), NloptSolver::kTolerance) << where;
-  }
-  if (f == Formulation::Eq14 || f == Formulation::Exact) {
-    EXPECT_LE((s.qdot - s.delta * scene.qdot_nom).norm(), 1e-12 * (1 + scene.qdot_nom.norm())) << where;
-  } else {
-    const TaskVector target = s.delta * scene.xdot + scene.feedback;
-    EXPECT_LE((scene.J * s.qdot - target).norm(), 1e-9 * (1 + target.norm())) << where;
-  }
-  if (s.binding_row >= 0) {
-    EXPECT_LT(s.binding_row, scene.rows.size()) << where;
-  }
+  test::expect_well_formed(s, scene, f, {NloptSolver::kTolerance, false, 1e-9}, where);
 }
 
-void report(const char* what, double max_diff, int compared, int cases) {
-  std::printf("[nlopt] %s: max |delta - reference| = %.3g over %d compared of %d cases\n", what, max_diff, compared,
-              cases);
-}
+// The largest |δ − δ_ref| over the compared cases, printed once per comparison test.
+struct Agreement {
+  double max_diff = 0.0;
+  int compared = 0;
+
+  void add(double delta, double reference) {
+    max_diff = std::max(max_diff, std::abs(delta - reference));
+    ++compared;
+  }
+  void report(const char* what, int cases) const {
+    std::printf("[nlopt] %s: max |delta - reference| = %.3g over %d compared of %d cases\n", what, max_diff, compared,
+                cases);
+  }
+};
 
 // --- the interface ----------------------------------------------------------------------
 
@@ -134,60 +102,68 @@ TEST(Nlopt, NameSupportsAndTolerance) {
   EXPECT_LE(solver.tolerance(), 1e-7);  // the cycle's equality check is 1e-7: rows far tighter
 }
 
-// --- eq14 and eq12 against closed-form ------------------------------------------------
+// --- eq14, eq12 and eq11 against closed-form on random states --------------------------
 
-TEST(Nlopt, Eq14EqualsClosedFormUnderBothRules) {
-  const int count = test::test_count(60);
-  Scene scene(irb140(true));
-  NloptSolver solver;
-  solver.prepare(scene.robot, scene.capacity());
-  double max_diff = 0.0;
-  int compared = 0;
-  for (int k = 0; k < count; ++k) {
-    test::Randomizer r("Nlopt.Eq14", static_cast<std::uint64_t>(k));
-    randomize(scene, r, 0.0, 0.4, 0.0);
-    for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
-      scene.update(rule);
-      const std::string where = r.context() + (rule == CapsuleRule::Sound ? " sound\n" : " nearest\n") + scene.print();
-      const Solution ref = closed_form(scene, Formulation::Eq14);
-      const Solution s = solve_with(solver, scene, Formulation::Eq14);
-      ASSERT_EQ(ref.status, Status::Optimal) << where;
-      ASSERT_EQ(s.status, Status::Optimal) << where << "\n" << s.reason;
-      EXPECT_NEAR(s.delta, ref.delta, kSameDelta) << where;
-      max_diff = std::max(max_diff, std::abs(s.delta - ref.delta));
-      ++compared;
-      expect_well_formed(s, scene, Formulation::Eq14, where);
-    }
+// An IRB 140 scene with an nlopt solver prepared for it, and the agreement measured.
+class NloptRandomStates : public ::testing::Test {
+ protected:
+  void use_robot(bool speed_limits) {
+    scene = Scene(irb140(speed_limits));
+    solver.prepare(scene.robot, scene.capacity());
   }
-  report("eq14 vs closed-form (both rules)", max_diff, compared, 2 * count);
-}
-
-TEST(Nlopt, Eq12EqualsClosedFormUnderBothRules) {
-  const int count = test::test_count(60);
-  Scene scene(irb140(false));
-  NloptSolver solver;
-  solver.prepare(scene.robot, scene.capacity());
-  double max_diff = 0.0;
-  int compared = 0, infeasible = 0;
-  for (int k = 0; k < count; ++k) {
-    test::Randomizer r("Nlopt.Eq12", static_cast<std::uint64_t>(k));
-    randomize(scene, r, 0.0, 0.4, 0.3);
-    for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
-      scene.update(rule);
-      const std::string where = r.context() + (rule == CapsuleRule::Sound ? " sound\n" : " nearest\n") + scene.print();
-      const Solution ref = closed_form(scene, Formulation::Eq12);
-      const Solution s = solve_with(solver, scene, Formulation::Eq12);
-      EXPECT_EQ(s.status, ref.status) << where << "\n" << s.reason << " / " << ref.reason;
-      expect_well_formed(s, scene, Formulation::Eq12, where);
-      if (ref.status == Status::Infeasible) ++infeasible;
-      if (s.status == Status::Optimal && ref.status == Status::Optimal) {
-        EXPECT_NEAR(s.delta, ref.delta, kSameDelta) << where;
-        max_diff = std::max(max_diff, std::abs(s.delta - ref.delta));
-        ++compared;
+  // check(r, where) on `count` random states (test::randomize_irb140: 1–4 obstacles 0–0.4 m
+  // from the arm, K ε up to `feedback`), each under both capsule rules; `vary(r)` changes a
+  // state before its rules.
+  template <class Check>
+  void each_case(const char* stream, int count, double feedback, Check check,
+                 const std::function<void(test::Randomizer&)>& vary = {}) {
+    for (int k = 0; k < count; ++k) {
+      test::Randomizer r(stream, static_cast<std::uint64_t>(k));
+      test::randomize_irb140(scene, r, -1, 0.0, 0.4, feedback);
+      if (vary) vary(r);
+      for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
+        scene.update(rule);
+        check(r.context() + (rule == CapsuleRule::Sound ? " sound\n" : " nearest\n") + scene.print());
       }
     }
   }
-  report("eq12 vs closed-form (both rules, K eps up to 0.3)", max_diff, compared, 2 * count);
+
+  Scene scene{irb140(false)};
+  NloptSolver solver;
+  Agreement agreement;
+};
+
+TEST_F(NloptRandomStates, Eq14EqualsClosedFormUnderBothRules) {
+  const int count = test::test_count(60);
+  use_robot(true);
+  each_case("Nlopt.Eq14", count, 0.0, [&](const std::string& where) {
+    const Solution ref = closed_form(scene, Formulation::Eq14);
+    const Solution s = solve_with(solver, scene, Formulation::Eq14);
+    ASSERT_EQ(ref.status, Status::Optimal) << where;
+    ASSERT_EQ(s.status, Status::Optimal) << where << "\n" << s.reason;
+    EXPECT_NEAR(s.delta, ref.delta, kSameDelta) << where;
+    agreement.add(s.delta, ref.delta);
+    expect_well_formed(s, scene, Formulation::Eq14, where);
+  });
+  agreement.report("eq14 vs closed-form (both rules)", 2 * count);
+}
+
+TEST_F(NloptRandomStates, Eq12EqualsClosedFormUnderBothRules) {
+  const int count = test::test_count(60);
+  use_robot(false);
+  int infeasible = 0;
+  each_case("Nlopt.Eq12", count, 0.3, [&](const std::string& where) {
+    const Solution ref = closed_form(scene, Formulation::Eq12);
+    const Solution s = solve_with(solver, scene, Formulation::Eq12);
+    EXPECT_EQ(s.status, ref.status) << where << "\n" << s.reason << " / " << ref.reason;
+    expect_well_formed(s, scene, Formulation::Eq12, where);
+    if (ref.status == Status::Infeasible) ++infeasible;
+    if (s.status == Status::Optimal && ref.status == Status::Optimal) {
+      EXPECT_NEAR(s.delta, ref.delta, kSameDelta) << where;
+      agreement.add(s.delta, ref.delta);
+    }
+  });
+  agreement.report("eq12 vs closed-form (both rules, K eps up to 0.3)", 2 * count);
   std::printf("[nlopt] eq12: %d of %d cases infeasible (closed-form agrees on every status)\n", infeasible, 2 * count);
 }
 
@@ -209,71 +185,51 @@ TEST(Nlopt, Eq12SingularOrNonSquareJacobianIsSingular) {
 
 // --- eq11 -------------------------------------------------------------------------------
 
-TEST(Nlopt, Eq11EqualsEq12ForSquareJacobianWithoutSpeedLimits) {
+TEST_F(NloptRandomStates, Eq11EqualsEq12ForSquareJacobianWithoutSpeedLimits) {
   const int count = test::test_count(40);
-  Scene scene(irb140(false));
-  NloptSolver solver;
-  solver.prepare(scene.robot, scene.capacity());
-  double max_diff = 0.0;
-  int compared = 0;
-  for (int k = 0; k < count; ++k) {
-    test::Randomizer r("Nlopt.Eq11Square", static_cast<std::uint64_t>(k));
-    randomize(scene, r, 0.0, 0.4, 0.2);
-    for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
-      scene.update(rule);
-      const std::string where = r.context() + (rule == CapsuleRule::Sound ? " sound\n" : " nearest\n") + scene.print();
-      const Solution ref = closed_form(scene, Formulation::Eq12);
-      if (ref.status == Status::Singular) continue;
-      const Solution s = solve_with(solver, scene, Formulation::Eq11);
-      EXPECT_EQ(s.status, ref.status) << where << "\n" << s.reason;
-      expect_well_formed(s, scene, Formulation::Eq11, where);
-      if (s.status == Status::Optimal && ref.status == Status::Optimal) {
-        EXPECT_NEAR(s.delta, ref.delta, kSameDeltaEq11) << where;
-        max_diff = std::max(max_diff, std::abs(s.delta - ref.delta));
-        ++compared;
-      }
+  use_robot(false);
+  each_case("Nlopt.Eq11Square", count, 0.2, [&](const std::string& where) {
+    const Solution ref = closed_form(scene, Formulation::Eq12);
+    if (ref.status == Status::Singular) return;
+    const Solution s = solve_with(solver, scene, Formulation::Eq11);
+    EXPECT_EQ(s.status, ref.status) << where << "\n" << s.reason;
+    expect_well_formed(s, scene, Formulation::Eq11, where);
+    if (s.status == Status::Optimal && ref.status == Status::Optimal) {
+      EXPECT_NEAR(s.delta, ref.delta, kSameDeltaEq11) << where;
+      agreement.add(s.delta, ref.delta);
     }
-  }
-  report("eq11 vs closed-form eq12 (square J, no speed limits, both rules)", max_diff, compared, 2 * count);
+  });
+  agreement.report("eq11 vs closed-form eq12 (square J, no speed limits, both rules)", 2 * count);
 }
 
-TEST(Nlopt, Eq11WithSpeedLimitsIsAtMostEq12AndEqualWhenEq12IsWithinThem) {
+TEST_F(NloptRandomStates, Eq11WithSpeedLimitsIsAtMostEq12AndEqualWhenEq12IsWithinThem) {
   const int count = test::test_count(40);
-  Scene scene(irb140(true));
-  NloptSolver solver;
-  solver.prepare(scene.robot, scene.capacity());
-  double max_diff = 0.0;
-  int compared = 0;
-  for (int k = 0; k < count; ++k) {
-    test::Randomizer r("Nlopt.Eq11Limits", static_cast<std::uint64_t>(k));
-    randomize(scene, r, 0.0, 0.4, 0.2);
-    // Push q̇_nom beyond the limits in some cases, so that the bounds bind.
+  use_robot(true);
+  // Push q̇_nom beyond the limits in some cases, so that the bounds bind.
+  const auto push = [&](test::Randomizer& r) {
     if (r.chance(0.5)) scene.qdot_nom *= 1.6;
-    for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
-      scene.update(rule);
-      const std::string where = r.context() + (rule == CapsuleRule::Sound ? " sound\n" : " nearest\n") + scene.print();
-      const Solution ref = closed_form(scene, Formulation::Eq12);
-      if (ref.status != Status::Optimal) continue;
-      const Solution s = solve_with(solver, scene, Formulation::Eq11);
-      expect_well_formed(s, scene, Formulation::Eq11, where);
-      if (s.status != Status::Optimal) {
-        // Only the speed limits can make eq11 infeasible where eq12 is not.
-        EXPECT_EQ(s.status, Status::Infeasible) << where << "\n" << s.reason;
-        continue;
-      }
-      for (int j = 0; j < 6; ++j)
-        EXPECT_LE(std::abs(s.qdot[j]), deg(test::kIrb140SpeedLimitsDeg[j]) * (1 + 1e-9)) << where;
-      EXPECT_LE(s.delta, ref.delta + kSameDeltaEq11) << where;
-      bool within = true;
-      for (int j = 0; j < 6; ++j) within = within && std::abs(ref.qdot[j]) <= deg(test::kIrb140SpeedLimitsDeg[j]);
-      if (within) {
-        EXPECT_NEAR(s.delta, ref.delta, kSameDeltaEq11) << where;
-        max_diff = std::max(max_diff, std::abs(s.delta - ref.delta));
-        ++compared;
-      }
+  };
+  each_case("Nlopt.Eq11Limits", count, 0.2, [&](const std::string& where) {
+    const Solution ref = closed_form(scene, Formulation::Eq12);
+    if (ref.status != Status::Optimal) return;
+    const Solution s = solve_with(solver, scene, Formulation::Eq11);
+    expect_well_formed(s, scene, Formulation::Eq11, where);
+    if (s.status != Status::Optimal) {
+      // Only the speed limits can make eq11 infeasible where eq12 is not.
+      EXPECT_EQ(s.status, Status::Infeasible) << where << "\n" << s.reason;
+      return;
     }
-  }
-  report("eq11 (speed limits) vs eq12 where eq12's qdot is within them", max_diff, compared, 2 * count);
+    for (int j = 0; j < 6; ++j)
+      EXPECT_LE(std::abs(s.qdot[j]), deg(test::kIrb140SpeedLimitsDeg[j]) * (1 + 1e-9)) << where;
+    EXPECT_LE(s.delta, ref.delta + kSameDeltaEq11) << where;
+    bool within = true;
+    for (int j = 0; j < 6; ++j) within = within && std::abs(ref.qdot[j]) <= deg(test::kIrb140SpeedLimitsDeg[j]);
+    if (within) {
+      EXPECT_NEAR(s.delta, ref.delta, kSameDeltaEq11) << where;
+      agreement.add(s.delta, ref.delta);
+    }
+  }, push);
+  agreement.report("eq11 (speed limits) vs eq12 where eq12's qdot is within them", 2 * count);
 }
 
 TEST(Nlopt, Eq11PositionTaskIsAtLeastThePoseTasksEq12) {
@@ -286,7 +242,7 @@ TEST(Nlopt, Eq11PositionTaskIsAtLeastThePoseTasksEq12) {
   int compared = 0, better = 0;
   for (int k = 0; k < count; ++k) {
     test::Randomizer r("Nlopt.Eq11Position", static_cast<std::uint64_t>(k));
-    randomize(pose, r, 0.0, 0.4, 0.2);
+    test::randomize_irb140(pose, r, -1, 0.0, 0.4, 0.2);
     position.q = pose.q;
     position.qdot_nom = pose.qdot_nom;
     position.obstacles = pose.obstacles;
@@ -309,15 +265,14 @@ TEST(Nlopt, Eq11PositionTaskIsAtLeastThePoseTasksEq12) {
               compared, compared, better);
 }
 
-#ifdef PATHSAFE_NLOPT_TEST_HAS_NATIVE
 TEST(Nlopt, Eq11WithARedundantJacobianEqualsNativeUnderNearest) {
   // A position task (J 3×6) leaves four variables: the several-variable path (SLSQP on the
   // cut program; under `nearest` the rows are linear, so it is the LP itself), checked
   // against the native exact LP solver, with and without speed limits. (glpk-simplex is the
   // reference, but at the time of writing its position-task answers did not pass the checks.)
   const int count = test::test_count(30);
-  double max_diff = 0.0;
-  int compared = 0, cases = 0, undecided = 0;
+  Agreement agreement;
+  int cases = 0, undecided = 0;
   for (bool limits : {false, true}) {
     Scene scene(irb140(limits));
     NloptSolver solver;
@@ -326,7 +281,7 @@ TEST(Nlopt, Eq11WithARedundantJacobianEqualsNativeUnderNearest) {
     simplex.prepare(scene.robot, scene.capacity());
     for (int k = 0; k < count; ++k) {
       test::Randomizer r("Nlopt.Eq11Native", static_cast<std::uint64_t>(k));
-      randomize(scene, r, 0.0, 0.4, 0.2);
+      test::randomize_irb140(scene, r, -1, 0.0, 0.4, 0.2);
       if (limits && r.chance(0.5)) scene.qdot_nom *= 1.6;
       scene.update(CapsuleRule::Nearest, true);
       const std::string where = r.context() + (limits ? " limits\n" : "\n") + scene.print();
@@ -344,12 +299,11 @@ TEST(Nlopt, Eq11WithARedundantJacobianEqualsNativeUnderNearest) {
       EXPECT_EQ(s.status, ref.status) << where << "\n" << s.reason << " / " << ref.reason;
       if (s.status == Status::Optimal && ref.status == Status::Optimal) {
         EXPECT_NEAR(s.delta, ref.delta, kSameDeltaEq11) << where;
-        max_diff = std::max(max_diff, std::abs(s.delta - ref.delta));
-        ++compared;
+        agreement.add(s.delta, ref.delta);
       }
     }
   }
-  report("eq11 position task (4 variables) vs native (nearest)", max_diff, compared, cases);
+  agreement.report("eq11 position task (4 variables) vs native (nearest)", cases);
   std::printf("[nlopt] eq11 position task: %d infeasible case(s) left undecided (Failed) by phase 1\n", undecided);
 }
 TEST(Nlopt, Eq11OptimumOnAFaceAtFullSpeedIsOptimal) {
@@ -369,7 +323,6 @@ TEST(Nlopt, Eq11OptimumOnAFaceAtFullSpeedIsOptimal) {
     EXPECT_NEAR(out.delta, ref.delta, kSameDeltaEq11) << "update " << k;
   }
 }
-#endif
 
 
 // --- exact --------------------------------------------------------------------------------
@@ -379,11 +332,11 @@ TEST(Nlopt, ExactEqualsSolveExactAndIsAtLeastEq14WhereTheRowsAreSufficient) {
   Scene scene(irb140(true));
   NloptSolver solver;
   solver.prepare(scene.robot, scene.capacity());
-  double max_diff = 0.0;
-  int compared = 0, infeasible = 0, shallow = 0;
+  Agreement agreement;
+  int infeasible = 0, shallow = 0;
   for (int k = 0; k < count; ++k) {
     test::Randomizer r("Nlopt.Exact", static_cast<std::uint64_t>(k));
-    randomize(scene, r, 0.0, 0.4, 0.0);
+    test::randomize_irb140(scene, r, -1, 0.0, 0.4, 0.0);
     scene.update(CapsuleRule::Sound);
     const std::string where = r.context() + "\n" + scene.print();
     const ExactDelta ref = solve_exact(scene.kin, scene.v_nom, scene.tb, scene.obstacles.data(),
@@ -403,8 +356,7 @@ TEST(Nlopt, ExactEqualsSolveExactAndIsAtLeastEq14WhereTheRowsAreSufficient) {
     if (ref.status == Status::Infeasible) ++infeasible;
     if (s.status != Status::Optimal || ref.status != Status::Optimal) continue;
     EXPECT_NEAR(s.delta, ref.delta, kSameDeltaExact) << where;
-    max_diff = std::max(max_diff, std::abs(s.delta - ref.delta));
-    ++compared;
+    agreement.add(s.delta, ref.delta);
     // Points and `sound` capsules: the rows are sufficient, so exact allows at least eq14.
     const Solution e14 = closed_form(scene, Formulation::Eq14);
     EXPECT_GE(s.delta, e14.delta - kSameDeltaExact) << where;
@@ -415,15 +367,13 @@ TEST(Nlopt, ExactEqualsSolveExactAndIsAtLeastEq14WhereTheRowsAreSufficient) {
                                                  static_cast<int>(scene.obstacles.size()));
     EXPECT_GE(m.margin, -1e-7) << where;
   }
-  report("exact vs solve_exact", max_diff, compared, count);
+  agreement.report("exact vs solve_exact", count);
   std::printf("[nlopt] exact: %d of %d cases penetrating (Infeasible, as solve_exact), %d shallow ones that "
               "solve_exact's samples miss\n", infeasible, count, shallow);
 }
 
 TEST(Nlopt, ExactPenetrationIsInfeasibleAndNoObstaclesGiveOne) {
-  Scene scene(irb140(false));
-  scene.q = test::joints_deg({20, -20, 40, 10, 30, 0});
-  scene.qdot_nom = test::fig3_qdot();
+  Scene scene = test::regular_pose_scene(false);
   forward_kinematics(scene.robot, scene.q, scene.kin);
   const Vector3 mid = 0.5 * (scene.kin.point[1] + scene.kin.point[2]);
   scene.obstacles = {Obstacle::capsule(mid - Vector3(0, 0, 0.1), mid + Vector3(0, 0, 0.1), 0.05)};
@@ -483,12 +433,7 @@ TEST(Nlopt, ContactGivesZeroUnlessEveryRowMovesAway) {
   for (double direction : {1.0, -1.0}) {
     for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
       Scene scene = contact_scene(0.0);
-      forward_kinematics(scene.robot, scene.q, scene.kin);
-      TaskJacobian J;
-      task_jacobian(scene.kin, false, J);
-      // q̇_nom moves the TCP toward (+1) or away from (−1) the capsule's axis, no rotation.
-      scene.qdot_nom = Eigen::MatrixXd(J).fullPivLu().solve(Eigen::VectorXd(direction * scene.feedback6));
-      scene.feedback6.setZero();
+      scene.move_along_feedback(direction);  // toward (+1) or away from (−1) the capsule's axis
       scene.update(rule);
       const std::string where = std::string(direction > 0 ? "toward" : "away") +
                                 (rule == CapsuleRule::Sound ? " sound\n" : " nearest\n") + scene.print();
@@ -513,9 +458,7 @@ TEST(Nlopt, ContactGivesZeroUnlessEveryRowMovesAway) {
   // exact: a point on the forearm (link 4), whose points move along it (toward the point on
   // one side of it) → 0, as solve_exact. (A point on link 2 would not do: link 2 only
   // rotates about axes across it, so no point of it moves toward a point on it.)
-  Scene scene(irb140(false));
-  scene.q = test::joints_deg({20, -20, 40, 10, 30, 0});
-  scene.qdot_nom = test::fig3_qdot();
+  Scene scene = test::regular_pose_scene(false);
   forward_kinematics(scene.robot, scene.q, scene.kin);
   scene.obstacles = {Obstacle::point(0.5 * (scene.kin.point[3] + scene.kin.point[4]))};
   scene.update(CapsuleRule::Sound);
@@ -532,11 +475,7 @@ TEST(Nlopt, ContactGivesZeroUnlessEveryRowMovesAway) {
 TEST(Nlopt, FarObstaclesGiveFullSpeed) {
   for (bool speed_limits : {false, true}) {
     for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
-      Scene scene(irb140(speed_limits));
-      scene.q = test::joints_deg({20, -20, 40, 10, 30, 0});
-      scene.qdot_nom = test::fig3_qdot();
-      scene.obstacles = {Obstacle::capsule(Vector3(8, 8, -1), Vector3(8, 8, 1), 0.2), Obstacle::point(Vector3(-9, 0, 0)),
-                         Obstacle::capsule(Vector3(0, -10, 0), Vector3(0, -10, 0), 0.3)};
+      Scene scene = test::far_obstacles_scene(speed_limits);
       scene.update(rule);
       NloptSolver solver;
       solver.prepare(scene.robot, scene.capacity());
@@ -552,9 +491,7 @@ TEST(Nlopt, FarObstaclesGiveFullSpeed) {
 }
 
 TEST(Nlopt, NoObstaclesGiveFullSpeedUnlessTheSpeedLimitsBind) {
-  Scene scene(irb140(true));
-  scene.q = test::joints_deg({20, -20, 40, 10, 30, 0});
-  scene.qdot_nom = test::fig3_qdot();
+  Scene scene = test::regular_pose_scene(true);
   scene.update(CapsuleRule::Nearest);
   NloptSolver solver;
   solver.prepare(scene.robot, scene.capacity());
@@ -586,7 +523,7 @@ TEST(Nlopt, WarmStartOverSlowlyChangingStatesEqualsAColdSolver) {
     test::Randomizer r(std::string("Nlopt.WarmStart.") + std::string(to_string(f)), 0);
     // K ε only for eq12: on this stream an obstacle touches a second link, and any K ε into
     // it makes eq11 (with its speed limits) infeasible at every step.
-    randomize(scene, r, 0.05, 0.2, f == Formulation::Eq12 ? 0.01 : 0.0);
+    test::randomize_irb140(scene, r, -1, 0.05, 0.2, f == Formulation::Eq12 ? 0.01 : 0.0);
     const JointVector q0 = scene.q, dq = r.joint_vector(6, -0.01, 0.01);
     const std::vector<Obstacle> base = scene.obstacles;
     NloptSolver warm, cold(NloptOptions{false, 1000});
@@ -637,24 +574,13 @@ TEST(Nlopt, SafetyCycleAcceptsEveryAnswer) {
       for (int k = 0; k < count; ++k) {
         test::Randomizer r("Nlopt.Cycle", static_cast<std::uint64_t>(k));
         Scene scene(irb140(true));
-        randomize(scene, r, 0.01, 0.4, 0.0);
-        Task task;
-        task.space = TaskSpace::Pose;
-        forward_kinematics(scene.robot, scene.q, scene.kin);
-        TaskJacobian J;
-        task_jacobian(scene.kin, false, J);
-        task.xdot = J * scene.qdot_nom;
-        task.K = TaskVector::Constant(6, 2.0);
+        test::randomize_irb140(scene, r, -1, 0.01, 0.4, 0.0);
+        Task task = scene.pose_task(2.0);
         DesiredPose pose;
         pose.position = scene.kin.tcp() + r.vector(-0.01, 0.01);
         pose.orientation = Eigen::Quaterniond(scene.kin.tcp_rotation);
         task.x_des = pose;
-        CycleInput in;
-        in.q = scene.q;
-        in.qdot_nom = scene.qdot_nom;
-        in.obstacles = scene.obstacles.data();
-        in.obstacle_count = static_cast<int>(scene.obstacles.size());
-        in.task = &task;
+        const CycleInput in = scene.cycle_input(&task);
         CycleOutput out;
         cycle.update(in, out);
         const std::string where = std::string(to_string(f)) + (rule == CapsuleRule::Sound ? " sound " : " nearest ") +
@@ -670,7 +596,7 @@ TEST(Nlopt, SafetyCycleAcceptsEveryAnswer) {
 TEST(Nlopt, EvaluationLimitIsAFailedStop) {
   Scene scene(irb140(true));
   test::Randomizer r("Nlopt.Limit", 0);
-  randomize(scene, r, 0.05, 0.1, 0.0);
+  test::randomize_irb140(scene, r, -1, 0.05, 0.1, 0.0);
   scene.update(CapsuleRule::Sound);
   NloptSolver solver(NloptOptions{true, 1});
   solver.prepare(scene.robot, scene.capacity());
@@ -684,7 +610,7 @@ TEST(Nlopt, EvaluationLimitIsAFailedStop) {
 TEST(Nlopt, IncompleteProblemNoPrepareAndGrowthAreHandled) {
   Scene scene(irb140(false), 2);
   test::Randomizer r("Nlopt.Setup", 0);
-  randomize(scene, r, 0.01, 0.3, 0.0);
+  test::randomize_irb140(scene, r, -1, 0.01, 0.3, 0.0);
   scene.update(CapsuleRule::Nearest);
   NloptSolver solver;  // no prepare: the first solve prepares
   Problem p = scene.problem(Formulation::Eq14);
@@ -714,7 +640,7 @@ TEST(Nlopt, IncompleteProblemNoPrepareAndGrowthAreHandled) {
 TEST(Nlopt, PrintsNothing) {
   Scene scene(irb140(true));
   test::Randomizer r("Nlopt.Quiet", 0);
-  randomize(scene, r, 0.0, 0.2, 0.1);
+  test::randomize_irb140(scene, r, -1, 0.0, 0.2, 0.1);
   scene.update(CapsuleRule::Sound);
   NloptSolver solver;
   solver.prepare(scene.robot, scene.capacity());
@@ -739,9 +665,7 @@ TEST(NloptTiming, DISABLED_MicrosecondsPerSolve) {
                             : variant <= 3 ? Formulation::Eq11
                                            : Formulation::Exact;
       const bool position = variant == 3;
-      Scene scene(irb140(true));
-      scene.q = test::joints_deg({20, -20, 40, 10, 30, 0});
-      scene.qdot_nom = test::fig3_qdot();
+      Scene scene = test::regular_pose_scene(true);
       forward_kinematics(scene.robot, scene.q, scene.kin);
       test::Randomizer r("Nlopt.Timing", 0);
       for (int o = 0; o < 6; ++o) scene.obstacles.push_back(r.obstacle_near(scene.kin, o < 4 ? 1.0 : 0.0, 0.05, 0.3));
@@ -793,7 +717,7 @@ TEST(Nlopt, Eq11CutRoundThatDoesNotConfirmStillCuts) {
   // later the cut program converges on a feasible answer. Reference: Ipopt on the same
   // true-norm program (solvers/ipopt, interior point), δ = 0.1694364841; GLPK's ℓ1 program,
   // which is sufficient, gives 0.1427377705, a lower bound (`pathsafe eval` of the file,
-  // eq11, sound; with f = d², before SPEC §2 revision 2, they were 0.0278724862 and 0.0100616).
+  // eq11, sound; with the older right side f = d² they were 0.0278724862 and 0.0100616).
   const Scenario sc = test::regression_scenario("nlopt_eq11_unconfirmed_cut_round.json");
   ASSERT_TRUE(sc.task.has_value());
   NloptSolver solver;
@@ -862,3 +786,5 @@ TEST(Nlopt, Eq11PhaseOneIsInfeasibleOnlyWithACertificate) {
 
 }  // namespace
 }  // namespace pathsafe
+
+#endif  // PATHSAFE_HAS_NLOPT

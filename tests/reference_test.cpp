@@ -1,14 +1,14 @@
-// Regression against the committed references (issue 3, item 4): every backend × formulation
+// Regression against the committed references: every backend × formulation
 // × capsule rule it supports, run on data/reference/scenarios/*.json and compared with the
 // answers in data/reference/answers/*.json (scripts/regenerate-references.sh; see
 // data/reference/README.md). A change of status, or of δ beyond the backend's stated
-// tolerance, fails. Also: the committed set covers what issue 3 asks for, the regeneration
+// tolerance, fails. Also: the committed set covers every formulation and capsule rule, the regeneration
 // script writes what this test reads, and `pathsafe compare` (table, JSON, bad input).
 //
-// Which answer a pair is compared with (the references, SPEC §3):
+// Which answer a pair is compared with (data/reference/README.md):
 //   eq14, eq12, eq11 — glpk-simplex under the same capsule rule;
 //   exact            — native (GLPK cannot solve it): the library's dense sampling of eq. (2)
-//                      with golden-section refinement, SPEC §3's cross-check;
+//                      with golden-section refinement, the independent cross-check;
 //   `sound` eq11/eq12 on a backend that solves the cone row exactly (ipopt, nlopt; closed-form
 //                      and native for eq12) — ipopt's `sound` answer, and δ ≥ GLPK's δ − tol:
 //                      GLPK and native's eq11 take the cone row through its ℓ1 bound
@@ -38,25 +38,9 @@
 
 #include "pathsafe/cycle.hpp"
 #include "pathsafe/io.hpp"
-#include "pathsafe/solvers/closed_form.hpp"
-#if __has_include("pathsafe/solvers/glpk.hpp")
-#include "pathsafe/solvers/glpk.hpp"
-#define PATHSAFE_REFERENCE_TEST_GLPK 1
-#endif
-#if __has_include("pathsafe/solvers/ipopt.hpp")
-#include "pathsafe/solvers/ipopt.hpp"
-#define PATHSAFE_REFERENCE_TEST_IPOPT 1
-#endif
-#if __has_include("pathsafe/solvers/nlopt.hpp")
-#include "pathsafe/solvers/nlopt.hpp"
-#define PATHSAFE_REFERENCE_TEST_NLOPT 1
-#endif
-#if __has_include("pathsafe/solvers/native.hpp")
-#include "pathsafe/solvers/native.hpp"
+#include "pathsafe/solvers/registry.hpp"
 #include "support/process.hpp"
 #include "support/scenario_cycle.hpp"
-#define PATHSAFE_REFERENCE_TEST_NATIVE 1
-#endif
 
 namespace pathsafe {
 namespace {
@@ -88,37 +72,46 @@ Json read_json(const fs::path& p) {
 ///   ipopt: LPs polished or barrier-limited (eq11: 1.0e-11); exact (4.4e-12)    → 1e-9
 ///   nlopt: SLSQP + polish (eq11 `sound` cone vs ipopt: 2.7e-9)                  → 1e-7;
 ///          exact, BOBYQA from a grid (≤ 3e-10 at contact)                      → 1e-8
-struct Backend {
+struct ReferenceTolerance {
   const char* name;
-  std::function<std::unique_ptr<Solver>()> make;
+  double lp;
+  double exact;
+};
+constexpr ReferenceTolerance kReferenceTolerances[] = {
+    {"closed-form", 1e-12, 1e-12}, {"glpk-simplex", 1e-12, 1e-12}, {"glpk-interior", 1e-7, 1e-7},
+    {"ipopt", 1e-9, 1e-9},         {"nlopt", 1e-7, 1e-8},          {"native", 1e-12, 1e-12},
+};
+
+struct ReferenceBackend {
+  const char* name;  ///< = pathsafe::Backend::name, a literal
+  std::unique_ptr<Solver> (*make)();
   double lp_tolerance;
   double exact_tolerance;
   bool exact_cone;  ///< solves `sound` cone rows exactly in eq11 (eq12: every backend but GLPK)
 };
 
-const std::vector<Backend>& backends() {
-  static const std::vector<Backend> list = {
-      {"closed-form", [] { return std::make_unique<ClosedFormSolver>(); }, 1e-12, 1e-12, false},
-#ifdef PATHSAFE_REFERENCE_TEST_GLPK
-      {"glpk-simplex", [] { return std::make_unique<GlpkSimplexSolver>(); }, 1e-12, 1e-12, false},
-      {"glpk-interior", [] { return std::make_unique<GlpkInteriorSolver>(); }, 1e-7, 1e-7, false},
-#endif
-#ifdef PATHSAFE_REFERENCE_TEST_IPOPT
-      {"ipopt", [] { return std::make_unique<IpoptSolver>(); }, 1e-9, 1e-9, true},
-#endif
-#ifdef PATHSAFE_REFERENCE_TEST_NLOPT
-      {"nlopt", [] { return std::make_unique<NloptSolver>(); }, 1e-7, 1e-8, true},
-#endif
-#ifdef PATHSAFE_REFERENCE_TEST_NATIVE
-      {"native", [] { return std::make_unique<NativeSolver>(); }, 1e-12, 1e-12, false},
-#endif
-  };
+/// The registry's backends (pathsafe/solvers/registry.hpp), each with its tolerance here.
+const std::vector<ReferenceBackend>& reference_backends() {
+  static const std::vector<ReferenceBackend> list = [] {
+    std::vector<ReferenceBackend> out;
+    for (const pathsafe::Backend& b : pathsafe::backends()) {
+      for (const ReferenceTolerance& t : kReferenceTolerances) {
+        if (b.name != t.name) continue;
+        out.push_back({t.name, b.make, t.lp, t.exact, b.eq11_sound == NormModel::Exact});
+      }
+    }
+    return out;
+  }();
   return list;
+}
+
+TEST(ReferenceRegressionSetUp, EveryBackendOfTheBuildHasATolerance) {
+  EXPECT_EQ(reference_backends().size(), pathsafe::backends().size());
 }
 
 /// Whether this backend solves the `sound` cone row of formulation f exactly (so that its
 /// reference is ipopt's cone answer, not GLPK's ℓ1 bound).
-bool solves_cone(const Backend& b, Formulation f) {
+bool solves_cone(const ReferenceBackend& b, Formulation f) {
   const std::string name = b.name;
   if (f == Formulation::Eq12) return name != "glpk-simplex" && name != "glpk-interior";
   if (f == Formulation::Eq11) return b.exact_cone;
@@ -255,7 +248,7 @@ TEST(ReferenceSet, EveryFileHasTheFormatTheRegenerationScriptWrites) {
     }
 }
 
-TEST(ReferenceSet, CoversWhatIssueThreeAsksFor) {
+TEST(ReferenceSet, CoversEveryKindOfState) {
   // IRB 140 and the 7-DOF arm; pose and position tasks; feasible, infeasible (K ε), contact
   // (δ = 0), near-singular and singular J, free space (δ = 1); points and capsules.
   std::set<std::string> robots, spaces, lp_statuses;
@@ -315,7 +308,7 @@ std::vector<Outcome> run_cycles(const Scenario& sc, Formulation f, CapsuleRule r
 class ReferenceRegression : public ::testing::TestWithParam<size_t> {};
 
 TEST_P(ReferenceRegression, StatusAndDeltaMatchTheCommittedAnswers) {
-  const Backend& backend = backends()[GetParam()];
+  const ReferenceBackend& backend = reference_backends()[GetParam()];
   const std::unique_ptr<Solver> probe = backend.make();
   int compared = 0;
   for (const ReferenceFile& file : reference_files()) {
@@ -381,23 +374,17 @@ TEST_P(ReferenceRegression, StatusAndDeltaMatchTheCommittedAnswers) {
   EXPECT_GT(compared, 0) << backend.name << " supports no formulation?";
 }
 
-INSTANTIATE_TEST_SUITE_P(Reference, ReferenceRegression, ::testing::Range<size_t>(0, backends().size()),
+INSTANTIATE_TEST_SUITE_P(Reference, ReferenceRegression, ::testing::Range<size_t>(0, reference_backends().size()),
                          [](const ::testing::TestParamInfo<size_t>& info) {
-                           std::string name = backends()[info.param].name;
+                           std::string name = reference_backends()[info.param].name;
                            std::replace(name.begin(), name.end(), '-', '_');
                            return name;
                          });
 
 // ---------------------------------------------------------------- the command line
 
-#define REQUIRE_CLI()                                                             \
-  do {                                                                            \
-    if (cli_path().empty() || !fs::exists(cli_path()))                            \
-      GTEST_SKIP() << "pathsafe executable not built (PATHSAFE_CLI not defined)"; \
-  } while (0)
-
 TEST(ReferenceRegeneration, ScriptOutputIsWhatThisTestReads) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   if (std::system("command -v jq >/dev/null 2>&1") != 0) GTEST_SKIP() << "jq not installed (the script needs it)";
   // One small scenario (a point on the forearm: every solver is fast there).
   const std::string scenario = "data/reference/scenarios/irb140_contact_forearm.json";
@@ -451,7 +438,7 @@ std::vector<std::string> built_pairs() {
 }
 
 TEST(CliCompare, JsonHasEveryPairAndAgreesWithTheReference) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   const std::string scenario = "data/reference/scenarios/irb140_contact_forearm.json";
   const ProcessRun r = run_cli({"compare", scenario, "--json", "--repeat", "2"});
   ASSERT_EQ(r.code, 0) << r.err;
@@ -499,7 +486,7 @@ TEST(CliCompare, JsonHasEveryPairAndAgreesWithTheReference) {
 }
 
 TEST(CliCompare, TableHasOneLinePerPairAndMarksTheCaveats) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   const ProcessRun r = run_cli({"compare", "data/scenarios/fig3_wrist_bent.json", "--capsule-rule", "sound", "--repeat", "1"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err, "");
@@ -520,7 +507,7 @@ TEST(CliCompare, TableHasOneLinePerPairAndMarksTheCaveats) {
 }
 
 TEST(CliCompare, ScenarioWithoutTaskSkipsEq11AndEq12) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   const fs::path file = scratch_dir() / "compare_no_task.json";
   std::ofstream(file) << R"({"robot": ")" << source_dir() << R"(/data/robots/abb_irb140.json",
     "q_deg": [20, -20, 40, 0, 30, 0], "qdot_deg_s": [100, 20, 50, 0, 10, 10],
@@ -537,7 +524,7 @@ TEST(CliCompare, ScenarioWithoutTaskSkipsEq11AndEq12) {
 }
 
 TEST(CliCompare, BadInputExitsTwoWithOneLine) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   struct Case {
     std::string name;
     std::vector<std::string> args;

@@ -31,14 +31,8 @@ StudyRun run_study(std::vector<std::string> args) {
   return pathsafe::test::run_cli(args);
 }
 
-#define REQUIRE_CLI()                                                             \
-  do {                                                                            \
-    if (cli_path().empty() || !fs::exists(cli_path()))                            \
-      GTEST_SKIP() << "pathsafe executable not built (PATHSAFE_CLI not defined)"; \
-  } while (0)
-
 TEST(CliStudy, JsonIsReproducibleAndHasTheTheorysSigns) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   const StudyRun a = run_study({"--count", "25", "--seed", "7", "--json"});
   ASSERT_EQ(a.code, 0) << a.err;
   EXPECT_EQ(a.err, "");
@@ -85,7 +79,7 @@ TEST(CliStudy, JsonIsReproducibleAndHasTheTheorysSigns) {
 }
 
 TEST(CliStudy, TextNamesTheCommandAndEveryMeasurement) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   const StudyRun r = run_study({"--count", "5"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err, "");
@@ -95,7 +89,7 @@ TEST(CliStudy, TextNamesTheCommandAndEveryMeasurement) {
 }
 
 TEST(CliStudy, StatesCsvHasEveryStateAndTheTheorysSigns) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   const fs::path csv = scratch_dir() / "states.csv";
   const StudyRun r = run_study({"--count", "20", "--seed", "3", "--json", "--states-csv", csv.string()});
   ASSERT_EQ(r.code, 0) << r.err;
@@ -139,7 +133,7 @@ TEST(CliStudy, StatesCsvHasEveryStateAndTheTheorysSigns) {
 }
 
 TEST(CliStudy, BadOptionsAreExitTwoWithOneLine) {
-  REQUIRE_CLI();
+  PATHSAFE_REQUIRE_CLI();
   const std::vector<std::vector<std::string>> bad = {
       {"--count", "0"},  {"--count", "-3"},   {"--count", "abc"}, {"--count", "2000000"}, {"--count"},
       {"--seed", "-1"},  {"--seed", "seven"}, {"--seed", "1e3"},  {"--seed", "18446744073709551616"},  {"--bogus"},            {"extra"}};

@@ -1,5 +1,5 @@
 #pragma once
-// Printing a failing case as a scenario file (SPEC §4, inline robot) that `pathsafe eval`
+// Printing a failing case as a scenario file (data/README.md, with the robot inline) that `pathsafe eval`
 // can load and that can be pasted into a regression test. Written here rather than with
 // lib/src/io.cpp, so that the tests of the mathematics do not depend on the file formats.
 

@@ -35,3 +35,10 @@ ProcessRun run_program(const std::string& program, const std::vector<std::string
 ProcessRun run_cli(const std::vector<std::string>& args);
 
 }  // namespace pathsafe::test
+
+/// In a test: skips it when the pathsafe executable was not built (cli_built()).
+#define PATHSAFE_REQUIRE_CLI()                                                                  \
+  do {                                                                                          \
+    if (!::pathsafe::test::cli_built())                                                         \
+      GTEST_SKIP() << "pathsafe executable not built (PATHSAFE_CLI not defined)";               \
+  } while (0)

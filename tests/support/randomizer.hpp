@@ -1,6 +1,6 @@
 #pragma once
-// Seeded random inputs for the property tests (STYLE §8 and §4: every failing random case
-// prints its seed and the case, so a bug report becomes a regression test).
+// Seeded random inputs for the property tests: every failing random case prints its seed and
+// the case, so a bug report becomes a regression test.
 //
 //   PATHSAFE_TEST_SEED=<u64>   base seed of every randomized test (default kDefaultSeed)
 //   PATHSAFE_TEST_COUNT=<int>  number of random cases of every randomized test (default: the

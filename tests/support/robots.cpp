@@ -27,6 +27,23 @@ Robot irb140_table1_with_tool(const Vector3& tool) {
   return robot;
 }
 
+Robot iiwa_dh(const char* name, const double (&braking_times)[7], bool speed_limits) {
+  Robot robot;
+  robot.name = name;
+  const double d[7] = {0.36, 0.0, 0.42, 0.0, 0.40, 0.0, 0.126};
+  const double alpha_deg[7] = {-90, 90, 90, -90, -90, 90, 0};
+  const double limits_deg[7] = {85, 85, 100, 75, 130, 135, 135};
+  for (int i = 0; i < 7; ++i) {
+    DhJoint j;
+    j.d = d[i];
+    j.alpha = deg(alpha_deg[i]);
+    j.braking_time = braking_times[i];
+    if (speed_limits) j.qdot_max = deg(limits_deg[i]);
+    robot.joints.push_back(j);
+  }
+  return robot;
+}
+
 JointVector joints_deg(std::initializer_list<double> values_deg) {
   JointVector q(static_cast<Eigen::Index>(values_deg.size()));
   Eigen::Index i = 0;

@@ -19,6 +19,11 @@ constexpr double deg(double degrees) noexcept { return degrees * kPi / 180.0; }
 Robot irb140_table1();
 Robot irb140_table1_with_tool(const Vector3& tool);
 
+/// A KUKA LBR iiwa 7-joint arm in standard DH (a = 0; d, α and the data-sheet speed limits of
+/// data/robots/kuka_iiwa14.json) with the given name and braking times [s] (the data sheet
+/// gives none); the speed limits are declared when `speed_limits`.
+Robot iiwa_dh(const char* name, const double (&braking_times)[7], bool speed_limits);
+
 /// Joint vector from degrees.
 JointVector joints_deg(std::initializer_list<double> values_deg);
 

@@ -1,5 +1,5 @@
 #pragma once
-// A scenario file's state (SPEC §4) through SafetyCycle, as `pathsafe eval` runs it: for the
+// A scenario file's state (data/README.md) through SafetyCycle, as `pathsafe eval` runs it: for the
 // tests that pin a defect found elsewhere (cross-validation, benchmarks) to a committed file in
 // tests/data/regression/, and for the reference test's committed scenarios.
 

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 
+#include <Eigen/LU>
 #include <Eigen/SVD>
 
 #include "support/print.hpp"
@@ -51,6 +52,49 @@ void Scene::update(CapsuleRule r, bool position_only, bool keep_xdot) {
   task_jacobian(kin, position_only, J);
   if (!keep_xdot) xdot = J * qdot_nom;
   feedback = feedback6.head(J.rows());
+}
+
+void Scene::move_along_feedback(double direction) {
+  forward_kinematics(robot, q, kin);
+  TaskJacobian pose_J;
+  task_jacobian(kin, false, pose_J);
+  qdot_nom = Eigen::MatrixXd(pose_J).fullPivLu().solve(Eigen::VectorXd(direction * feedback6));
+  feedback6.setZero();
+}
+
+Task Scene::pose_task(double K) {
+  Task task;
+  task.space = TaskSpace::Pose;
+  forward_kinematics(robot, q, kin);
+  TaskJacobian pose_J;
+  task_jacobian(kin, false, pose_J);
+  task.xdot = pose_J * qdot_nom;
+  task.K = TaskVector::Constant(6, K);
+  return task;
+}
+
+CycleInput Scene::cycle_input(const Task* task) const {
+  CycleInput in;
+  in.q = q;
+  in.qdot_nom = qdot_nom;
+  in.obstacles = obstacles.data();
+  in.obstacle_count = static_cast<int>(obstacles.size());
+  in.task = task;
+  return in;
+}
+
+Scene regular_pose_scene(bool speed_limits) {
+  Scene scene(irb140(speed_limits));
+  scene.q = joints_deg({20, -20, 40, 10, 30, 0});
+  scene.qdot_nom = fig3_qdot();
+  return scene;
+}
+
+Scene far_obstacles_scene(bool speed_limits) {
+  Scene scene = regular_pose_scene(speed_limits);
+  scene.obstacles = {Obstacle::capsule(Vector3(8, 8, -1), Vector3(8, 8, 1), 0.2), Obstacle::point(Vector3(-9, 0, 0)),
+                     Obstacle::capsule(Vector3(0, -10, 0), Vector3(0, -10, 0), 0.3)};
+  return scene;
 }
 
 double Scene::violation(const JointVector& qdot, bool l1) const {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "pathsafe/constraints.hpp"
+#include "pathsafe/cycle.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/solver.hpp"
 
@@ -49,6 +50,15 @@ struct Scene {
   /// The Problem of formulation f at this state (pointers into the scene).
   Problem problem(Formulation f) const { return problem_of(*this, f); }
 
+  /// q̇_nom := J⁻¹ (direction · K ε) with the pose J at q, then K ε := 0: the TCP moves along
+  /// K ε (direction +1) or against it (−1), without rotation. Call update() afterwards.
+  void move_along_feedback(double direction);
+
+  /// A pose task at q whose x' is J q̇_nom, with gain K on every row (no x_des: ε = 0).
+  Task pose_task(double K);
+  /// The state as SafetyCycle's input: pointers into this scene and `task`.
+  CycleInput cycle_input(const Task* task) const;
+
   /// Largest row excess at `qdot` [m²] (0 without rows): the true norm in a `sound` row, or
   /// with `l1` its bound ‖·‖₁ (the program of glpk's auxiliary columns and native's eq11).
   double violation(const JointVector& qdot, bool l1 = false) const;
@@ -71,5 +81,11 @@ struct Scene {
   TaskVector xdot, feedback, feedback6;
   CapsuleRule rule = CapsuleRule::Nearest;
 };
+
+/// The IRB 140 at q = [20 −20 40 10 30 0] deg (regular: q5 ≠ 0), Fig. 3's q̇_nom, no
+/// obstacles (call update() for the rule).
+Scene regular_pose_scene(bool speed_limits);
+/// regular_pose_scene with two capsules and a point 8–10 m away: every backend gives δ = 1.
+Scene far_obstacles_scene(bool speed_limits);
 
 }  // namespace pathsafe::test

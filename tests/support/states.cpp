@@ -10,6 +10,21 @@ std::string RandomState::describe(const Randomizer& rnd) const {
          scenario_json(robot, q, qdot, obstacles.data(), static_cast<int>(obstacles.size()), t_react, t_comm);
 }
 
+CycleInput RandomState::cycle_input() const {
+  CycleInput in;
+  in.q = q;
+  in.qdot_nom = qdot;
+  in.obstacles = obstacles.data();
+  in.obstacle_count = static_cast<int>(obstacles.size());
+  return in;
+}
+
+StateOptions alternating_robots(int c) {
+  StateOptions options;
+  options.irb140 = c % 2 == 0;
+  return options;
+}
+
 RandomState random_state(Randomizer& rnd, const StateOptions& options) {
   RandomState st;
   st.robot = options.irb140 ? irb140_table1() : rnd.robot(options.min_dof, options.max_dof, options.tool_probability);

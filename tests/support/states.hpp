@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "pathsafe/cycle.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/obstacle.hpp"
 #include "pathsafe/robot.hpp"
@@ -21,6 +22,8 @@ struct RandomState {
 
   /// The state as a scenario file (print.hpp), prefixed with the randomizer context.
   std::string describe(const Randomizer& rnd) const;
+  /// The state as SafetyCycle's input (no task): pointers into this state.
+  CycleInput cycle_input() const;
 };
 
 struct StateOptions {
@@ -35,6 +38,9 @@ struct StateOptions {
   double min_clearance = 1e-3;
   bool random_delays = false;    ///< t_react, t_comm ∈ [0, 0.1] s
 };
+
+/// The default options with the IRB 140 for even cases `c` and a random chain for odd ones.
+StateOptions alternating_robots(int c);
 
 RandomState random_state(Randomizer& rnd, const StateOptions& options);
 
