@@ -1,12 +1,8 @@
 # The `pathsafe` command line: thin over the library (pathsafe::core) and the backends.
 # Subcommands live one per file in pathsafe/; the backends it can use are those of
 # pathsafe::registry (solvers/registry/), which links every backend that was built.
-if(NOT TARGET CLI11::CLI11)
-  find_package(CLI11 CONFIG REQUIRED)
-endif()
-if(NOT TARGET nlohmann_json::nlohmann_json)
-  find_package(nlohmann_json 3.2 CONFIG REQUIRED)
-endif()
+# CLI11 and nlohmann_json are found by the top-level CMakeLists.txt (tools/ is added only
+# with PATHSAFE_BUILD_TOOLS, which requires CLI11).
 
 # Every pathsafe/*.cpp: main.cpp, the registry, and one file per subcommand.
 file(GLOB PATHSAFE_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/pathsafe/*.cpp")
