@@ -52,8 +52,7 @@ TEST(Constraints, EndRowEqualsRigidLinkForm) {
     test::Randomizer rnd("Constraints.EndRowEqualsRigidLinkForm", c);
     const test::RandomState st = test::random_state(rnd, mixed_options(c % 2 == 0));
     const BrakingTimes tb = braking_times(st.robot, st.t_react, st.t_comm);
-    ConstraintSet rows(rows_needed(st.kin.link_count(), static_cast<int>(st.obstacles.size()), CapsuleRule::Nearest));
-    assemble_rows(st.kin, tb, st.obstacles.data(), static_cast<int>(st.obstacles.size()), CapsuleRule::Nearest, rows);
+    ConstraintSet rows = test::assembled_rows(st, tb, CapsuleRule::Nearest);
     PointVelocities v;
     point_velocities(st.kin, st.qdot, v);
     for (const ConstraintRow& row : rows) {
@@ -78,8 +77,7 @@ TEST(Constraints, RowsEqualMatrixFormOfEq9) {
     const test::RandomState st = test::random_state(rnd, mixed_options(c % 2 == 0));
     const int m = static_cast<int>(st.obstacles.size());
     const BrakingTimes tb = braking_times(st.robot, st.t_react, st.t_comm);
-    ConstraintSet rows(rows_needed(st.kin.link_count(), m, CapsuleRule::Nearest));
-    assemble_rows(st.kin, tb, st.obstacles.data(), m, CapsuleRule::Nearest, rows);
+    ConstraintSet rows = test::assembled_rows(st, tb, CapsuleRule::Nearest);
     ASSERT_EQ(rows.size(), 2 * st.kin.link_count() * m) << st.describe(rnd);
     PointVelocities v;
     point_velocities(st.kin, st.qdot, v);
@@ -122,10 +120,8 @@ TEST(Constraints, SoundRulesCornerRowsAndPointRows) {
     const test::RandomState st = test::random_state(rnd, mixed_options(c % 2 == 0));
     const int m = static_cast<int>(st.obstacles.size());
     const BrakingTimes tb = braking_times(st.robot, st.t_react, st.t_comm);
-    ConstraintSet rows(rows_needed(st.kin.link_count(), m, CapsuleRule::Sound));
-    assemble_rows(st.kin, tb, st.obstacles.data(), m, CapsuleRule::Sound, rows);
-    ConstraintSet paper(rows_needed(st.kin.link_count(), m, CapsuleRule::Nearest));
-    assemble_rows(st.kin, tb, st.obstacles.data(), m, CapsuleRule::Nearest, paper);
+    ConstraintSet rows = test::assembled_rows(st, tb, CapsuleRule::Sound);
+    ConstraintSet paper = test::assembled_rows(st, tb, CapsuleRule::Nearest);
     PointVelocities v;
     point_velocities(st.kin, st.qdot, v);
     int points = 0;
@@ -204,9 +200,7 @@ TEST(Constraints, SoundRowsRightSideIsTheMinimumOfTheBallFormOverLinkAndAxis) {
     test::StateOptions options = mixed_options(c % 2 == 0);
     options.capsule_probability = 0.8;
     const test::RandomState st = test::random_state(rnd, options);
-    const int m = static_cast<int>(st.obstacles.size());
-    ConstraintSet rows(rows_needed(st.kin.link_count(), m, CapsuleRule::Sound));
-    assemble_rows(st.kin, braking_times(st.robot, 0, 0), st.obstacles.data(), m, CapsuleRule::Sound, rows);
+    ConstraintSet rows = test::assembled_rows(st, braking_times(st.robot, 0, 0), CapsuleRule::Sound);
     int pair_link = -1, pair_obstacle = -1;
     double grid = 0.0;
     for (const ConstraintRow& row : rows) {
@@ -346,8 +340,7 @@ TEST(Constraints, ClearanceBookkeepingIsTheSmallestOverLinksAndObstacles) {
     options.min_obstacles = 0;
     const test::RandomState st = test::random_state(rnd, options);
     const int m = static_cast<int>(st.obstacles.size());
-    ConstraintSet rows(rows_needed(st.kin.link_count(), m, CapsuleRule::Sound));
-    assemble_rows(st.kin, braking_times(st.robot, 0, 0), st.obstacles.data(), m, CapsuleRule::Sound, rows);
+    ConstraintSet rows = test::assembled_rows(st, braking_times(st.robot, 0, 0), CapsuleRule::Sound);
     double best = std::numeric_limits<double>::infinity();
     int best_link = 0, best_obstacle = -1;
     for (int i = 1; i <= st.kin.link_count(); ++i) {

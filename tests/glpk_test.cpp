@@ -50,23 +50,16 @@
 namespace pathsafe {
 namespace {
 
-using test::deg;
-using test::irb140;
-using test::closed_form;
-using test::Scene;
-using test::solve_with;
-
 // Both LPs are solved exactly to rounding (a simplex vertex and eq. 15 / the 1-D rule).
 constexpr double kSameDelta = 1e-9;
 // eq11 vs eq12: the simplex solves a 7-variable basis with J inside; a few ulps of cond(J).
 constexpr double kSameDeltaEq11 = 1e-8;
 
+using namespace test;  // the shared fixtures of tests/support
+
 // glpk-simplex and glpk-interior, both prepared for the scene.
 struct BothMethods {
-  explicit BothMethods(const Scene& scene) {
-    simplex.prepare(scene.robot, scene.capacity());
-    interior.prepare(scene.robot, scene.capacity());
-  }
+  explicit BothMethods(const Scene& scene) { test::prepare_all(scene, simplex, interior); }
   GlpkSimplexSolver simplex;
   GlpkInteriorSolver interior;
 };
@@ -259,8 +252,7 @@ TEST(GlpkSimplex, Eq11EqualsEq12ForSquareJacobianWithoutSpeedLimits) {
   const int count = test::test_count(200);
   Scene scene(irb140(false));
   GlpkSimplexSolver eq11, eq12;
-  eq11.prepare(scene.robot, scene.capacity());
-  eq12.prepare(scene.robot, scene.capacity());
+  test::prepare_all(scene, eq11, eq12);
   int compared = 0;
   for (int k = 0; k < count; ++k) {
     test::Randomizer r("GlpkSimplex.Eq11Eq12", static_cast<std::uint64_t>(k));
@@ -290,8 +282,7 @@ TEST(GlpkSimplex, Eq11WithSpeedLimitsIsAtMostEq12AndEqualWhenEq12IsWithinThem) {
   const int count = test::test_count(200);
   Scene scene(irb140(true));
   GlpkSimplexSolver eq11, eq12;
-  eq11.prepare(scene.robot, scene.capacity());
-  eq12.prepare(scene.robot, scene.capacity());
+  test::prepare_all(scene, eq11, eq12);
   int equal = 0, below = 0;
   for (int k = 0; k < count; ++k) {
     test::Randomizer r("GlpkSimplex.Eq11Limits", static_cast<std::uint64_t>(k));
@@ -989,8 +980,7 @@ TEST(Glpk, PrintsNothing) {
     limited_options.iteration_limit = 1;
     GlpkSimplexSolver limited(limited_options);
     Scene scene(irb140(true));
-    simplex.prepare(scene.robot, scene.capacity());
-    interior.prepare(scene.robot, scene.capacity());
+    test::prepare_all(scene, simplex, interior);
     limited.prepare(scene.robot, scene.capacity());
     for (int k = 0; k < 10; ++k) {
       test::Randomizer r("Glpk.PrintsNothing", static_cast<std::uint64_t>(k));

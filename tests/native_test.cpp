@@ -60,12 +60,6 @@
 namespace pathsafe {
 namespace {
 
-using test::irb140;
-using test::kPi;
-using test::closed_form;
-using test::Scene;
-using test::solve_with;
-
 // Both sides solve the same LP exactly (to rounding).
 constexpr double kSameDelta = 1e-10;
 constexpr double kSameDeltaGlpk = 1e-8;  // glpk-simplex: a vertex, its own feasibility tolerance 1e-11
@@ -74,6 +68,8 @@ constexpr double kWarmCold = 1e-12;      // warm and cold start: the same δ to 
 constexpr double kKktResidual = 1e-7;
 // A row counts as active in the certificate at this slack per (1 + |b|) (normalised rows).
 constexpr double kActiveSlack = 1e-9;
+
+using namespace test;  // the shared fixtures of tests/support
 
 // --- robots ---------------------------------------------------------------------------
 

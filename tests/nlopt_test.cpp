@@ -53,12 +53,6 @@
 namespace pathsafe {
 namespace {
 
-using test::deg;
-using test::irb140;
-using test::closed_form;
-using test::Scene;
-using test::solve_with;
-
 // eq14 / eq12: both sides exact to rounding (bisection on the exact rows vs. b / a).
 constexpr double kSameDelta = 1e-10;
 // eq11 vs eq12: SLSQP on 7 variables, then a pull-back of at most 1e-6 in δ; what it reaches
@@ -67,6 +61,8 @@ constexpr double kSameDeltaEq11 = 1e-7;
 // exact vs solve_exact: two minimisers of the same N/D (BOBYQA on (s, u) vs. closed-form u
 // and golden section on s), both converged far below this.
 constexpr double kSameDeltaExact = 1e-7;
+
+using namespace test;  // the shared fixtures of tests/support
 
 Solution solve_exact_with(Solver& solver, const Scene& scene) { return solve_with(solver, scene, Formulation::Exact); }
 
@@ -472,6 +468,14 @@ TEST(Nlopt, ContactGivesZeroUnlessEveryRowMovesAway) {
   EXPECT_LE(ref.delta, 1e-6);
 }
 
+// The solver's answer to f at the scene, which must be δ = 1 (Optimal).
+Solution expect_full_speed(NloptSolver& solver, const Scene& scene, Formulation f) {
+  const Solution s = solve_with(solver, scene, f);
+  EXPECT_EQ(s.status, Status::Optimal) << to_string(f) << s.reason;
+  EXPECT_EQ(s.delta, 1.0) << to_string(f);
+  return s;
+}
+
 TEST(Nlopt, FarObstaclesGiveFullSpeed) {
   for (bool speed_limits : {false, true}) {
     for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
@@ -480,9 +484,7 @@ TEST(Nlopt, FarObstaclesGiveFullSpeed) {
       NloptSolver solver;
       solver.prepare(scene.robot, scene.capacity());
       for (Formulation f : {Formulation::Eq14, Formulation::Eq12, Formulation::Eq11, Formulation::Exact}) {
-        const Solution s = solve_with(solver, scene, f);
-        EXPECT_EQ(s.status, Status::Optimal) << to_string(f) << s.reason;
-        EXPECT_EQ(s.delta, 1.0) << to_string(f);
+        const Solution s = expect_full_speed(solver, scene, f);
         EXPECT_EQ(s.binding_row, -1) << to_string(f);
         expect_well_formed(s, scene, f, std::string(to_string(f)));
       }
@@ -495,11 +497,8 @@ TEST(Nlopt, NoObstaclesGiveFullSpeedUnlessTheSpeedLimitsBind) {
   scene.update(CapsuleRule::Nearest);
   NloptSolver solver;
   solver.prepare(scene.robot, scene.capacity());
-  for (Formulation f : {Formulation::Eq14, Formulation::Eq12, Formulation::Eq11, Formulation::Exact}) {
-    const Solution s = solve_with(solver, scene, f);
-    EXPECT_EQ(s.status, Status::Optimal) << to_string(f) << s.reason;
-    EXPECT_EQ(s.delta, 1.0) << to_string(f);
-  }
+  for (Formulation f : {Formulation::Eq14, Formulation::Eq12, Formulation::Eq11, Formulation::Exact})
+    expect_full_speed(solver, scene, f);
   // eq11: q̇_nom at twice the limit of joint 1 → δ = 0.5 by the bound alone.
   scene.qdot_nom.setZero();
   scene.qdot_nom[0] = 2.0 * deg(test::kIrb140SpeedLimitsDeg[0]);

@@ -82,6 +82,12 @@ struct Scene {
   CapsuleRule rule = CapsuleRule::Nearest;
 };
 
+/// Each solver prepared for the scene's robot and row capacity.
+template <class... Solvers>
+void prepare_all(const Scene& scene, Solvers&... solvers) {
+  (solvers.prepare(scene.robot, scene.capacity()), ...);
+}
+
 /// The IRB 140 at q = [20 −20 40 10 30 0] deg (regular: q5 ≠ 0), Fig. 3's q̇_nom, no
 /// obstacles (call update() for the rule).
 Scene regular_pose_scene(bool speed_limits);

@@ -19,6 +19,13 @@ CycleInput RandomState::cycle_input() const {
   return in;
 }
 
+ConstraintSet assembled_rows(const RandomState& st, const BrakingTimes& tb, CapsuleRule rule) {
+  const int m = static_cast<int>(st.obstacles.size());
+  ConstraintSet rows(rows_needed(st.kin.link_count(), m, rule));
+  assemble_rows(st.kin, tb, st.obstacles.data(), m, rule, rows);
+  return rows;
+}
+
 StateOptions alternating_robots(int c) {
   StateOptions options;
   options.irb140 = c % 2 == 0;

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "pathsafe/constraints.hpp"
 #include "pathsafe/cycle.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/obstacle.hpp"
@@ -38,6 +39,10 @@ struct StateOptions {
   double min_clearance = 1e-3;
   bool random_delays = false;    ///< t_react, t_comm ∈ [0, 0.1] s
 };
+
+/// The rows of eqs. (8)–(9) at the state under `rule` with braking times `tb`, in a set of
+/// exactly the size rows_needed() gives.
+ConstraintSet assembled_rows(const RandomState& st, const BrakingTimes& tb, CapsuleRule rule);
 
 /// The default options with the IRB 140 for even cases `c` and a random chain for odd ones.
 StateOptions alternating_robots(int c);
