@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The build with the optional backends off: builds build-minimal/ (scripts/build.sh) with GLPK,
 # Ipopt and NLopt off and Ceres on (the case study and the bridge are still built), no
-# benchmarks; checks that config.hpp says so, and runs every test but the notebooks. What is
-# left is closed-form and native: a test that needs an optional backend is compiled only under
-# its PATHSAFE_HAS_<X> or skips, and everything else must pass without it.
+# benchmarks; checks that config.hpp says so, and runs every test but the notebooks (the
+# consumer project installs the whole build, so everything is built). What is left is
+# closed-form and native: a test that needs an optional backend is compiled only under its
+# PATHSAFE_HAS_<X> or skips, and everything else must pass without it.
 #   scripts/test-minimal.sh [ctest arguments...]      e.g. scripts/test-minimal.sh -R CrossVal
 # Does not install dependencies (scripts/install-deps.sh does). Environment:
 #   PATHSAFE_MINIMAL_BUILD_DIR   build folder (default: build-minimal)

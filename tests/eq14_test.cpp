@@ -469,8 +469,7 @@ TEST(Eq14, ScalingNominalVelocityDividesDelta) {
   int checked = 0;
   for (int c = 0; c < count; ++c) {
     test::Randomizer rnd("Eq14.ScalingNominalVelocityDividesDelta", c);
-    test::StateOptions options = test::alternating_robots(c);
-    const test::RandomState st = test::random_state(rnd, options);
+    const test::RandomState st = test::random_state(rnd, test::alternating_robots(c));
     for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
       const double base = delta(st, rule);
       for (double k : {2.0, 1.7, 3.3, 10.0}) {

@@ -172,8 +172,7 @@ TEST(ExactCriterion, ExactDeltaIsAtLeastEq14DeltaForSoundRows) {
   int strictly = 0;
   for (int c = 0; c < count; ++c) {
     test::Randomizer rnd("ExactCriterion.ExactDeltaIsAtLeastEq14DeltaForSoundRows", c);
-    test::StateOptions options = test::alternating_robots(c);
-    const test::RandomState rs = test::random_state(rnd, options);
+    const test::RandomState rs = test::random_state(rnd, test::alternating_robots(c));
     if (rs.obstacles.empty()) continue;
     const State st(rs.robot, rs.q, rs.qdot, rs.obstacles);
     const double eq14 = st.eq14_delta(CapsuleRule::Sound);

@@ -142,7 +142,8 @@ void expect_stop(const Solution& s, Status status, const std::string& what) {
 
 class IpoptTest : public ::testing::Test {
  protected:
-  void SetUp() override { ipopt.prepare(test::irb140_table1(), 64); }
+  void SetUp() override { ipopt.prepare(robot, 64); }
+  const Robot robot = test::irb140_table1();  ///< Table I, no speed limits
   IpoptSolver ipopt;
   ClosedFormSolver closed_form;
 };
@@ -276,7 +277,6 @@ TEST_F(IpoptTest, Eq11WithSpeedLimitsIsAtLeastEq12Sound) {
 TEST_F(IpoptTest, Eq11PositionTaskIsRedundantAndAtLeastEq14) {
   // A 3×6 J: eq12 is Singular, eq11 still solves; q̇ = δ q̇_nom is feasible for eq11 with
   // x' = J q̇_nom and no feedback, so eq11 ≥ eq14.
-  const Robot robot = test::irb140_table1();
   const int count = test::test_count(20);
   for (int k = 0; k < count; ++k) {
     test::Randomizer rng("IpoptEq11Position", static_cast<std::uint64_t>(k));
@@ -299,7 +299,6 @@ TEST_F(IpoptTest, Eq11PositionTaskIsRedundantAndAtLeastEq14) {
 // --- exact -----------------------------------------------------------------------------------
 
 TEST_F(IpoptTest, ExactMatchesSolveExactAndDenseSampling) {
-  const Robot robot = test::irb140_table1();
   const int count = test::test_count(30);
   int optimal = 0, binding = 0;
   for (int k = 0; k < count; ++k) {
@@ -337,7 +336,6 @@ TEST_F(IpoptTest, ExactMatchesSolveExactAndDenseSampling) {
 
 TEST_F(IpoptTest, ExactIsAtLeastEq14WithPointObstacles) {
   // For point obstacles the paper's rows are sufficient for eq. (2), so exact ≥ eq14.
-  const Robot robot = test::irb140_table1();
   const int count = test::test_count(20);
   for (int k = 0; k < count; ++k) {
     test::Randomizer rng("IpoptExactPoints", static_cast<std::uint64_t>(k));
@@ -488,7 +486,6 @@ TEST_F(IpoptTest, PenetratingCapsuleIsInfeasibleForExact) {
 TEST_F(IpoptTest, SameAnswerWhateverCameBefore) {
   // Every solve is a cold start: a sequence of states solved twice, in opposite orders and with
   // other formulations in between, gives bit-identical answers.
-  const Robot robot = test::irb140_table1();
   std::vector<Instance> states;
   test::Randomizer rng("IpoptSequence", 0);
   Instance base = random_instance(rng, robot, CapsuleRule::Sound, 1.0);
@@ -621,7 +618,6 @@ TEST(IpoptSolverCycle, SafetyCyclePassesItsOwnReCheck) {
 
 TEST_F(IpoptTest, PrintsNothing) {
   // Successful, infeasible, singular and exact solves, on stdout and stderr alike.
-  const Robot robot = test::irb140_table1();
   std::vector<Instance> cases;
   for (int k = 0; k < 4; ++k) {
     test::Randomizer rng("IpoptSilence", static_cast<std::uint64_t>(k));

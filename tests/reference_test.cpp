@@ -36,6 +36,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pathsafe/config.hpp"
 #include "pathsafe/cycle.hpp"
 #include "pathsafe/io.hpp"
 #include "pathsafe/solvers/registry.hpp"
@@ -383,6 +384,9 @@ INSTANTIATE_TEST_SUITE_P(Reference, ReferenceRegression, ::testing::Range<size_t
 
 // ---------------------------------------------------------------- the command line
 
+// The references are glpk-simplex's, ipopt's and native's answers: the script needs GLPK and
+// Ipopt.
+#if PATHSAFE_HAS_GLPK && PATHSAFE_HAS_IPOPT
 TEST(ReferenceRegeneration, ScriptOutputIsWhatThisTestReads) {
   PATHSAFE_REQUIRE_CLI();
   if (std::system("command -v jq >/dev/null 2>&1") != 0) GTEST_SKIP() << "jq not installed (the script needs it)";
@@ -417,6 +421,7 @@ TEST(ReferenceRegeneration, ScriptOutputIsWhatThisTestReads) {
     EXPECT_FALSE(ka.count("solve_time_us")) << "timing would make every regeneration differ";
   }
 }
+#endif  // PATHSAFE_HAS_GLPK && PATHSAFE_HAS_IPOPT
 
 // `pathsafe compare` ------------------------------------------------------------------------
 
@@ -490,9 +495,16 @@ TEST(CliCompare, TableHasOneLinePerPairAndMarksTheCaveats) {
   const ProcessRun r = run_cli({"compare", "data/scenarios/fig3_wrist_bent.json", "--capsule-rule", "sound", "--repeat", "1"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err, "");
-  for (const char* word : {"formulation", "solver", "status", "delta", "median_us", "agreement", "reference",
-                           "glpk-simplex: status same", "native: status same"})
-    EXPECT_NE(r.out.find(word), std::string::npos) << word << "\n" << r.out;
+  std::vector<const char*> words = {"formulation", "solver", "status", "delta", "median_us", "agreement", "reference"};
+#if PATHSAFE_HAS_GLPK
+  words.push_back("glpk-simplex: status same");  // the LPs' reference
+#else
+  words.push_back("no glpk-simplex in this build");
+#endif
+#if PATHSAFE_HAS_IPOPT || PATHSAFE_HAS_NLOPT
+  words.push_back("native: status same");  // another `exact` backend against native's
+#endif
+  for (const char* word : words) EXPECT_NE(r.out.find(word), std::string::npos) << word << "\n" << r.out;
   size_t sound_lines = 0;
   std::istringstream in(r.out);
   std::string line;
