@@ -278,8 +278,7 @@ TEST(CertifiedExact, NativeBackendReportsTheCertificateThroughTheCycle) {
     const CycleInput in = st.cycle_input();
     CycleOutput out;
     cycle.update(in, out);
-    PointVelocities v;
-    point_velocities(st.kin, st.qdot, v);
+    const PointVelocities v = st.point_velocities();
     const CertifiedExactResult r =
         direct.solve(st.kin, v, cycle.braking_times(), st.obstacles.data(), in.obstacle_count, {});
     ASSERT_EQ(out.status, r.status) << st.describe(rnd);

@@ -53,8 +53,7 @@ TEST(Constraints, EndRowEqualsRigidLinkForm) {
     const test::RandomState st = test::random_state(rnd, mixed_options(c % 2 == 0));
     const BrakingTimes tb = braking_times(st.robot, st.t_react, st.t_comm);
     ConstraintSet rows = test::assembled_rows(st, tb, CapsuleRule::Nearest);
-    PointVelocities v;
-    point_velocities(st.kin, st.qdot, v);
+    const PointVelocities v = st.point_velocities();
     for (const ConstraintRow& row : rows) {
       if (row.kind != RowKind::End) continue;
       const Vector3& r_a = st.kin.point[row.link - 1];
@@ -79,8 +78,7 @@ TEST(Constraints, RowsEqualMatrixFormOfEq9) {
     const BrakingTimes tb = braking_times(st.robot, st.t_react, st.t_comm);
     ConstraintSet rows = test::assembled_rows(st, tb, CapsuleRule::Nearest);
     ASSERT_EQ(rows.size(), 2 * st.kin.link_count() * m) << st.describe(rnd);
-    PointVelocities v;
-    point_velocities(st.kin, st.qdot, v);
+    const PointVelocities v = st.point_velocities();
     int k = 0;
     for (int i = 1; i <= st.kin.link_count(); ++i) {
       const Vector3& r_a = st.kin.point[i - 1];
@@ -122,8 +120,7 @@ TEST(Constraints, SoundRulesCornerRowsAndPointRows) {
     const BrakingTimes tb = braking_times(st.robot, st.t_react, st.t_comm);
     ConstraintSet rows = test::assembled_rows(st, tb, CapsuleRule::Sound);
     ConstraintSet paper = test::assembled_rows(st, tb, CapsuleRule::Nearest);
-    PointVelocities v;
-    point_velocities(st.kin, st.qdot, v);
+    const PointVelocities v = st.point_velocities();
     int points = 0;
     for (const Obstacle& o : st.obstacles) points += o.is_point();
     ASSERT_EQ(rows.size(), st.kin.link_count() * (2 * points + 4 * (m - points))) << st.describe(rnd);

@@ -439,9 +439,7 @@ TEST(Eq14, LongerBrakingTimeNeverRaisesDelta) {
   int lowered = 0;
   for (int c = 0; c < count; ++c) {
     test::Randomizer rnd("Eq14.LongerBrakingTimeNeverRaisesDelta", c);
-    test::StateOptions options = test::alternating_robots(c);
-    options.random_delays = true;
-    const test::RandomState st = test::random_state(rnd, options);
+    const test::RandomState st = test::random_state(rnd, test::alternating_robots(c, true));
     for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
       const double base = delta(st, rule);
       // One joint brakes more slowly.
@@ -657,9 +655,7 @@ TEST(Eq14Cycle, OutputIsDeltaTimesNominalAndBindingRowSetsDelta) {
   const int count = test::test_count(300);
   for (int c = 0; c < count; ++c) {
     test::Randomizer rnd("Eq14Cycle.OutputIsDeltaTimesNominalAndBindingRowSetsDelta", c);
-    test::StateOptions options = test::alternating_robots(c);
-    options.random_delays = true;
-    const test::RandomState st = test::random_state(rnd, options);
+    const test::RandomState st = test::random_state(rnd, test::alternating_robots(c, true));
     for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
       ClosedFormSolver solver;
       CycleOptions cycle_options;

@@ -140,6 +140,16 @@ void expect_stop(const Solution& s, Status status, const std::string& what) {
   EXPECT_NE(std::string(s.reason), "") << what;
 }
 
+/// got has the reference's status, and a stop is a proper stop (expect_stop); true when both
+/// are optimal, so that their δ can be compared.
+bool same_status(const Solution& got, Status reference, const std::string& what) {
+  EXPECT_EQ(got.status, reference) << what << "\n  ipopt reason: " << got.reason;
+  if (got.status != reference) return false;
+  if (reference == Status::Optimal) return true;
+  expect_stop(got, reference, what);
+  return false;
+}
+
 class IpoptTest : public ::testing::Test {
  protected:
   void SetUp() override { ipopt.prepare(robot, 64); }
@@ -172,11 +182,7 @@ void compare_one_variable(IpoptSolver& ipopt, ClosedFormSolver& closed_form, For
     const Solution ref = run(closed_form, in, f);
     const Solution got = run(ipopt, in, f);
     if (knife_edge(in, ref, got, ipopt.tolerance())) continue;
-    ASSERT_EQ(got.status, ref.status) << what << "\n  ipopt reason: " << got.reason;
-    if (ref.status != Status::Optimal) {
-      expect_stop(got, ref.status, what);
-      continue;
-    }
+    if (!same_status(got, ref.status, what)) continue;
     ++optimal;
     if (ref.delta < 1.0) ++binding;
     EXPECT_NEAR(got.delta, ref.delta, kDeltaOneVariable) << what;
@@ -308,11 +314,7 @@ TEST_F(IpoptTest, ExactMatchesSolveExactAndDenseSampling) {
     const ExactDelta ref = solve_exact(in.kin, in.v_nom, in.tb, in.obstacles.data(),
                                        static_cast<int>(in.obstacles.size()), 256);
     const Solution got = run(ipopt, in, Formulation::Exact);
-    ASSERT_EQ(got.status, ref.status) << what << "\n  ipopt reason: " << got.reason;
-    if (ref.status != Status::Optimal) {
-      expect_stop(got, ref.status, what);
-      continue;
-    }
+    if (!same_status(got, ref.status, what)) continue;
     ++optimal;
     if (ref.delta < 1.0) ++binding;
     EXPECT_NEAR(got.delta, ref.delta, kDeltaExactRelative * std::max(ref.delta, 1e-3)) << what;

@@ -19,6 +19,12 @@ CycleInput RandomState::cycle_input() const {
   return in;
 }
 
+PointVelocities RandomState::point_velocities() const {
+  PointVelocities v{};
+  pathsafe::point_velocities(kin, qdot, v);
+  return v;
+}
+
 ConstraintSet assembled_rows(const RandomState& st, const BrakingTimes& tb, CapsuleRule rule) {
   const int m = static_cast<int>(st.obstacles.size());
   ConstraintSet rows(rows_needed(st.kin.link_count(), m, rule));
@@ -26,9 +32,10 @@ ConstraintSet assembled_rows(const RandomState& st, const BrakingTimes& tb, Caps
   return rows;
 }
 
-StateOptions alternating_robots(int c) {
+StateOptions alternating_robots(int c, bool random_delays) {
   StateOptions options;
   options.irb140 = c % 2 == 0;
+  options.random_delays = random_delays;
   return options;
 }
 

@@ -25,6 +25,8 @@ struct RandomState {
   std::string describe(const Randomizer& rnd) const;
   /// The state as SafetyCycle's input (no task): pointers into this state.
   CycleInput cycle_input() const;
+  /// The chain points' velocities at q̇ (point_velocities).
+  PointVelocities point_velocities() const;
 };
 
 struct StateOptions {
@@ -44,8 +46,9 @@ struct StateOptions {
 /// exactly the size rows_needed() gives.
 ConstraintSet assembled_rows(const RandomState& st, const BrakingTimes& tb, CapsuleRule rule);
 
-/// The default options with the IRB 140 for even cases `c` and a random chain for odd ones.
-StateOptions alternating_robots(int c);
+/// The default options with the IRB 140 for even cases `c` and a random chain for odd ones;
+/// random t_react and t_comm with `random_delays`.
+StateOptions alternating_robots(int c, bool random_delays = false);
 
 RandomState random_state(Randomizer& rnd, const StateOptions& options);
 
