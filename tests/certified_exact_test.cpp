@@ -1,6 +1,6 @@
-// The certified exact δ (docs/formulations.md, "The certified exact δ"): never above a dense (s, u) brute force of eq. (2)'s N/D,
-// within its tolerance of it, at least the `sound` rows' δ, the budget path, contact and
-// penetration, and the native backend's answer through the cycle.
+// The certified exact δ (docs/formulations.md, "The certified exact δ"): never above a dense (s, u)
+// brute force of eq. (2)'s N/D, within its tolerance of it, at least the `sound` rows' δ, the
+// budget path, contact and penetration, and the native backend's answer through the cycle.
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
-// The command line (SPEC §4), run as a separate process: exit codes, the JSON of `eval`,
-// one-line error messages naming file and field, and the CSV of `region`.
+// The command line (README, "Command line"), run as a separate process: exit codes, the JSON of
+// `eval`, one-line error messages naming file and field, and the CSV of `region`.
 
 #include <gtest/gtest.h>
 #include "support/process.hpp"

@@ -1,4 +1,5 @@
-// The safety rows of eqs. (8)–(9), the capsule rules and the link–obstacle geometry (README, "Conventions and tolerances").
+// The safety rows of eqs. (8)–(9), the capsule rules and the link–obstacle geometry
+// (docs/conventions.md).
 
 #include <gtest/gtest.h>
 
@@ -186,7 +187,7 @@ double grid_min_ball_form(const Vector3& r_a, const Vector3& r_b, const Obstacle
 }
 
 TEST(Constraints, SoundRowsRightSideIsTheMinimumOfTheBallFormOverLinkAndAxis) {
-  // f_s = d² + 2ρd (README, "Conventions and tolerances") re-derived as what it stands for: the smallest
+  // f_s = d² + 2ρd (docs/conventions.md) re-derived as what it stands for: the smallest
   // ‖c(u) − r_s‖² − ρ² over the link and the axis when the link is outside the capsule. Not
   // above it, or the corner rows would not be sufficient; not below it, or they would be
   // looser than they need to be. Inside the capsule f_s = 0.

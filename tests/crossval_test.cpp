@@ -164,7 +164,8 @@ struct Instance {
     return std::any_of(obstacles.begin(), obstacles.end(), [](const Obstacle& o) { return !o.is_point(); });
   }
   bool has_limits() const { return robot.has_speed_limits(); }
-  /// J's smallest singular value (of min(m, n)) below kSingularValueMin (pathsafe/tolerances.hpp), on the test's J.
+  /// J's smallest singular value (of min(m, n)) below kSingularValueMin (pathsafe/tolerances.hpp),
+  /// on the test's J.
   bool singular_J() const {
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(ref_J);
     return !(svd.singularValues().minCoeff() >= kSingularValueMin);
@@ -254,8 +255,8 @@ double ref_row_excess(const Instance& in, CapsuleRule rule, const JointVector& q
       const Vector3 r_s = r_a + s * (r_b - r_a);
       const Vector3 c = closest_on_segment(o.c0, o.c1, r_s);
       const double d = (r_s - c).norm() - o.radius;
-      // d² for the paper's rows (README, "Conventions and tolerances"); for `sound` corner rows the smallest ‖c(u) − r_s‖² − ρ²,
-      // (d + ρ)² − ρ² with d + ρ the link–axis distance.
+      // d² for the paper's rows (docs/conventions.md); for `sound` corner rows the smallest ‖c(u) −
+      // r_s‖² − ρ², (d + ρ)² − ρ² with d + ρ the link–axis distance.
       const bool corner_rows = rule == CapsuleRule::Sound && !o.is_point();
       const double f = d > 0.0 ? (corner_rows ? (d + o.radius) * (d + o.radius) - o.radius * o.radius : d * d) : 0.0;
       auto consider = [&](double lhs) {
@@ -780,7 +781,7 @@ struct Spread {
 
 // Eq. (7) is sufficient for eq. (2) for point obstacles and, under `sound`, for capsules:
 // the exact δ is never below eq14's. Under `nearest` a capsule can let eq14 exceed `exact`
-// (README, "Conventions and tolerances"): counted and recorded, not asserted.
+// (docs/conventions.md): counted and recorded, not asserted.
 TEST(CrossVal, ExactIsAtLeastEq14AndNearestCapsulesAreMeasured) {
   const int count = test::test_count(kDefaultInstances);
   std::vector<std::pair<const Backend*, std::unique_ptr<Solver>>> exact_backends;

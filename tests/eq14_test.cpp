@@ -207,9 +207,10 @@ TEST(OneVariableLp, RoundingSizedViolationsAtContactHold) {
 }
 
 TEST(ConvexRow, MinimumWithinRoundingIsThatOnePoint) {
-  // g(δ) = β + ‖δ p + r‖ with p = (1, 0, 0), r = (−0.5, 0, 0): min g = β at δ = 0.5, where the
-  // link point stands still (seen at contact under eq. 12 `sound` by the cross-validation;
-  // tests/data/regression/eq12_sound_contact_point.json). Within kRowSlack of 0 it holds at that point; beyond, the row is empty.
+  // g(δ) = β + ‖δ p + r‖ with p = (1, 0, 0), r = (−0.5, 0, 0): min g = β at δ = 0.5, where the link
+  // point stands still (seen at contact under eq. 12 `sound` by the cross-validation;
+  // tests/data/regression/eq12_sound_contact_point.json). Within kRowSlack of 0 it holds at that
+  // point; beyond, the row is empty.
   const Vector3 p(1.0, 0.0, 0.0), r(-0.5, 0.0, 0.0);
   const RowInterval at = convex_row_interval(0.0, 0.5 * kRowSlack, 1.0, p, r);
   ASSERT_FALSE(at.empty);

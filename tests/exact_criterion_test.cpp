@@ -1,5 +1,5 @@
-// The exact criterion, eq. (2) in its ball form (docs/formulations.md), and the counterexample showing that
-// the `nearest` capsule rule is not sufficient for it.
+// The exact criterion, eq. (2) in its ball form (docs/formulations.md), and the counterexample
+// showing that the `nearest` capsule rule is not sufficient for it.
 
 #include <gtest/gtest.h>
 
@@ -407,8 +407,8 @@ TEST(ExactCriterion, ContactAtRoundingIsNotPenetration) {
 TEST(ExactCriterion, PenetrationBetweenSamplesIsInfeasible) {
   // A sphere 0.1 µm into link 2 halfway between two of the 64 samples of s: at every sample the
   // link point lies outside it, so sampling alone missed the penetration (found by the
-  // cross-validation: −6.4e-7 m, which NLopt and Ipopt called infeasible). 0.1 µm out, it is contact
-  // no longer, and δ is whatever the motion allows.
+  // cross-validation: −6.4e-7 m, which NLopt and Ipopt called infeasible). 0.1 µm out, it is
+  // contact no longer, and δ is whatever the motion allows.
   const Robot robot = test::irb140_table1();
   Kinematics kin;
   forward_kinematics(robot, test::fig3_q(), kin);

@@ -424,7 +424,7 @@ TEST(GlpkSimplex, Eq11RoundingColumnGivesTheLpVerdict) {
   // tests/data/regression/glpk_eq11_rounding_column.json (crossval case 221): IRB 140, position
   // task; under `sound` with f = d² the rows could not be met. Native, NLopt and Ipopt said
   // infeasible; GLPK used to return `optimal` δ = 0.118 with q̇_6 = 5.2e17 rad/s through J's
-  // rounding-sized column 6. With f_s = d² + 2ρd (README, "Conventions and tolerances") the rows can be met:
+  // rounding-sized column 6. With f_s = d² + 2ρd (docs/conventions.md) the rows can be met:
   // native's ℓ1 program, the same LP, gives δ = 0.0570807837 (`pathsafe eval
   // tests/data/regression/glpk_eq11_rounding_column.json --formulation eq11 --solver native
   // --capsule-rule sound`; NLopt and Ipopt on the cone rows 0.0615), with |q̇| ≤ 2.6 rad/s.
@@ -442,11 +442,11 @@ TEST(GlpkSimplex, Eq11RoundingColumnGivesTheLpVerdict) {
 }
 
 TEST(GlpkSimplex, ADegenerateContactThatStallsBothMethodsIsSolvedScaled) {
-  // tests/data/regression/glpk_degenerate_contact_stall.json (found by the
-  // cross-validation, 'CrossVal.square'): a 6-joint chain at contact, rows like 9.8e-8 δ ≤ 3.3e-33 beside rows of size
-  // 0.1. GLPK's primal and dual simplex both cycled to the iteration limit, even on the
-  // one-variable eq12 (failed); on the scaled problem the primal simplex ends at once. δ* is
-  // the exact one-variable answer (closed form), 3.3e-26.
+  // tests/data/regression/glpk_degenerate_contact_stall.json (found by the cross-validation,
+  // 'CrossVal.square'): a 6-joint chain at contact, rows like 9.8e-8 δ ≤ 3.3e-33 beside rows of
+  // size 0.1. GLPK's primal and dual simplex both cycled to the iteration limit, even on the
+  // one-variable eq12 (failed); on the scaled problem the primal simplex ends at once. δ* is the
+  // exact one-variable answer (closed form), 3.3e-26.
   const Scenario sc = test::regression_scenario("glpk_degenerate_contact_stall.json");
   ASSERT_TRUE(sc.task.has_value());
   for (Formulation f : {Formulation::Eq12, Formulation::Eq11}) {

@@ -1,10 +1,10 @@
-// The `ipopt` backend (solvers/ipopt/): seeded random states of the paper's IRB 140 (Table I,
-// with and without its speed limits) against the closed form (eq14, eq12 under both capsule
-// rules), eq11 against eq12, `exact` against lib's solve_exact and dense sampling of the ball
-// form, the hard cases (singular J, infeasible K ε, far obstacles, contact), the stated tolerance, determinism, the cycle's own re-check
-// and silence. Ipopt is slow (milliseconds per solve: MUMPS and Ipopt's own per-iteration
-// overhead dominate problems this small), so every randomized test runs 20–40 cases by
-// default; PATHSAFE_TEST_COUNT raises them (e.g. PATHSAFE_TEST_COUNT=300 for a soak).
+// The `ipopt` backend (solvers/ipopt/): seeded random states of the paper's IRB 140 (Table I, with
+// and without its speed limits) against the closed form (eq14, eq12 under both capsule rules), eq11
+// against eq12, `exact` against lib's solve_exact and dense sampling of the ball form, the hard
+// cases (singular J, infeasible K ε, far obstacles, contact), the stated tolerance, determinism,
+// the cycle's own re-check and silence. Ipopt is slow (milliseconds per solve: MUMPS and Ipopt's
+// own per-iteration overhead dominate problems this small), so every randomized test runs 20–40
+// cases by default; PATHSAFE_TEST_COUNT raises them (e.g. PATHSAFE_TEST_COUNT=300 for a soak).
 
 #include "pathsafe/config.hpp"
 

@@ -1,9 +1,9 @@
-// Regression against the committed references: every backend × formulation
-// × capsule rule it supports, run on data/reference/scenarios/*.json and compared with the
-// answers in data/reference/answers/*.json (scripts/regenerate-references.sh; see
-// data/reference/README.md). A change of status, or of δ beyond the backend's stated
-// tolerance, fails. Also: the committed set covers every formulation and capsule rule, the regeneration
-// script writes what this test reads, and `pathsafe compare` (table, JSON, bad input).
+// Regression against the committed references: every backend × formulation × capsule rule it
+// supports, run on data/reference/scenarios/*.json and compared with the answers in
+// data/reference/answers/*.json (scripts/regenerate-references.sh; see data/reference/README.md). A
+// change of status, or of δ beyond the backend's stated tolerance, fails. Also: the committed set
+// covers every formulation and capsule rule, the regeneration script writes what this test reads,
+// and `pathsafe compare` (table, JSON, bad input).
 //
 // Which answer a pair is compared with (data/reference/README.md):
 //   eq14, eq12, eq11 — glpk-simplex under the same capsule rule;
