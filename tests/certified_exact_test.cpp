@@ -1,6 +1,6 @@
-// The certified exact δ (SPEC §3): never above a dense (s, u) brute force of eq. (2)'s N/D,
-// within its tolerance of it, at least the `sound` rows' δ, the budget path, contact and
-// penetration, and the native backend's answer through the cycle.
+// The certified exact δ (docs/formulations.md, "The certified exact δ"): never above a dense (s, u)
+// brute force of eq. (2)'s N/D, within its tolerance of it, at least the `sound` rows' δ, the
+// budget path, contact and penetration, and the native backend's answer through the cycle.
 
 #include <gtest/gtest.h>
 
@@ -74,7 +74,7 @@ Case random_case(const char* stream, int k) {
   return c;
 }
 
-// min N/D over a grid of (s, u) per link and obstacle, from the ball form's own terms (SPEC §2),
+// min N/D over a grid of (s, u) per link and obstacle, from the ball form's own terms (eq. 2),
 // refined on a finer grid around the grid's minimiser. Every value is attained, so the result
 // is never below the exact δ*; 1 when nothing moves toward an obstacle.
 double brute_force(const Case& c) {
@@ -275,15 +275,10 @@ TEST(CertifiedExact, NativeBackendReportsTheCertificateThroughTheCycle) {
     opt.capsule_probability = 0.5;
     const test::RandomState st = test::random_state(rnd, opt);
     SafetyCycle cycle(st.robot, options, solver);
-    CycleInput in;
-    in.q = st.q;
-    in.qdot_nom = st.qdot;
-    in.obstacles = st.obstacles.data();
-    in.obstacle_count = static_cast<int>(st.obstacles.size());
+    const CycleInput in = st.cycle_input();
     CycleOutput out;
     cycle.update(in, out);
-    PointVelocities v;
-    point_velocities(st.kin, st.qdot, v);
+    const PointVelocities v = st.point_velocities();
     const CertifiedExactResult r =
         direct.solve(st.kin, v, cycle.braking_times(), st.obstacles.data(), in.obstacle_count, {});
     ASSERT_EQ(out.status, r.status) << st.describe(rnd);

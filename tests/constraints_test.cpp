@@ -1,4 +1,5 @@
-// The safety rows of eqs. (8)–(9), the capsule rules and the link–obstacle geometry (SPEC §2).
+// The safety rows of eqs. (8)–(9), the capsule rules and the link–obstacle geometry
+// (docs/conventions.md).
 
 #include <gtest/gtest.h>
 
@@ -52,10 +53,8 @@ TEST(Constraints, EndRowEqualsRigidLinkForm) {
     test::Randomizer rnd("Constraints.EndRowEqualsRigidLinkForm", c);
     const test::RandomState st = test::random_state(rnd, mixed_options(c % 2 == 0));
     const BrakingTimes tb = braking_times(st.robot, st.t_react, st.t_comm);
-    ConstraintSet rows(rows_needed(st.kin.link_count(), static_cast<int>(st.obstacles.size()), CapsuleRule::Nearest));
-    assemble_rows(st.kin, tb, st.obstacles.data(), static_cast<int>(st.obstacles.size()), CapsuleRule::Nearest, rows);
-    PointVelocities v;
-    point_velocities(st.kin, st.qdot, v);
+    ConstraintSet rows = test::assembled_rows(st, tb, CapsuleRule::Nearest);
+    const PointVelocities v = st.point_velocities();
     for (const ConstraintRow& row : rows) {
       if (row.kind != RowKind::End) continue;
       const Vector3& r_a = st.kin.point[row.link - 1];
@@ -78,11 +77,9 @@ TEST(Constraints, RowsEqualMatrixFormOfEq9) {
     const test::RandomState st = test::random_state(rnd, mixed_options(c % 2 == 0));
     const int m = static_cast<int>(st.obstacles.size());
     const BrakingTimes tb = braking_times(st.robot, st.t_react, st.t_comm);
-    ConstraintSet rows(rows_needed(st.kin.link_count(), m, CapsuleRule::Nearest));
-    assemble_rows(st.kin, tb, st.obstacles.data(), m, CapsuleRule::Nearest, rows);
+    ConstraintSet rows = test::assembled_rows(st, tb, CapsuleRule::Nearest);
     ASSERT_EQ(rows.size(), 2 * st.kin.link_count() * m) << st.describe(rnd);
-    PointVelocities v;
-    point_velocities(st.kin, st.qdot, v);
+    const PointVelocities v = st.point_velocities();
     int k = 0;
     for (int i = 1; i <= st.kin.link_count(); ++i) {
       const Vector3& r_a = st.kin.point[i - 1];
@@ -122,12 +119,9 @@ TEST(Constraints, SoundRulesCornerRowsAndPointRows) {
     const test::RandomState st = test::random_state(rnd, mixed_options(c % 2 == 0));
     const int m = static_cast<int>(st.obstacles.size());
     const BrakingTimes tb = braking_times(st.robot, st.t_react, st.t_comm);
-    ConstraintSet rows(rows_needed(st.kin.link_count(), m, CapsuleRule::Sound));
-    assemble_rows(st.kin, tb, st.obstacles.data(), m, CapsuleRule::Sound, rows);
-    ConstraintSet paper(rows_needed(st.kin.link_count(), m, CapsuleRule::Nearest));
-    assemble_rows(st.kin, tb, st.obstacles.data(), m, CapsuleRule::Nearest, paper);
-    PointVelocities v;
-    point_velocities(st.kin, st.qdot, v);
+    ConstraintSet rows = test::assembled_rows(st, tb, CapsuleRule::Sound);
+    ConstraintSet paper = test::assembled_rows(st, tb, CapsuleRule::Nearest);
+    const PointVelocities v = st.point_velocities();
     int points = 0;
     for (const Obstacle& o : st.obstacles) points += o.is_point();
     ASSERT_EQ(rows.size(), st.kin.link_count() * (2 * points + 4 * (m - points))) << st.describe(rnd);
@@ -157,7 +151,7 @@ TEST(Constraints, SoundRulesCornerRowsAndPointRows) {
           EXPECT_EQ(row.corner, corner) << what;
           EXPECT_EQ(row.link, i) << what;
           EXPECT_EQ(row.obstacle, o) << what;
-          EXPECT_NEAR(row.f, d > 0 ? d * d + 2.0 * obs.radius * d : 0.0, 1e-12) << what;  // SPEC §2, rev. 2
+          EXPECT_NEAR(row.f, d > 0 ? d * d + 2.0 * obs.radius * d : 0.0, 1e-12) << what;  // f_s = d² + 2ρd
           const double expected = tb.link[i] * ((c_k - r_e).dot(v_e) + obs.radius * v_e.norm());
           EXPECT_NEAR(row.lhs(v), v_e.norm() < 1e-12 ? 0.0 : expected, kRowTolerance) << what << " corner " << corner;
         }
@@ -166,7 +160,7 @@ TEST(Constraints, SoundRulesCornerRowsAndPointRows) {
   }
 }
 
-// min over s, u ∈ [0, 1] of ‖c(u) − r_s‖² − ρ², the left side of the ball form (SPEC §2), by
+// min over s, u ∈ [0, 1] of ‖c(u) − r_s‖² − ρ², the left side of the ball form of eq. (2), by
 // a grid that zooms in on its best node: the squared distance is convex in (s, u), and each
 // window keeps ±5 cells of the last grid around its best node. No closest-point formula.
 double grid_min_ball_form(const Vector3& r_a, const Vector3& r_b, const Obstacle& o) {
@@ -193,7 +187,7 @@ double grid_min_ball_form(const Vector3& r_a, const Vector3& r_b, const Obstacle
 }
 
 TEST(Constraints, SoundRowsRightSideIsTheMinimumOfTheBallFormOverLinkAndAxis) {
-  // f_s = d² + 2ρd (SPEC §2, revision 2) re-derived as what it stands for: the smallest
+  // f_s = d² + 2ρd (docs/conventions.md) re-derived as what it stands for: the smallest
   // ‖c(u) − r_s‖² − ρ² over the link and the axis when the link is outside the capsule. Not
   // above it, or the corner rows would not be sufficient; not below it, or they would be
   // looser than they need to be. Inside the capsule f_s = 0.
@@ -204,9 +198,7 @@ TEST(Constraints, SoundRowsRightSideIsTheMinimumOfTheBallFormOverLinkAndAxis) {
     test::StateOptions options = mixed_options(c % 2 == 0);
     options.capsule_probability = 0.8;
     const test::RandomState st = test::random_state(rnd, options);
-    const int m = static_cast<int>(st.obstacles.size());
-    ConstraintSet rows(rows_needed(st.kin.link_count(), m, CapsuleRule::Sound));
-    assemble_rows(st.kin, braking_times(st.robot, 0, 0), st.obstacles.data(), m, CapsuleRule::Sound, rows);
+    ConstraintSet rows = test::assembled_rows(st, braking_times(st.robot, 0, 0), CapsuleRule::Sound);
     int pair_link = -1, pair_obstacle = -1;
     double grid = 0.0;
     for (const ConstraintRow& row : rows) {
@@ -346,8 +338,7 @@ TEST(Constraints, ClearanceBookkeepingIsTheSmallestOverLinksAndObstacles) {
     options.min_obstacles = 0;
     const test::RandomState st = test::random_state(rnd, options);
     const int m = static_cast<int>(st.obstacles.size());
-    ConstraintSet rows(rows_needed(st.kin.link_count(), m, CapsuleRule::Sound));
-    assemble_rows(st.kin, braking_times(st.robot, 0, 0), st.obstacles.data(), m, CapsuleRule::Sound, rows);
+    ConstraintSet rows = test::assembled_rows(st, braking_times(st.robot, 0, 0), CapsuleRule::Sound);
     double best = std::numeric_limits<double>::infinity();
     int best_link = 0, best_obstacle = -1;
     for (int i = 1; i <= st.kin.link_count(); ++i) {

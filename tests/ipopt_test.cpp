@@ -1,10 +1,10 @@
-// The `ipopt` backend (solvers/ipopt/): seeded random states of the paper's IRB 140 (Table I,
-// with and without its speed limits) against the closed form (eq14, eq12 under both capsule
-// rules), eq11 against eq12, `exact` against lib's solve_exact and dense sampling of the ball
-// form, the hard cases of issue 3, the stated tolerance, determinism, the cycle's own re-check
-// and silence. Ipopt is slow (milliseconds per solve: MUMPS and Ipopt's own per-iteration
-// overhead dominate problems this small), so every randomized test runs 20–40 cases by
-// default; PATHSAFE_TEST_COUNT raises them (e.g. PATHSAFE_TEST_COUNT=300 for a soak).
+// The `ipopt` backend (solvers/ipopt/): seeded random states of the paper's IRB 140 (Table I, with
+// and without its speed limits) against the closed form (eq14, eq12 under both capsule rules), eq11
+// against eq12, `exact` against lib's solve_exact and dense sampling of the ball form, the hard
+// cases (singular J, infeasible K ε, far obstacles, contact), the stated tolerance, determinism,
+// the cycle's own re-check and silence. Ipopt is slow (milliseconds per solve: MUMPS and Ipopt's
+// own per-iteration overhead dominate problems this small), so every randomized test runs 20–40
+// cases by default; PATHSAFE_TEST_COUNT raises them (e.g. PATHSAFE_TEST_COUNT=300 for a soak).
 
 #include "pathsafe/config.hpp"
 
@@ -140,9 +140,20 @@ void expect_stop(const Solution& s, Status status, const std::string& what) {
   EXPECT_NE(std::string(s.reason), "") << what;
 }
 
+/// got has the reference's status, and a stop is a proper stop (expect_stop); true when both
+/// are optimal, so that their δ can be compared.
+bool same_status(const Solution& got, Status reference, const std::string& what) {
+  EXPECT_EQ(got.status, reference) << what << "\n  ipopt reason: " << got.reason;
+  if (got.status != reference) return false;
+  if (reference == Status::Optimal) return true;
+  expect_stop(got, reference, what);
+  return false;
+}
+
 class IpoptTest : public ::testing::Test {
  protected:
-  void SetUp() override { ipopt.prepare(test::irb140_table1(), 64); }
+  void SetUp() override { ipopt.prepare(robot, 64); }
+  const Robot robot = test::irb140_table1();  ///< Table I, no speed limits
   IpoptSolver ipopt;
   ClosedFormSolver closed_form;
 };
@@ -171,11 +182,7 @@ void compare_one_variable(IpoptSolver& ipopt, ClosedFormSolver& closed_form, For
     const Solution ref = run(closed_form, in, f);
     const Solution got = run(ipopt, in, f);
     if (knife_edge(in, ref, got, ipopt.tolerance())) continue;
-    ASSERT_EQ(got.status, ref.status) << what << "\n  ipopt reason: " << got.reason;
-    if (ref.status != Status::Optimal) {
-      expect_stop(got, ref.status, what);
-      continue;
-    }
+    if (!same_status(got, ref.status, what)) continue;
     ++optimal;
     if (ref.delta < 1.0) ++binding;
     EXPECT_NEAR(got.delta, ref.delta, kDeltaOneVariable) << what;
@@ -276,7 +283,6 @@ TEST_F(IpoptTest, Eq11WithSpeedLimitsIsAtLeastEq12Sound) {
 TEST_F(IpoptTest, Eq11PositionTaskIsRedundantAndAtLeastEq14) {
   // A 3×6 J: eq12 is Singular, eq11 still solves; q̇ = δ q̇_nom is feasible for eq11 with
   // x' = J q̇_nom and no feedback, so eq11 ≥ eq14.
-  const Robot robot = test::irb140_table1();
   const int count = test::test_count(20);
   for (int k = 0; k < count; ++k) {
     test::Randomizer rng("IpoptEq11Position", static_cast<std::uint64_t>(k));
@@ -299,7 +305,6 @@ TEST_F(IpoptTest, Eq11PositionTaskIsRedundantAndAtLeastEq14) {
 // --- exact -----------------------------------------------------------------------------------
 
 TEST_F(IpoptTest, ExactMatchesSolveExactAndDenseSampling) {
-  const Robot robot = test::irb140_table1();
   const int count = test::test_count(30);
   int optimal = 0, binding = 0;
   for (int k = 0; k < count; ++k) {
@@ -309,11 +314,7 @@ TEST_F(IpoptTest, ExactMatchesSolveExactAndDenseSampling) {
     const ExactDelta ref = solve_exact(in.kin, in.v_nom, in.tb, in.obstacles.data(),
                                        static_cast<int>(in.obstacles.size()), 256);
     const Solution got = run(ipopt, in, Formulation::Exact);
-    ASSERT_EQ(got.status, ref.status) << what << "\n  ipopt reason: " << got.reason;
-    if (ref.status != Status::Optimal) {
-      expect_stop(got, ref.status, what);
-      continue;
-    }
+    if (!same_status(got, ref.status, what)) continue;
     ++optimal;
     if (ref.delta < 1.0) ++binding;
     EXPECT_NEAR(got.delta, ref.delta, kDeltaExactRelative * std::max(ref.delta, 1e-3)) << what;
@@ -337,7 +338,6 @@ TEST_F(IpoptTest, ExactMatchesSolveExactAndDenseSampling) {
 
 TEST_F(IpoptTest, ExactIsAtLeastEq14WithPointObstacles) {
   // For point obstacles the paper's rows are sufficient for eq. (2), so exact ≥ eq14.
-  const Robot robot = test::irb140_table1();
   const int count = test::test_count(20);
   for (int k = 0; k < count; ++k) {
     test::Randomizer rng("IpoptExactPoints", static_cast<std::uint64_t>(k));
@@ -354,7 +354,7 @@ TEST_F(IpoptTest, ExactIsAtLeastEq14WithPointObstacles) {
   }
 }
 
-// --- hard cases (issue 3) ----------------------------------------------------------------------
+// --- hard cases ---------------------------------------------------------------------------------
 
 // Fig. 3's joint velocity at a non-singular pose (Fig. 3's own q5 = 0 is a wrist singularity,
 // where eq12 is Singular).
@@ -488,7 +488,6 @@ TEST_F(IpoptTest, PenetratingCapsuleIsInfeasibleForExact) {
 TEST_F(IpoptTest, SameAnswerWhateverCameBefore) {
   // Every solve is a cold start: a sequence of states solved twice, in opposite orders and with
   // other formulations in between, gives bit-identical answers.
-  const Robot robot = test::irb140_table1();
   std::vector<Instance> states;
   test::Randomizer rng("IpoptSequence", 0);
   Instance base = random_instance(rng, robot, CapsuleRule::Sound, 1.0);
@@ -621,7 +620,6 @@ TEST(IpoptSolverCycle, SafetyCyclePassesItsOwnReCheck) {
 
 TEST_F(IpoptTest, PrintsNothing) {
   // Successful, infeasible, singular and exact solves, on stdout and stderr alike.
-  const Robot robot = test::irb140_table1();
   std::vector<Instance> cases;
   for (int k = 0; k < 4; ++k) {
     test::Randomizer rng("IpoptSilence", static_cast<std::uint64_t>(k));

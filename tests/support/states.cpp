@@ -10,6 +10,35 @@ std::string RandomState::describe(const Randomizer& rnd) const {
          scenario_json(robot, q, qdot, obstacles.data(), static_cast<int>(obstacles.size()), t_react, t_comm);
 }
 
+CycleInput RandomState::cycle_input() const {
+  CycleInput in;
+  in.q = q;
+  in.qdot_nom = qdot;
+  in.obstacles = obstacles.data();
+  in.obstacle_count = static_cast<int>(obstacles.size());
+  return in;
+}
+
+PointVelocities RandomState::point_velocities() const {
+  PointVelocities v{};
+  pathsafe::point_velocities(kin, qdot, v);
+  return v;
+}
+
+ConstraintSet assembled_rows(const RandomState& st, const BrakingTimes& tb, CapsuleRule rule) {
+  const int m = static_cast<int>(st.obstacles.size());
+  ConstraintSet rows(rows_needed(st.kin.link_count(), m, rule));
+  assemble_rows(st.kin, tb, st.obstacles.data(), m, rule, rows);
+  return rows;
+}
+
+StateOptions alternating_robots(int c, bool random_delays) {
+  StateOptions options;
+  options.irb140 = c % 2 == 0;
+  options.random_delays = random_delays;
+  return options;
+}
+
 RandomState random_state(Randomizer& rnd, const StateOptions& options) {
   RandomState st;
   st.robot = options.irb140 ? irb140_table1() : rnd.robot(options.min_dof, options.max_dof, options.tool_probability);

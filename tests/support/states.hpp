@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "pathsafe/constraints.hpp"
+#include "pathsafe/cycle.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/obstacle.hpp"
 #include "pathsafe/robot.hpp"
@@ -21,6 +23,10 @@ struct RandomState {
 
   /// The state as a scenario file (print.hpp), prefixed with the randomizer context.
   std::string describe(const Randomizer& rnd) const;
+  /// The state as SafetyCycle's input (no task): pointers into this state.
+  CycleInput cycle_input() const;
+  /// The chain points' velocities at q̇ (point_velocities).
+  PointVelocities point_velocities() const;
 };
 
 struct StateOptions {
@@ -35,6 +41,14 @@ struct StateOptions {
   double min_clearance = 1e-3;
   bool random_delays = false;    ///< t_react, t_comm ∈ [0, 0.1] s
 };
+
+/// The rows of eqs. (8)–(9) at the state under `rule` with braking times `tb`, in a set of
+/// exactly the size rows_needed() gives.
+ConstraintSet assembled_rows(const RandomState& st, const BrakingTimes& tb, CapsuleRule rule);
+
+/// The default options with the IRB 140 for even cases `c` and a random chain for odd ones;
+/// random t_react and t_comm with `random_delays`.
+StateOptions alternating_robots(int c, bool random_delays = false);
 
 RandomState random_state(Randomizer& rnd, const StateOptions& options);
 
