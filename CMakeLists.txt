@@ -127,9 +127,12 @@ foreach(dir IN LISTS PATHSAFE_SUBDIRS)
 endforeach()
 
 # --- config.hpp ----------------------------------------------------------------------
-# PATHSAFE_HAS_<X> is 1 only when the backend's target was actually built.
+# PATHSAFE_HAS_<X> is 1 only when the target was actually built (the bridge has no option:
+# it is built wherever POSIX sockets are).
 
-foreach(pair "GLPK;pathsafe_glpk" "IPOPT;pathsafe_ipopt" "NLOPT;pathsafe_nlopt" "CERES;pathsafe_sim")
+set(PATHSAFE_WITH_BRIDGE ON)
+foreach(pair "GLPK;pathsafe_glpk" "IPOPT;pathsafe_ipopt" "NLOPT;pathsafe_nlopt" "CERES;pathsafe_sim"
+             "BRIDGE;pathsafe_bridge")
   list(GET pair 0 suffix)
   list(GET pair 1 target)
   if(PATHSAFE_WITH_${suffix} AND TARGET ${target})

@@ -1,4 +1,4 @@
-# Benchmarks (SPEC §6, issue 5): `pathsafe-bench` (µs per cycle per formulation × solver on
+# Benchmarks (docs/benchmarks.md): `pathsafe-bench` (µs per cycle per formulation × solver on
 # the case study's states, the capsule and degree-of-freedom sweeps, the targets) and
 # `pathsafe-microbench` (Google Benchmark, the kernels). Thin over the library: the states
 # come from pathsafe::sim (the case study's path and operator), the backends from solvers/.

@@ -37,9 +37,14 @@ if(PATHSAFE_TEST_SOURCES AND TARGET pathsafe::core)
     add_dependencies(pathsafe_tests pathsafe)
   endif()
 
+  # One ctest per test, except the suite whose fixture solves the whole case-study path by
+  # inverse kinematics once (SetUpTestSuite): it runs in one process, not once per test.
   gtest_discover_tests(pathsafe_tests
+    TEST_FILTER "-CaseStudyJointPath.*"
     DISCOVERY_TIMEOUT 60
     PROPERTIES TIMEOUT 600)
+  add_test(NAME CaseStudyJointPath COMMAND pathsafe_tests --gtest_filter=CaseStudyJointPath.*)
+  set_tests_properties(CaseStudyJointPath PROPERTIES TIMEOUT 600)
 else()
   message(STATUS "pathsafe: no tests/*_test.cpp (or no pathsafe::core) yet, pathsafe_tests not built")
 endif()

@@ -5,6 +5,10 @@
 // which gives the in-process simulation's δ sequence exactly. Ports are ephemeral; the only
 // real-time bound is on loopback delivery.
 
+#include "pathsafe/config.hpp"
+
+#if PATHSAFE_HAS_BRIDGE && PATHSAFE_HAS_CERES
+
 #include <gtest/gtest.h>
 #include <poll.h>
 #include <sys/socket.h>
@@ -924,3 +928,5 @@ TEST(BridgeCli, BadInputIsOneLineAndExitTwo) {
 }
 
 }  // namespace
+
+#endif  // PATHSAFE_HAS_BRIDGE && PATHSAFE_HAS_CERES

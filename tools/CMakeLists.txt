@@ -21,12 +21,11 @@ endif()
 # Without that target the command is still listed and exits 2 saying why.
 if(TARGET pathsafe::sim)
   target_link_libraries(pathsafe PRIVATE pathsafe::sim)
-  target_compile_definitions(pathsafe PRIVATE PATHSAFE_CLI_WITH_SIM=1)
 endif()
 
-# `pathsafe serve` runs the external-PC bridge of pathsafe::bridge (POSIX sockets; it needs
-# pathsafe::sim). Without that target the command is still listed and exits 2 saying why.
+# `pathsafe serve` runs the external-PC bridge of pathsafe::bridge (POSIX sockets); its
+# --path needs pathsafe::sim. Without the bridge the command is still listed and exits 2.
+# The code asks config.hpp (PATHSAFE_HAS_CERES, PATHSAFE_HAS_BRIDGE), as for the backends.
 if(TARGET pathsafe::bridge)
   target_link_libraries(pathsafe PRIVATE pathsafe::bridge)
-  target_compile_definitions(pathsafe PRIVATE PATHSAFE_CLI_WITH_BRIDGE=1)
 endif()

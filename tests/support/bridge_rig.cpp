@@ -1,3 +1,7 @@
+#include "pathsafe/config.hpp"
+
+#if PATHSAFE_HAS_BRIDGE
+
 #include "support/bridge_rig.hpp"
 
 #include <gtest/gtest.h>
@@ -137,3 +141,5 @@ void SteppedBridge::kill_client() {
 }
 
 }  // namespace pathsafe::test
+
+#endif  // PATHSAFE_HAS_BRIDGE

@@ -8,8 +8,9 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "pathsafe/config.hpp"
 
-#ifdef PATHSAFE_CLI_WITH_SIM
+#if PATHSAFE_HAS_CERES
 
 #include <algorithm>
 #include <chrono>

@@ -7,8 +7,9 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "pathsafe/config.hpp"
 
-#ifdef PATHSAFE_CLI_WITH_BRIDGE
+#if PATHSAFE_HAS_BRIDGE
 
 #include <atomic>
 #include <csignal>
@@ -25,7 +26,7 @@
 
 #endif
 
-#if defined(PATHSAFE_CLI_WITH_BRIDGE) && defined(PATHSAFE_CLI_WITH_SIM)
+#if PATHSAFE_HAS_BRIDGE && PATHSAFE_HAS_CERES
 #include <memory>
 
 #include "pathsafe/sim/case_study_path.hpp"
@@ -77,7 +78,7 @@ CLI::App* add_serve_command(CLI::App& app, ServeOptions& o) {
   return cmd;
 }
 
-#ifdef PATHSAFE_CLI_WITH_BRIDGE
+#if PATHSAFE_HAS_BRIDGE
 
 namespace {
 
@@ -87,7 +88,7 @@ extern "C" void serve_on_signal(int) { serve_stop.store(true); }
 
 // The programmed path, solved by inverse kinematics (pathsafe::sim); its robot must be --robot's.
 std::unique_ptr<const pc::PathPreview> load_path(const std::string& file, const Robot& robot) {
-#ifdef PATHSAFE_CLI_WITH_SIM
+#if PATHSAFE_HAS_CERES
   const sim::CaseStudyPath cs = sim::load_case_study_path(file);
   if (cs.robot.dof() != robot.dof()) throw InputError(file, "robot", "the path's robot has another joint count than --robot");
   return std::make_unique<sim::JointPath>(sim::make_joint_path(cs));
@@ -148,7 +149,7 @@ int run_serve(const ServeOptions& o) {
 
   const bridge::ServerStats s = server->stats();
   log << "summary: cycles " << s.cycles << ", late " << s.late_cycles << ", max lateness " << s.max_lateness_us
-      << " us, max cycle " << s.max_cycle_us << " us, sent " << s.messages_sent << ", unsent " << s.messages_unsent
+      << " us, max cycle " << s.max_cycle_us << " us, look-ahead cycles " << s.lookahead_cycles << ", sent " << s.messages_sent << ", unsent " << s.messages_unsent
       << ", connections " << s.connections << ", joint accepted " << s.joint_accepted << " rejected "
       << s.joint_rejected_total() << ", skeleton accepted " << s.skeleton_accepted << " rejected "
       << s.skeleton_rejected_total() << std::endl;
