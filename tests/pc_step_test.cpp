@@ -157,24 +157,30 @@ TEST(PcStep, HysteresisActsOnTheFlooredValueAndHoldsUntilClear) {
   EXPECT_FALSE(out.holding);
 }
 
-TEST(PcStep, StaleInputIsAStopWithoutEvaluatingTheLaw) {
-  Rig rig;
-  rig.input_status = Status::StaleInput;
-  const pc::PcStepOutput out = rig.update(0.0, 0.5);
-  EXPECT_EQ(out.status, Status::StaleInput);
-  EXPECT_EQ(out.held, 0.0);
-  EXPECT_TRUE(out.holding) << "the hysteresis holds until fresh data shows the distance";
-  EXPECT_EQ(rig.law.calls, 0);
-  EXPECT_EQ(out.message, 0);
-}
-
-TEST(PcStep, AFailedLookaheadStateIsAStop) {
-  Rig rig;
-  rig.law.status = Status::Failed;
-  const pc::PcStepOutput out = rig.update(0.0, 0.5);
-  EXPECT_EQ(out.status, Status::Failed);
-  EXPECT_EQ(out.delta, 0.0);
-  EXPECT_EQ(out.held, 0.0);
+// Stale input is a stop without evaluating the law; a failed law (here at every state, the
+// look-ahead's included) is a stop with its status. Either way the hysteresis then holds.
+TEST(PcStep, StaleInputOrAFailedLawIsAStop) {
+  struct Case {
+    Status input, law;
+    int law_calls;  // −1: any
+  };
+  for (const Case c : {Case{Status::StaleInput, Status::Optimal, 0}, Case{Status::Optimal, Status::Failed, -1}}) {
+    Rig rig;
+    rig.input_status = c.input;
+    rig.law.status = c.law;
+    const pc::PcStepOutput out = rig.update(0.0, 0.5);
+    const Status expected = c.input != Status::Optimal ? c.input : c.law;
+    EXPECT_EQ(out.status, expected);
+    EXPECT_EQ(out.delta, 0.0) << to_string(expected);
+    EXPECT_EQ(out.held, 0.0) << to_string(expected);
+    EXPECT_EQ(out.message, 0) << to_string(expected);
+    if (c.law_calls >= 0) {
+      EXPECT_EQ(rig.law.calls, c.law_calls) << "the law is not evaluated on stale input";
+    }
+    if (c.input != Status::Optimal) {
+      EXPECT_TRUE(out.holding) << "held until fresh data shows the distance";
+    }
+  }
 }
 
 // Messages on multiples of the period, each the floored minimum of what was offered since the

@@ -42,17 +42,13 @@ struct PcStepInput {
   Status input_status = Status::Optimal;
 };
 
-struct PcStepOutput {
-  Status status = Status::Optimal;  ///< the law's status at the measured state (or input_status)
-  const char* reason = "";          ///< why, when the status is not Optimal
-  double delta = 0.0;         ///< the law, with its look-ahead; 0 on any failure
-  double offered = 0.0;       ///< Fig. 5 laws: floored to a SpeedRefresh percent
+/// The law's output at the measured state (status, reason, qdot, min_clearance; delta with
+/// the look-ahead, compute_us including it), and what the PC does with it.
+struct PcStepOutput : LawOutput {
+  double offered = 0.0;       ///< Fig. 5 laws: δ floored to a SpeedRefresh percent
   double held = 0.0;          ///< after the hysteresis: what the PC commands
   bool holding = false;       ///< the hysteresis holds a stop
   int message = -1;           ///< percent of the SpeedRefresh message due now, −1: none
-  JointVector qdot;           ///< commanded q̇ (Fig. 4 laws; zero while held)
-  double min_clearance = 0.0; ///< [m], from the law at the measured state (0: unknown)
-  double compute_us = 0.0;    ///< the law's time, look-ahead included [µs]
   int lookahead_states = 0;   ///< path states evaluated besides the measured one
 };
 
