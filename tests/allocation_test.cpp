@@ -1,4 +1,4 @@
-// No heap allocation on the per-cycle path (STYLE §1, §7; SPEC §3).
+// No heap allocation on the per-cycle path (SafetyCycle::update, every backend's solve, PcStep).
 //
 // Counted with the project's one allocation counter, support/allocation/counter.hpp (linked
 // into this program as the OBJECT library pathsafe_allocation_counter): every global operator
@@ -254,7 +254,7 @@ TEST(Allocation, ClosedFormCycleUpdateAllocatesNothing) {
 }
 
 TEST(Allocation, NativeCycleUpdateAllocatesNothing) {
-  // SPEC §3: native is built for the control cycle, no heap allocation per cycle.
+  // Native is built for the control cycle: no heap allocation per cycle.
   for (Formulation f : {Formulation::Eq14, Formulation::Eq12, Formulation::Eq11, Formulation::Exact}) {
     for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
       NativeSolver solver;

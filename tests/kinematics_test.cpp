@@ -1,4 +1,4 @@
-// Forward kinematics and Jacobians (SPEC §2): hand-computed poses of the paper's Table I
+// Forward kinematics and Jacobians (docs/conventions.md): hand-computed poses of the paper's Table I
 // robot, an independent DH product (Eigen transforms) on random chains, and central finite
 // differences of forward_kinematics for every Jacobian.
 

@@ -1,7 +1,7 @@
 #pragma once
 // Heap allocations counted over a region of code: the one counter behind the allocation tests
-// (tests/allocation_test.cpp) and the benchmarks' allocations per cycle (STYLE §1, §7;
-// SPEC §3: no heap allocation on the per-cycle path).
+// (tests/allocation_test.cpp) and the benchmarks' allocations per cycle (no heap allocation
+// on the per-cycle path).
 //
 // Why shared, and why an OBJECT library: counting means replacing the global operator new,
 // and a replacement belongs to a whole program. counter.cpp is therefore built once as the
