@@ -1,4 +1,4 @@
-// No heap allocation on the per-cycle path (SafetyCycle::update, every backend's solve, PcStep).
+// No heap allocation on the per-cycle path (SafetyCycle::update, every backend's solve; PcStep in pc_step_test.cpp).
 //
 // Counted with the project's one allocation counter, support/allocation/counter.hpp (linked
 // into this program as the OBJECT library pathsafe_allocation_counter): every global operator
