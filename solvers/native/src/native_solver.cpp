@@ -45,6 +45,20 @@ struct Signature {
   }
 };
 
+// The verdict of eq14's and eq12's one-variable LP into `out`: the binding row, and δ when
+// Optimal (true; the caller sets q̇ along its line), else a stop with the status's reason.
+bool take_line_result(const OneVariableLp::Result& r, int n, Solution& out) noexcept {
+  out.binding_row = r.binding;
+  if (r.status != Status::Optimal) {
+    out.stop(n, r.status, r.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
+                                                            : "non-finite row coefficients");
+    return false;
+  }
+  out.status = Status::Optimal;
+  out.delta = r.delta;
+  return true;
+}
+
 }  // namespace
 
 struct NativeSolver::Impl {
@@ -166,15 +180,7 @@ void NativeSolver::Impl::solve_eq14(const Problem& pb, Solution& out) noexcept {
     return;
   }
   const OneVariableLp::Result r = pathsafe::solve_eq14(*pb.rows, *pb.v_nom);
-  out.binding_row = r.binding;
-  if (r.status != Status::Optimal) {
-    out.stop(n, r.status, r.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
-                                                            : "non-finite row coefficients");
-    return;
-  }
-  out.status = Status::Optimal;
-  out.delta = r.delta;
-  out.qdot = r.delta * *pb.qdot_nom;
+  if (take_line_result(r, n, out)) out.qdot = r.delta * *pb.qdot_nom;
 }
 
 void NativeSolver::Impl::solve_eq12(const Problem& pb, Solution& out) noexcept {
@@ -190,15 +196,7 @@ void NativeSolver::Impl::solve_eq12(const Problem& pb, Solution& out) noexcept {
   point_velocities(*pb.kin, u, v_u);
   point_velocities(*pb.kin, w, v_w);
   const OneVariableLp::Result r = pathsafe::solve_eq12(*pb.rows, v_u, v_w);
-  out.binding_row = r.binding;
-  if (r.status != Status::Optimal) {
-    out.stop(n, r.status, r.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
-                                                            : "non-finite row coefficients");
-    return;
-  }
-  out.status = Status::Optimal;
-  out.delta = r.delta;
-  out.qdot = r.delta * u + w;
+  if (take_line_result(r, n, out)) out.qdot = r.delta * u + w;
 }
 
 void NativeSolver::Impl::solve_exact(const Problem& pb, Solution& out) noexcept {
