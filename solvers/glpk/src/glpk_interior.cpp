@@ -11,17 +11,6 @@ namespace {
 // Relative residual allowed in J q̇ = δ x' + K ε after the projection of q̇ (finish_x).
 constexpr double kInteriorEqualityTolerance = 1e-9;
 
-const char* interior_error(int ret) noexcept {
-  switch (ret) {
-    case GLP_EFAIL: return "GLPK interior point: the problem has no rows or columns after its transformation";
-    case GLP_ENOCVG: return "GLPK interior point: no convergence";
-    case GLP_EITLIM: return "GLPK interior point reached its iteration limit";
-    case GLP_EINSTAB: return "GLPK interior point: numerical instability";
-    case GLP_EBOUND: return "GLPK interior point: a variable has incorrect bounds";
-    default: return "GLPK interior point returned an unknown error code";
-  }
-}
-
 // The dual of the loaded primal LP, for glp_interior. GLPK's interior point method factors
 // the normal matrix A Θ Aᵀ, m × m for m rows; the primal has hundreds of safety rows and only
 // 1 + n (+ 3 per point) columns, with δ in every row, so that matrix is dense and each
@@ -124,60 +113,39 @@ class DualProgram {
 
 }  // namespace
 
-struct GlpkInteriorSolver::Impl {
-  GlpkOptions options;
+struct GlpkInteriorSolver::Interior {
   glp_iptcp parm{};
-  glp_smcp simplex{};
-  glpk_detail::Model model;
   DualProgram dual;
-  GlpkStats stats;
 };
 
-GlpkInteriorSolver::GlpkInteriorSolver(GlpkOptions options) : impl_(std::make_unique<Impl>()) {
-  impl_->options = options;
-  glp_init_iptcp(&impl_->parm);
-  impl_->parm.msg_lev = GLP_MSG_OFF;
-  glpk_detail::init_simplex_parameters(options, impl_->simplex);
+GlpkInteriorSolver::GlpkInteriorSolver(GlpkOptions options)
+    : GlpkSolver(options), interior_(std::make_unique<Interior>()) {
+  glp_init_iptcp(&interior_->parm);
+  interior_->parm.msg_lev = GLP_MSG_OFF;
 }
 
 GlpkInteriorSolver::~GlpkInteriorSolver() = default;
 
-bool GlpkInteriorSolver::supports(Formulation f, CapsuleRule) const noexcept {
-  return f == Formulation::Eq14 || f == Formulation::Eq12 || f == Formulation::Eq11;
-}
-
-void GlpkInteriorSolver::prepare(const Robot& robot, int max_rows) { impl_->model.prepare(robot, max_rows); }
-
-const GlpkStats& GlpkInteriorSolver::last_stats() const noexcept { return impl_->stats; }
-
 void GlpkInteriorSolver::solve(const Problem& problem, Solution& out) noexcept {
   const int n = problem.robot != nullptr ? problem.robot->dof() : 0;
-  GlpkStats& stats = impl_->stats;
-  stats = GlpkStats{};
   try {
-    glp_term_out(GLP_OFF);
+    if (!impl_->begin(problem, n, "glpk-interior: prepare() was not called", out)) return;
     glpk_detail::Model& model = impl_->model;
-    if (!model.prepared()) return glpk_detail::stop(out, n, Status::Failed, "glpk-interior: prepare() was not called");
-    if (!supports(problem.formulation, problem.capsule_rule))
-      return glpk_detail::stop(out, n, Status::Unsupported, "glpk solves eq14, eq12 and eq11 only");
-    const char* reason = "";
-    const Status loaded = model.load(problem, reason);
-    if (loaded != Status::Optimal) return glpk_detail::stop(out, n, loaded, reason);
-    stats.rebuilt = model.rebuilt();
-
+    GlpkStats& stats = impl_->stats;
     glp_prob* lp = model.lp();
-    DualProgram& dual = impl_->dual;
+    DualProgram& dual = interior_->dual;
     dual.build(lp, model);
     glp_prob* dlp = dual.lp();
-    const int ret = glp_interior(dlp, &impl_->parm);
+    const int ret = glp_interior(dlp, &interior_->parm);
     // The dual is always feasible (the column of δ ≤ 1 alone satisfies its rows), so "no
     // feasible solution" means the dual is unbounded: the primal is infeasible.
     if (ret == GLP_ENOFEAS)
       return glpk_detail::stop(out, n, Status::Infeasible,
                                "no delta in [0, 1] satisfies the rows (GLPK interior point: no feasible solution)");
     const char* failure = "";
+    const char* reason = "";
     if (ret != 0) {
-      failure = interior_error(ret);
+      failure = glpk_detail::failure_reason(ret, glpk_detail::Method::Interior);
     } else {
       const int status = glp_ipt_status(dlp);
       if (status == GLP_OPT) {

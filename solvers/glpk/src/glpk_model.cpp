@@ -290,21 +290,6 @@ namespace {
 // Relative residual allowed in J q̇ = δ x' + K ε: the simplex answer is a basis solve.
 constexpr double kSimplexEqualityTolerance = 1e-9;
 
-const char* simplex_error(int ret) noexcept {
-  switch (ret) {
-    case GLP_EITLIM: return "GLPK simplex reached its iteration limit";
-    case GLP_ETMLIM: return "GLPK simplex reached its time limit";
-    case GLP_EFAIL: return "GLPK simplex failed (numerical difficulties)";
-    case GLP_ESING: return "GLPK simplex: the basis matrix is singular";
-    case GLP_ECOND: return "GLPK simplex: the basis matrix is ill-conditioned";
-    case GLP_EBADB: return "GLPK simplex: the initial basis is invalid";
-    case GLP_EBOUND: return "GLPK simplex: a variable has incorrect bounds";
-    case GLP_EOBJLL:
-    case GLP_EOBJUL: return "GLPK simplex stopped at an objective limit";
-    default: return "GLPK simplex returned an unknown error code";
-  }
-}
-
 // A restart from another starting basis can help with these; the others are final.
 bool basis_trouble(int ret) noexcept {
   return ret == GLP_EBADB || ret == GLP_ESING || ret == GLP_ECOND || ret == GLP_EFAIL;
@@ -386,7 +371,7 @@ void run_simplex(Model& model, const glp_smcp& parm, double tolerance, int n, So
     }
   }
   stats.iterations = glp_get_it_cnt(lp) - iterations_before;
-  if (ret != 0) return stop(out, n, Status::Failed, simplex_error(ret));
+  if (ret != 0) return stop(out, n, Status::Failed, failure_reason(ret, Method::Simplex));
 
   if (status == GLP_OPT) {
     const char* reason = "";
@@ -404,4 +389,83 @@ void run_simplex(Model& model, const glp_smcp& parm, double tolerance, int n, So
   return stop(out, n, Status::Failed, "GLPK simplex ended without an optimal or infeasible verdict");
 }
 
+namespace {
+
+// GLPK's return codes as each method words them (nullptr: the method does not return it).
+struct ReturnCode {
+  int code;
+  const char* simplex;
+  const char* interior;
+};
+
+constexpr ReturnCode kReturnCodes[] = {
+    {GLP_EITLIM, "GLPK simplex reached its iteration limit", "GLPK interior point reached its iteration limit"},
+    {GLP_ETMLIM, "GLPK simplex reached its time limit", nullptr},
+    {GLP_EFAIL, "GLPK simplex failed (numerical difficulties)",
+     "GLPK interior point: the problem has no rows or columns after its transformation"},
+    {GLP_ESING, "GLPK simplex: the basis matrix is singular", nullptr},
+    {GLP_ECOND, "GLPK simplex: the basis matrix is ill-conditioned", nullptr},
+    {GLP_EBADB, "GLPK simplex: the initial basis is invalid", nullptr},
+    {GLP_EBOUND, "GLPK simplex: a variable has incorrect bounds", "GLPK interior point: a variable has incorrect bounds"},
+    {GLP_EOBJLL, "GLPK simplex stopped at an objective limit", nullptr},
+    {GLP_EOBJUL, "GLPK simplex stopped at an objective limit", nullptr},
+    {GLP_ENOCVG, nullptr, "GLPK interior point: no convergence"},
+    {GLP_EINSTAB, nullptr, "GLPK interior point: numerical instability"},
+};
+
+}  // namespace
+
+const char* failure_reason(int ret, Method method) noexcept {
+  const bool simplex = method == Method::Simplex;
+  for (const ReturnCode& r : kReturnCodes) {
+    const char* reason = simplex ? r.simplex : r.interior;
+    if (r.code == ret && reason != nullptr) return reason;
+  }
+  return simplex ? "GLPK simplex returned an unknown error code" : "GLPK interior point returned an unknown error code";
+}
+
 }  // namespace pathsafe::glpk_detail
+
+namespace pathsafe {
+
+namespace {
+bool glpk_formulation(Formulation f) noexcept {
+  return f == Formulation::Eq14 || f == Formulation::Eq12 || f == Formulation::Eq11;
+}
+}  // namespace
+
+GlpkSolver::GlpkSolver(GlpkOptions options) : impl_(std::make_unique<Impl>()) {
+  impl_->options = options;
+  glpk_detail::init_simplex_parameters(options, impl_->simplex);
+}
+
+GlpkSolver::~GlpkSolver() = default;
+
+bool GlpkSolver::supports(Formulation f, CapsuleRule) const noexcept { return glpk_formulation(f); }
+
+void GlpkSolver::prepare(const Robot& robot, int max_rows) { impl_->model.prepare(robot, max_rows); }
+
+const GlpkStats& GlpkSolver::last_stats() const noexcept { return impl_->stats; }
+
+bool GlpkSolver::Impl::begin(const Problem& problem, int n, const char* unprepared, Solution& out) noexcept {
+  stats = GlpkStats{};
+  glp_term_out(GLP_OFF);
+  if (!model.prepared()) {
+    glpk_detail::stop(out, n, Status::Failed, unprepared);
+    return false;
+  }
+  if (!glpk_formulation(problem.formulation)) {
+    glpk_detail::stop(out, n, Status::Unsupported, "glpk solves eq14, eq12 and eq11 only");
+    return false;
+  }
+  const char* reason = "";
+  const Status loaded = model.load(problem, reason);
+  if (loaded != Status::Optimal) {
+    glpk_detail::stop(out, n, loaded, reason);
+    return false;
+  }
+  stats.rebuilt = model.rebuilt();
+  return true;
+}
+
+}  // namespace pathsafe

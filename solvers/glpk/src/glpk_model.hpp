@@ -146,4 +146,25 @@ inline void stop(Solution& out, int n, Status status, const char* reason) noexce
 /// Sets the bounds of a column or row from [lo, hi] (±inf allowed) with GLPK's type codes.
 void set_col_bounds(glp_prob* lp, int j, double lo, double hi) noexcept;
 
+/// The GLPK method whose return code failure_reason words.
+enum class Method { Simplex, Interior };
+
+/// The static reason for a non-zero return code `ret` of glp_simplex or glp_interior.
+const char* failure_reason(int ret, Method method) noexcept;
+
 }  // namespace pathsafe::glpk_detail
+
+namespace pathsafe {
+
+struct GlpkSolver::Impl {
+  GlpkOptions options;
+  glp_smcp simplex{};  ///< glpk-simplex's parameters; glpk-interior's for its fall-back
+  glpk_detail::Model model;
+  GlpkStats stats;
+
+  /// Starts a solve: clears the counters, then loads `problem` into the glp_prob. false when
+  /// `out` holds a stop instead (`unprepared` is its reason when prepare() was not called).
+  bool begin(const Problem& problem, int n, const char* unprepared, Solution& out) noexcept;
+};
+
+}  // namespace pathsafe

@@ -53,6 +53,24 @@ struct GlpkStats {
   const char* interior_failure = "";  ///< glpk-interior: why glp_interior's answer was not used
 };
 
+/// What the two GLPK solvers share: the primal glp_prob (glpk_model.hpp), the formulations
+/// they accept, the options and the counters of the last solve.
+class GlpkSolver : public Solver {
+ public:
+  ~GlpkSolver() override;
+  GlpkSolver(const GlpkSolver&) = delete;
+  GlpkSolver& operator=(const GlpkSolver&) = delete;
+
+  bool supports(Formulation f, CapsuleRule rule) const noexcept final;
+  void prepare(const Robot& robot, int max_rows) final;
+  const GlpkStats& last_stats() const noexcept;
+
+ protected:
+  explicit GlpkSolver(GlpkOptions options);
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 /// Primal simplex, warm-started from the previous cycle's basis (presolve off). When the
 /// number of safety rows changes, rows are added or deleted at the end and the basis is kept
 /// if it is still a valid basis (else glp_adv_basis); when the layout (formulation, variables,
@@ -65,24 +83,13 @@ struct GlpkStats {
 ///     (rational arithmetic), because the floating simplex can declare a feasible, degenerate
 ///     eq11 LP infeasible. Only a confirmed verdict is `Infeasible`.
 /// Tolerance kGlpkSimplexTolerance, enforced by the backend's own re-check.
-class GlpkSimplexSolver final : public Solver {
+class GlpkSimplexSolver final : public GlpkSolver {
  public:
   explicit GlpkSimplexSolver(GlpkOptions options = {});
-  ~GlpkSimplexSolver() override;
-  GlpkSimplexSolver(const GlpkSimplexSolver&) = delete;
-  GlpkSimplexSolver& operator=(const GlpkSimplexSolver&) = delete;
 
   std::string_view name() const noexcept override { return "glpk-simplex"; }
-  bool supports(Formulation f, CapsuleRule rule) const noexcept override;
   double tolerance() const noexcept override { return kGlpkSimplexTolerance; }
-  void prepare(const Robot& robot, int max_rows) override;
   void solve(const Problem& problem, Solution& out) noexcept override;
-
-  const GlpkStats& last_stats() const noexcept;
-
- private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
 };
 
 /// GLPK's primal-dual interior point method (glp_interior), no warm start. The primal
@@ -95,24 +102,18 @@ class GlpkSimplexSolver final : public Solver {
 /// glp_interior fails (no convergence, instability) or its answer is over the tolerance, the
 /// simplex solves the primal instead (GlpkOptions::interior_simplex_fallback, on by default;
 /// GlpkStats::fallback says when). Tolerance kGlpkInteriorTolerance.
-class GlpkInteriorSolver final : public Solver {
+class GlpkInteriorSolver final : public GlpkSolver {
  public:
   explicit GlpkInteriorSolver(GlpkOptions options = {});
   ~GlpkInteriorSolver() override;
-  GlpkInteriorSolver(const GlpkInteriorSolver&) = delete;
-  GlpkInteriorSolver& operator=(const GlpkInteriorSolver&) = delete;
 
   std::string_view name() const noexcept override { return "glpk-interior"; }
-  bool supports(Formulation f, CapsuleRule rule) const noexcept override;
   double tolerance() const noexcept override { return kGlpkInteriorTolerance; }
-  void prepare(const Robot& robot, int max_rows) override;
   void solve(const Problem& problem, Solution& out) noexcept override;
 
-  const GlpkStats& last_stats() const noexcept;
-
  private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
+  struct Interior;  // glp_interior's parameters and the dual program
+  std::unique_ptr<Interior> interior_;
 };
 
 }  // namespace pathsafe
