@@ -131,7 +131,6 @@ void GlpkInteriorSolver::solve(const Problem& problem, Solution& out) noexcept {
   try {
     if (!impl_->begin(problem, n, "glpk-interior: prepare() was not called", out)) return;
     glpk_detail::Model& model = impl_->model;
-    GlpkStats& stats = impl_->stats;
     glp_prob* lp = model.lp();
     DualProgram& dual = interior_->dual;
     dual.build(lp, model);
@@ -164,6 +163,7 @@ void GlpkInteriorSolver::solve(const Problem& problem, Solution& out) noexcept {
         failure = "GLPK interior point ended without an optimal solution";
       }
     }
+    GlpkStats& stats = impl_->stats;
     stats.interior_failure = failure;
     if (!impl_->options.interior_simplex_fallback) return glpk_detail::stop(out, n, Status::Failed, failure);
     // Degenerate LPs (a contact pins δ = 0, so the feasible set has no interior) can defeat the
