@@ -6,5 +6,6 @@ pathsafe_add_library(NAME pathsafe_ipopt EXPORT_NAME ipopt
     src/equality_presolve.cpp
     src/lp_tnlp.cpp
     src/pair_tnlp.cpp
+    src/dense_tnlp.cpp
   PUBLIC_DEPS pathsafe::core
   PRIVATE_DEPS Ipopt::Ipopt)

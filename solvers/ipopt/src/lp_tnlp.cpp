@@ -77,24 +77,12 @@ void LpTnlp::set_program(const DenseProgram& program, const Eigen::VectorXd& x_s
   finalized_ = false;
 }
 
-Eigen::Vector3d LpTnlp::cone_vector(int i, const Ipopt::Number* x) const noexcept {
+Eigen::Vector3d LpTnlp::cone_vector(int i, const Number* x) const noexcept {
   const Eigen::Map<const Eigen::VectorXd> xv(x, nx_);
   return program_->P(point_[i]) * xv + program_->p(point_[i]);
 }
 
-bool LpTnlp::get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
-                          IndexStyleEnum& index_style) {
-  n = nx_;
-  m = rows_ + eq_;
-  nnz_jac_g = m * nx_;  // dense: every row may touch every variable
-  nnz_h_lag = has_hessian() ? nx_ * (nx_ + 1) / 2 : 0;
-  index_style = C_STYLE;
-  return true;
-}
-
-bool LpTnlp::get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index m,
-                             Ipopt::Number* g_l, Ipopt::Number* g_u) {
-  if (n != nx_ || m != rows_ + eq_) return false;
+void LpTnlp::bounds(Number* x_l, Number* x_u, Number* g_l, Number* g_u) const noexcept {
   const auto lo = program_->lower();
   const auto hi = program_->upper();
   for (int j = 0; j < nx_; ++j) {
@@ -106,34 +94,26 @@ bool LpTnlp::get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* 
     g_u[i] = c_[i];
   }
   for (int i = 0; i < eq_; ++i) g_l[rows_ + i] = g_u[rows_ + i] = (*b_eq_)[i];
-  return true;
 }
 
-bool LpTnlp::get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number*,
-                                Ipopt::Number*, Ipopt::Index, bool init_lambda, Ipopt::Number*) {
-  if (n != nx_ || init_z || init_lambda) return false;  // cold start: primal point only
-  if (init_x)
-    for (int j = 0; j < nx_; ++j) x[j] = x_start_[j];
-  return true;
+void LpTnlp::start(Number* x) const noexcept {
+  for (int j = 0; j < nx_; ++j) x[j] = x_start_[j];
 }
 
-bool LpTnlp::eval_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number& obj_value) {
-  if (n != nx_) return false;
+bool LpTnlp::objective(const Number* x, Number& f) const noexcept {
   double q2 = 0.0;
   for (int j = 1; j < nx_; ++j) q2 += x[j] * x[j];
-  obj_value = -x[0] + 0.5 * kVelocityRegularisation * q2;
+  f = -x[0] + 0.5 * kVelocityRegularisation * q2;
   return true;
 }
 
-bool LpTnlp::eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* grad_f) {
-  if (n != nx_) return false;
-  grad_f[0] = -1.0;
-  for (int j = 1; j < nx_; ++j) grad_f[j] = kVelocityRegularisation * x[j];
+bool LpTnlp::gradient(const Number* x, Number* grad) const noexcept {
+  grad[0] = -1.0;
+  for (int j = 1; j < nx_; ++j) grad[j] = kVelocityRegularisation * x[j];
   return true;
 }
 
-bool LpTnlp::eval_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Number* g) {
-  if (n != nx_ || m != rows_ + eq_) return false;
+bool LpTnlp::rows(const Number* x, Number* g) const noexcept {
   const Eigen::Map<const Eigen::VectorXd> xv(x, nx_);
   for (int i = 0; i < rows_; ++i) {
     double value = a_.row(i).head(nx_).dot(xv);
@@ -148,19 +128,7 @@ bool LpTnlp::eval_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index m
   return true;
 }
 
-bool LpTnlp::eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Index nele_jac,
-                        Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) {
-  if (n != nx_ || m != rows_ + eq_ || nele_jac != m * nx_) return false;
-  if (values == nullptr) {  // structure: dense, row-major
-    Ipopt::Index idx = 0;
-    for (int k = 0; k < m; ++k)
-      for (int j = 0; j < nx_; ++j) {
-        iRow[idx] = k;
-        jCol[idx] = j;
-        ++idx;
-      }
-    return true;
-  }
+bool LpTnlp::jacobian(const Number* x, Number* values) const noexcept {
   Ipopt::Index idx = 0;
   for (int i = 0; i < rows_; ++i) {
     for (int j = 0; j < nx_; ++j) values[idx + j] = a_(i, j);
@@ -181,22 +149,7 @@ bool LpTnlp::eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Ind
   return true;
 }
 
-bool LpTnlp::eval_h(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number obj_factor, Ipopt::Index m,
-                    const Ipopt::Number* lambda, bool, Ipopt::Index nele_hess, Ipopt::Index* iRow,
-                    Ipopt::Index* jCol, Ipopt::Number* values) {
-  const int expected = has_hessian() ? nx_ * (nx_ + 1) / 2 : 0;
-  if (n != nx_ || m != rows_ + eq_ || nele_hess != expected) return false;
-  if (expected == 0) return true;  // every row linear, no regulariser: no Hessian entries
-  if (values == nullptr) {         // structure: dense lower triangle
-    Ipopt::Index idx = 0;
-    for (int i = 0; i < nx_; ++i)
-      for (int j = 0; j <= i; ++j) {
-        iRow[idx] = i;
-        jCol[idx] = j;
-        ++idx;
-      }
-    return true;
-  }
+bool LpTnlp::hessian(const Number* x, Number obj_factor, const Number* lambda, Number* values) noexcept {
   // The objective contributes μ on the q̇ diagonal; smoothed rows curve as
   //   ∇² w (σ − ε) = w Pᵀ (I − y yᵀ / σ²) P / σ.
   auto H = hess_.topLeftCorner(nx_, nx_);
@@ -216,12 +169,8 @@ bool LpTnlp::eval_h(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number 
   return true;
 }
 
-void LpTnlp::finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number*,
-                               const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*,
-                               Ipopt::Number, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) {
-  if (n != nx_ || x == nullptr) return;
+void LpTnlp::take(const Number* x) noexcept {
   for (int j = 0; j < nx_; ++j) x_[j] = x[j];
-  finalized_ = true;
 }
 
 }  // namespace pathsafe::ipopt_detail

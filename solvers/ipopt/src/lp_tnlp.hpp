@@ -25,8 +25,7 @@
 
 #include <Eigen/Core>
 
-#include <IpTNLP.hpp>
-
+#include "dense_tnlp.hpp"
 #include "pathsafe/dense_program.hpp"
 
 namespace pathsafe::ipopt_detail {
@@ -36,7 +35,7 @@ inline constexpr double kNormSmoothingError = 1e-10;
 /// Weight μ of the least-norm regulariser on q̇ (eq11) [1 / (rad/s)²].
 inline constexpr double kVelocityRegularisation = 1e-8;
 
-class LpTnlp final : public Ipopt::TNLP {
+class LpTnlp final : public DenseTnlp {
  public:
   /// Storage for up to `max_rows` rows of a program with `max_nx` variables.
   void reserve(int max_rows, int max_nx);
@@ -56,30 +55,19 @@ class LpTnlp final : public Ipopt::TNLP {
   int kept_rows() const noexcept { return rows_; }
   /// The solution that finalize_solution received (valid after OptimizeTNLP).
   const Eigen::VectorXd& x() const noexcept { return x_; }
-  bool finalized() const noexcept { return finalized_; }
-
-  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
-                    IndexStyleEnum& index_style) override;
-  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index m,
-                       Ipopt::Number* g_l, Ipopt::Number* g_u) override;
-  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number* z_L,
-                          Ipopt::Number* z_U, Ipopt::Index m, bool init_lambda, Ipopt::Number* lambda) override;
-  bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number& obj_value) override;
-  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number* grad_f) override;
-  bool eval_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index m, Ipopt::Number* g) override;
-  bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index m, Ipopt::Index nele_jac,
-                  Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) override;
-  bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number obj_factor, Ipopt::Index m,
-              const Ipopt::Number* lambda, bool new_lambda, Ipopt::Index nele_hess, Ipopt::Index* iRow,
-              Ipopt::Index* jCol, Ipopt::Number* values) override;
-  void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x,
-                         const Ipopt::Number* z_L, const Ipopt::Number* z_U, Ipopt::Index m,
-                         const Ipopt::Number* g, const Ipopt::Number* lambda, Ipopt::Number obj_value,
-                         const Ipopt::IpoptData* ip_data, Ipopt::IpoptCalculatedQuantities* ip_cq) override;
-
  private:
+  Size size() const noexcept override { return {nx_, rows_ + eq_, has_hessian()}; }
+  void bounds(Number* x_l, Number* x_u, Number* g_l, Number* g_u) const noexcept override;
+  void start(Number* x) const noexcept override;
+  bool objective(const Number* x, Number& f) const noexcept override;
+  bool gradient(const Number* x, Number* grad) const noexcept override;
+  bool rows(const Number* x, Number* g) const noexcept override;
+  bool jacobian(const Number* x, Number* values) const noexcept override;
+  bool hessian(const Number* x, Number obj_factor, const Number* lambda, Number* values) noexcept override;
+  void take(const Number* x) noexcept override;
+
   // y_i = P_e x + p_e of kept row i.
-  Eigen::Vector3d cone_vector(int i, const Ipopt::Number* x) const noexcept;
+  Eigen::Vector3d cone_vector(int i, const Number* x) const noexcept;
 
   const DenseProgram* program_ = nullptr;
   const Eigen::MatrixXd* A_eq_ = nullptr;  // independent equality rows (top eq_ rows)
@@ -92,7 +80,6 @@ class LpTnlp final : public Ipopt::TNLP {
   std::vector<int> point_;       // chain point of smoothed rows
   Eigen::VectorXd x_start_, x_;
   Eigen::MatrixXd hess_;         // nx × nx workspace
-  bool finalized_ = false;
 };
 
 }  // namespace pathsafe::ipopt_detail

@@ -103,88 +103,41 @@ void PairTnlp::set(const PairFunction& function, double s0, double u0) noexcept 
   finalized_ = false;
 }
 
-bool PairTnlp::get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
-                            IndexStyleEnum& index_style) {
-  n = function_.variables();
-  m = 0;
-  nnz_jac_g = 0;
-  nnz_h_lag = n * (n + 1) / 2;
-  index_style = C_STYLE;
-  return true;
-}
-
-bool PairTnlp::get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index m,
-                               Ipopt::Number*, Ipopt::Number*) {
-  if (n != function_.variables() || m != 0) return false;
-  for (int j = 0; j < n; ++j) {
+void PairTnlp::bounds(Number* x_l, Number* x_u, Number*, Number*) const noexcept {
+  for (int j = 0; j < function_.variables(); ++j) {
     x_l[j] = 0.0;
     x_u[j] = 1.0;
   }
-  return true;
 }
 
-bool PairTnlp::get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number*,
-                                  Ipopt::Number*, Ipopt::Index, bool init_lambda, Ipopt::Number*) {
-  if (n != function_.variables() || init_z || init_lambda) return false;
-  if (init_x) {
-    x[0] = s0_;
-    if (function_.has_axis) x[1] = u0_;
-  }
-  return true;
+void PairTnlp::start(Number* x) const noexcept {
+  x[0] = s0_;
+  if (function_.has_axis) x[1] = u0_;
 }
 
-bool PairTnlp::eval_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number& obj_value) {
-  if (n != function_.variables()) return false;
-  return function_.eval(x[0], u_of(x), obj_value);
-}
+bool PairTnlp::objective(const Number* x, Number& f) const noexcept { return function_.eval(x[0], u_of(x), f); }
 
-bool PairTnlp::eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* grad_f) {
-  if (n != function_.variables()) return false;
+bool PairTnlp::gradient(const Number* x, Number* grad_f) const noexcept {
   double phi = 0.0, grad[2] = {0.0, 0.0};
   if (!function_.eval(x[0], u_of(x), phi, grad)) return false;
-  for (int j = 0; j < n; ++j) grad_f[j] = grad[j];
+  for (int j = 0; j < function_.variables(); ++j) grad_f[j] = grad[j];
   return true;
 }
 
-bool PairTnlp::eval_g(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index m, Ipopt::Number*) { return m == 0; }
-
-bool PairTnlp::eval_jac_g(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index m, Ipopt::Index nele_jac,
-                          Ipopt::Index*, Ipopt::Index*, Ipopt::Number*) {
-  return m == 0 && nele_jac == 0;
-}
-
-bool PairTnlp::eval_h(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number obj_factor, Ipopt::Index,
-                      const Ipopt::Number*, bool, Ipopt::Index nele_hess, Ipopt::Index* iRow, Ipopt::Index* jCol,
-                      Ipopt::Number* values) {
-  if (n != function_.variables() || nele_hess != n * (n + 1) / 2) return false;
-  if (values == nullptr) {  // lower triangle: (0,0) [, (1,0), (1,1)]
-    iRow[0] = 0;
-    jCol[0] = 0;
-    if (n == 2) {
-      iRow[1] = 1;
-      jCol[1] = 0;
-      iRow[2] = 1;
-      jCol[2] = 1;
-    }
-    return true;
-  }
-  double phi = 0.0, hess[3] = {0.0, 0.0, 0.0};
+bool PairTnlp::hessian(const Number* x, Number obj_factor, const Number*, Number* values) noexcept {
+  double phi = 0.0, hess[3] = {0.0, 0.0, 0.0};  // (s s, s u, u u): the lower triangle's order
   if (!function_.eval(x[0], u_of(x), phi, nullptr, hess)) return false;
   values[0] = obj_factor * hess[0];
-  if (n == 2) {
+  if (function_.has_axis) {
     values[1] = obj_factor * hess[1];
     values[2] = obj_factor * hess[2];
   }
   return true;
 }
 
-void PairTnlp::finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number*,
-                                 const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*,
-                                 Ipopt::Number, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) {
-  if (n != function_.variables() || x == nullptr) return;
+void PairTnlp::take(const Number* x) noexcept {
   s_ = x[0];
   u_ = function_.has_axis ? x[1] : 0.0;
-  finalized_ = true;
 }
 
 }  // namespace pathsafe::ipopt_detail

@@ -8,8 +8,7 @@
 // motion toward the obstacle, as lib's exact_delta_at; see eval), are reported to Ipopt as
 // evaluation errors (they impose nothing, and Ipopt then shortens its step).
 
-#include <IpTNLP.hpp>
-
+#include "dense_tnlp.hpp"
 #include "pathsafe/obstacle.hpp"
 #include "pathsafe/types.hpp"
 
@@ -38,38 +37,24 @@ struct PairFunction {
   bool eval(double s, double u, double& phi, double* grad = nullptr, double* hess = nullptr) const noexcept;
 };
 
-class PairTnlp final : public Ipopt::TNLP {
+class PairTnlp final : public DenseTnlp {
  public:
   void set(const PairFunction& function, double s0, double u0) noexcept;
   double s() const noexcept { return s_; }
   double u() const noexcept { return u_; }
-  bool finalized() const noexcept { return finalized_; }
-
-  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
-                    IndexStyleEnum& index_style) override;
-  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index m,
-                       Ipopt::Number* g_l, Ipopt::Number* g_u) override;
-  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number* z_L,
-                          Ipopt::Number* z_U, Ipopt::Index m, bool init_lambda, Ipopt::Number* lambda) override;
-  bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number& obj_value) override;
-  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number* grad_f) override;
-  bool eval_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index m, Ipopt::Number* g) override;
-  bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index m, Ipopt::Index nele_jac,
-                  Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) override;
-  bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number obj_factor, Ipopt::Index m,
-              const Ipopt::Number* lambda, bool new_lambda, Ipopt::Index nele_hess, Ipopt::Index* iRow,
-              Ipopt::Index* jCol, Ipopt::Number* values) override;
-  void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x,
-                         const Ipopt::Number* z_L, const Ipopt::Number* z_U, Ipopt::Index m,
-                         const Ipopt::Number* g, const Ipopt::Number* lambda, Ipopt::Number obj_value,
-                         const Ipopt::IpoptData* ip_data, Ipopt::IpoptCalculatedQuantities* ip_cq) override;
-
  private:
-  double u_of(const Ipopt::Number* x) const noexcept { return function_.has_axis ? x[1] : 0.0; }
+  Size size() const noexcept override { return {function_.variables(), 0, true}; }
+  void bounds(Number* x_l, Number* x_u, Number* g_l, Number* g_u) const noexcept override;
+  void start(Number* x) const noexcept override;
+  bool objective(const Number* x, Number& f) const noexcept override;
+  bool gradient(const Number* x, Number* grad) const noexcept override;
+  bool hessian(const Number* x, Number obj_factor, const Number* lambda, Number* values) noexcept override;
+  void take(const Number* x) noexcept override;
+
+  double u_of(const Number* x) const noexcept { return function_.has_axis ? x[1] : 0.0; }
 
   PairFunction function_;
   double s0_ = 0.0, u0_ = 0.0, s_ = 0.0, u_ = 0.0;
-  bool finalized_ = false;
 };
 
 }  // namespace pathsafe::ipopt_detail
