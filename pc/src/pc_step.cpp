@@ -61,7 +61,6 @@ void PcStep::update(const PcStepInput& in, PcStepOutput& out) noexcept {
     law_in_ = in.state;
     law_.compute(law_in_, law_out_);
     static_cast<LawOutput&>(out) = law_out_;
-    out.lookahead_states = 0;
     out.delta = lookahead_min(in, law_out_.status == Status::Optimal ? law_out_.delta : 0.0, out);
   }
   // The hysteresis acts on what the controller receives: a δ below 1 % (SpeedRefresh 0) is a stop.
