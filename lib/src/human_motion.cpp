@@ -1,0 +1,39 @@
+#include "pathsafe/human_motion.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace pathsafe {
+
+Obstacle grown(const Obstacle& obstacle, double time, const HumanMotionOptions& options) noexcept {
+  if (!options.grows()) return obstacle;
+  const double margin = options.margin();
+  const double worst_extra = options.human_speed * time + margin;
+  Obstacle out = Obstacle::capsule(obstacle.c0, obstacle.c1, obstacle.radius + worst_extra, obstacle.v0, obstacle.v1);
+  if (options.model == HumanMotion::WorstCase) return out;
+  // Measured: at t ∈ [0, T] the axis end k is at c_k + v_k t (± the acceleration allowance), within
+  // max_k ‖v_k‖ T / 2 of the axis at T / 2 (the distance is convex in t and the axis affine in u).
+  const double speed = std::max(obstacle.v0.norm(), obstacle.v1.norm());
+  const double swept_extra = speed * time / 2.0 + options.human_acceleration * time * time / 2.0 + margin;
+  if (swept_extra >= worst_extra) return out;
+  out.c0 = obstacle.c0 + obstacle.v0 * (time / 2.0);
+  out.c1 = obstacle.c1 + obstacle.v1 * (time / 2.0);
+  out.radius = obstacle.radius + swept_extra;
+  return out;
+}
+
+void validate(const HumanMotionOptions& options) {
+  auto require = [](bool ok, const char* field, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string(field) + ": " + what);
+  };
+  auto non_negative = [](double x) { return std::isfinite(x) && x >= 0.0; };
+  require(non_negative(options.human_speed), "human_speed", "must be finite and ≥ 0 [m/s]");
+  require(non_negative(options.human_acceleration), "human_acceleration", "must be finite and ≥ 0 [m/s²]");
+  require(non_negative(options.intrusion), "intrusion", "must be finite and ≥ 0 [m]");
+  require(non_negative(options.sensing_uncertainty), "sensing_uncertainty", "must be finite and ≥ 0 [m]");
+  require(non_negative(options.robot_uncertainty), "robot_uncertainty", "must be finite and ≥ 0 [m]");
+}
+
+}  // namespace pathsafe
