@@ -20,6 +20,7 @@
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/exact_rows.hpp"
 #include "pathsafe/formulation.hpp"
+#include "pathsafe/human_motion.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/obstacle.hpp"
 #include "pathsafe/robot.hpp"
@@ -39,6 +40,8 @@ struct CycleOptions {
   /// eq11, eq12: the paper's rows, or eq. (2) itself through refined pieces (exact_rows.hpp),
   /// within `exact.tolerance`; its budget counts the solves.
   Criterion criterion = Criterion::Rows;
+  /// The person's motion while the robot stops (human_motion.hpp); `none` is the paper.
+  HumanMotionOptions human_motion;
 };
 
 struct CycleInput {
@@ -47,6 +50,7 @@ struct CycleInput {
   const Obstacle* obstacles = nullptr;
   int obstacle_count = 0;
   const Task* task = nullptr;        ///< x', desired pose and K (eq11, eq12)
+  double obstacle_age = 0.0;         ///< time since the obstacles were sensed [s]; the person moves then too
 };
 
 struct CycleOutput {

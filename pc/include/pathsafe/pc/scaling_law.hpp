@@ -29,6 +29,7 @@ struct LawInput {
   const Obstacle* obstacles = nullptr;    ///< the person as the PC last saw it
   int obstacle_count = 0;
   const Task* task = nullptr;          ///< path task at τ (Fig. 4 laws)
+  double obstacle_age = 0.0;           ///< t minus the time the person was sensed [s]
 };
 
 struct LawOutput {
