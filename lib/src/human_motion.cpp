@@ -11,8 +11,10 @@ Obstacle grown(const Obstacle& obstacle, double time, const HumanMotionOptions& 
   if (!options.grows()) return obstacle;
   const double margin = options.margin();
   const double worst_extra = options.human_speed * time + margin;
-  Obstacle out = Obstacle::capsule(obstacle.c0, obstacle.c1, obstacle.radius + worst_extra, obstacle.v0, obstacle.v1);
-  if (options.model == HumanMotion::WorstCase) return out;
+  Obstacle out = obstacle;
+  out.kind = Obstacle::Kind::Capsule;
+  out.radius = obstacle.radius + worst_extra;
+  if (options.model == HumanMotion::WorstCase || !obstacle.has_velocity) return out;
   // Measured: at t ∈ [0, T] the axis end k is at c_k + v_k t (± the acceleration allowance), within
   // max_k ‖v_k‖ T / 2 of the axis at T / 2 (the distance is convex in t and the axis affine in u).
   const double speed = std::max(obstacle.v0.norm(), obstacle.v1.norm());

@@ -6,7 +6,7 @@
 //   worst-case  radius + v_h T_i + m                          (any direction; v_h = 1.6 m/s)
 //   measured    the axis swept along its ends' measured velocities v_k over T_i, i.e. shifted
 //               by v_k T_i / 2, radius + max_k ‖v_k‖ T_i / 2 + a_h T_i² / 2 + m; the worst-case
-//               sphere instead when that is no larger
+//               sphere instead when that is no larger, or when the obstacle has no velocity
 // with T_i = t_b,i (t_react and t_comm included) + the age of the obstacle data. The growth keeps
 // every row linear in δ. Why the grown obstacle is sufficient for S_p: docs/human-motion.md.
 

@@ -14,13 +14,16 @@ struct Obstacle {
   double radius = 0.0;           ///< ρ [m] (0 for a point)
   Vector3 v0 = Vector3::Zero();  ///< velocity of c0 [m/s] (0: not measured)
   Vector3 v1 = Vector3::Zero();  ///< velocity of c1 [m/s] (= v0 for a point)
+  bool has_velocity = false;     ///< v0, v1 were measured (else the measured model uses v_h)
 
-  static Obstacle point(const Vector3& p, const Vector3& v = Vector3::Zero()) noexcept {
-    return {Kind::Point, p, p, 0.0, v, v};
+  static Obstacle point(const Vector3& p) noexcept { return {Kind::Point, p, p, 0.0}; }
+  static Obstacle point(const Vector3& p, const Vector3& v) noexcept { return {Kind::Point, p, p, 0.0, v, v, true}; }
+  static Obstacle capsule(const Vector3& a, const Vector3& b, double rho) noexcept {
+    return {Kind::Capsule, a, b, rho};
   }
-  static Obstacle capsule(const Vector3& a, const Vector3& b, double rho, const Vector3& v_a = Vector3::Zero(),
-                          const Vector3& v_b = Vector3::Zero()) noexcept {
-    return {Kind::Capsule, a, b, rho, v_a, v_b};
+  static Obstacle capsule(const Vector3& a, const Vector3& b, double rho, const Vector3& v_a,
+                          const Vector3& v_b) noexcept {
+    return {Kind::Capsule, a, b, rho, v_a, v_b, true};
   }
   bool is_point() const noexcept { return kind == Kind::Point; }
 };
