@@ -11,18 +11,20 @@ Obstacle grown(const Obstacle& obstacle, double time, const HumanMotionOptions& 
   if (!options.grows()) return obstacle;
   const double margin = options.margin();
   const double worst_extra = options.human_speed * time + margin;
-  Obstacle out = obstacle;
-  out.kind = Obstacle::Kind::Capsule;
-  out.radius = obstacle.radius + worst_extra;
-  if (options.model == HumanMotion::WorstCase || !obstacle.has_velocity) return out;
   // Measured: at t ∈ [0, T] the axis end k is at c_k + v_k t (± the acceleration allowance), within
   // max_k ‖v_k‖ T / 2 of the axis at T / 2 (the distance is convex in t and the axis affine in u).
   const double speed = std::max(obstacle.v0.norm(), obstacle.v1.norm());
   const double swept_extra = speed * time / 2.0 + options.human_acceleration * time * time / 2.0 + margin;
-  if (swept_extra >= worst_extra) return out;
-  out.c0 = obstacle.c0 + obstacle.v0 * (time / 2.0);
-  out.c1 = obstacle.c1 + obstacle.v1 * (time / 2.0);
-  out.radius = obstacle.radius + swept_extra;
+  const bool swept = options.model == HumanMotion::Measured && obstacle.has_velocity && swept_extra < worst_extra;
+  const double extra = swept ? swept_extra : worst_extra;
+  if (extra == 0.0) return obstacle;  // nothing to add (then speed = 0 too): the paper's obstacle, kind kept
+  Obstacle out = obstacle;
+  out.kind = Obstacle::Kind::Capsule;
+  out.radius = obstacle.radius + extra;
+  if (swept) {
+    out.c0 = obstacle.c0 + obstacle.v0 * (time / 2.0);
+    out.c1 = obstacle.c1 + obstacle.v1 * (time / 2.0);
+  }
   return out;
 }
 
