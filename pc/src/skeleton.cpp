@@ -44,8 +44,18 @@ BodyModel default_body() {
 }
 
 int body_obstacles(const BodyModel& body, const SkeletonFrame& frame, Obstacle* out) noexcept {
+  return body_obstacles(body, frame, nullptr, out);
+}
+
+int body_obstacles(const BodyModel& body, const SkeletonFrame& frame, const SkeletonVelocities* velocity,
+                   Obstacle* out) noexcept {
   int k = 0;
-  for (const BodyCapsule& c : body.capsules) out[k++] = Obstacle::capsule(frame[c.from], frame[c.to], c.radius);
+  for (const BodyCapsule& c : body.capsules) {
+    out[k++] = velocity == nullptr
+                   ? Obstacle::capsule(frame[c.from], frame[c.to], c.radius)
+                   : Obstacle::capsule(frame[c.from], frame[c.to], c.radius, (*velocity)[static_cast<int>(c.from)],
+                                       (*velocity)[static_cast<int>(c.to)]);
+  }
   return k;
 }
 

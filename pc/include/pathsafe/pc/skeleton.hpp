@@ -37,6 +37,9 @@ struct SkeletonFrame {
   Vector3& operator[](SkeletonJoint j) noexcept { return joint[static_cast<int>(j)]; }
 };
 
+/// The velocity of every joint [m/s], in SkeletonJoint order (skeleton_velocity.hpp).
+using SkeletonVelocities = std::array<Vector3, kSkeletonJoints>;
+
 /// One capsule of the body model, between two joints (or a joint and itself: a sphere).
 struct BodyCapsule {
   SkeletonJoint from;
@@ -54,6 +57,10 @@ BodyModel default_body();
 
 /// Writes the body's capsules at one frame into `out` (room for body.size()); returns the count.
 int body_obstacles(const BodyModel& body, const SkeletonFrame& frame, Obstacle* out) noexcept;
+/// The same, each capsule with the velocities of its two joints as v0, v1 (`has_velocity`);
+/// `velocity` null: not measured, as the form above.
+int body_obstacles(const BodyModel& body, const SkeletonFrame& frame, const SkeletonVelocities* velocity,
+                   Obstacle* out) noexcept;
 
 /// A recorded or generated skeleton over time, read with a zero-order hold (the latest frame
 /// at or before t), as the external PC sees the tracker.
