@@ -100,6 +100,7 @@ void PaperLaw::compute(const LawInput& in, LawOutput& out) noexcept {
   if (in.qdot_nom) input_.qdot_nom = *in.qdot_nom;
   input_.obstacles = in.obstacles;
   input_.obstacle_count = in.obstacle_count;
+  input_.obstacle_age = in.obstacle_age;
   input_.task = in.task;
   cycle_.update(input_, output_);
   out.status = output_.status;
