@@ -91,6 +91,8 @@ class Run {
   long streamed_ = 0;
 
   std::vector<Obstacle> seen_, truth_;
+  pc::SkeletonVelocity velocity_;  // of the frames the PC has seen
+  const pc::SkeletonFrame* last_seen_ = nullptr;
   pc::SkeletonFrame frame_;
   Kinematics kin_;
   PointVelocities v_{};
@@ -135,6 +137,7 @@ Run::Run(const JointPath& path, const pc::SkeletonTrajectory* person, const pc::
       delay_cycles_(fig4_ ? std::lround(std::max(options.t_comm, 0.0) / options.dt) : 0),
       seen_(static_cast<size_t>(body.size())),
       truth_(static_cast<size_t>(body.size())),
+      velocity_(options.skeleton_velocity),
       q_(n_), qdot_nom_(n_), qdot_(n_), q_cmd_(n_) {
   path.evaluate(0.0, q_, qdot_nom_);
   q_sent_.assign(static_cast<size_t>(delay_cycles_ + 1), q_);
@@ -150,11 +153,15 @@ Run::Run(const JointPath& path, const pc::SkeletonTrajectory* person, const pc::
   if (history_) history_->clear();
 }
 
-// What the PC sees (the latest tracker frame) and what it decides.
+// What the PC sees (the latest tracker frame, its joints' velocities) and what it decides.
 void Run::pc_cycle(double t) {
   int seen_count = 0;
-  if (person_) {
-    if (const pc::SkeletonFrame* f = person_->latest(t)) seen_count = pc::body_obstacles(body_, *f, seen_.data());
+  double age = 0.0;
+  if (const pc::SkeletonFrame* f = person_ ? person_->latest(t) : nullptr) {
+    if (f != last_seen_) velocity_.add(*f);
+    last_seen_ = f;
+    seen_count = pc::body_obstacles(body_, *f, velocity_.velocities(), seen_.data());
+    age = t - f->t;
   }
   const double tau = std::min(tau_, T_);
   task_.xdot = path_.cartesian().twist(tau);
@@ -165,6 +172,7 @@ void Run::pc_cycle(double t) {
   in_.tau = tau;
   in_.state.obstacles = seen_.data();
   in_.state.obstacle_count = seen_count;
+  in_.state.obstacle_age = age;
   in_.state.task = &task_;
   pc_.update(in_, out_);
   if (out_.status != Status::Optimal && t >= 0.0) ++sum_.law_stops;

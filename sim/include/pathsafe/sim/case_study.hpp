@@ -12,7 +12,9 @@
 // The end of the path is JointPath::finished(τ) (eq. 13's sum lands ~1e-11 s short of T).
 //
 // The PC's cycle — the law, its look-ahead over the path, the hysteresis and the SpeedRefresh
-// sender — is pc::PcStep (pathsafe/pc/pc_step.hpp), the same one the bridge runs.
+// sender — is pc::PcStep (pathsafe/pc/pc_step.hpp), the same one the bridge runs. On each new
+// frame the PC updates its estimate of the joints' velocities (pc::SkeletonVelocity, as the
+// bridge does); the law gets the capsules with them and the frame's age t − t_frame.
 //
 // Safety is checked against the person's TRUE pose (interpolated between frames) at every
 // cycle: the paper's criterion, eq. (2) at every s of every link in its ball form with the
@@ -27,6 +29,7 @@
 
 #include "pathsafe/pc/scaling_law.hpp"
 #include "pathsafe/pc/skeleton.hpp"
+#include "pathsafe/pc/skeleton_velocity.hpp"
 #include "pathsafe/sim/joint_path.hpp"
 
 namespace pathsafe::sim {
@@ -46,6 +49,7 @@ struct CaseStudyOptions {
   /// sampled too, where the programmed speed peaks (q̇_nom from the 4 ms IK grid).
   double lookahead_step = 0.1;
   pc::SsmParameters iso;             ///< parameters of the ISO protective distance check
+  pc::SkeletonVelocityOptions skeleton_velocity;  ///< the PC's estimate of the joints' velocities
   bool record_history = true;
 };
 
