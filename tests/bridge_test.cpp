@@ -872,6 +872,92 @@ TEST(BridgeServer, JointStatesWithoutPathTimeGetNoLookaheadAndTheLogSaysSo) {
   EXPECT_NE(log.find("joint states carry no path time (T tau): no look-ahead"), std::string::npos) << log;
 }
 
+// ---------------------------------------------------------------- the person's motion
+
+/// Every obstacle the law got carries velocity v at both ends (tol) or, `measured` false, none.
+void expect_obstacle_velocity(const pc::LawInput& in, bool measured, const Vector3& v, const std::string& ctx) {
+  ASSERT_GT(in.obstacle_count, 0) << ctx;
+  for (int o = 0; o < in.obstacle_count; ++o) {
+    const Obstacle& ob = in.obstacles[o];
+    ASSERT_EQ(ob.has_velocity, measured) << "obstacle " << o << ", " << ctx;
+    if (!measured) continue;
+    EXPECT_LE((ob.v0 - v).norm(), 1e-9) << "obstacle " << o << ", " << ctx;
+    EXPECT_LE((ob.v1 - v).norm(), 1e-9) << "obstacle " << o << ", " << ctx;
+  }
+}
+
+// SKELETON datagrams of a person moving at constant velocity, one per 32 ms (the tracker's
+// frames on the 4 ms grid): from the N-th frame on the law's capsules carry that velocity, the
+// age is the time since the frame arrived, and a change of the person count starts anew.
+TEST(BridgeServer, VelocityOfAMovingSkeletonReachesTheLaw) {
+  CycleOptions o = cycle_options();
+  o.human_motion.model = HumanMotion::Measured;
+  SteppedBridge b(irb140(), o, closed_form());
+  const Vector3 c(1.5, 0.5, 0.4), v(-0.6, 0.2, 0.1);
+  const int every = 8;
+  const int needed = pc::SkeletonVelocityOptions{}.frames;
+  int frames = 0;
+  double frame_t = 0.0;
+  for (int k = 0; k < 10 * every; ++k) {
+    b.send_joints(test_joints());
+    if (k % every == 0) {
+      b.send_skeleton(person_at(c + b.t() * v));
+      ++frames;
+      frame_t = b.t();
+    }
+    const double t = b.t();
+    b.cycle();
+    const pc::LawInput& in = b.server().last_law_input();
+    const std::string ctx = "cycle " + std::to_string(k) + ", frames " + std::to_string(frames);
+    ASSERT_EQ(in.obstacle_count, pc::default_body().size()) << ctx;
+    EXPECT_NEAR(in.obstacle_age, t - frame_t, 1e-9) << ctx;
+    expect_obstacle_velocity(in, frames >= needed, v, ctx);
+  }
+  b.send_joints(test_joints());
+  b.send_skeleton(nobody());
+  b.cycle();
+  EXPECT_EQ(b.server().last_law_input().obstacle_count, 0);
+  for (int k = 0; k < needed * every; ++k) {
+    b.send_joints(test_joints());
+    if (k % every == 0) b.send_skeleton(person_at(c + b.t() * v));
+    b.cycle();
+    expect_obstacle_velocity(b.server().last_law_input(), k >= (needed - 1) * every, v,
+                             "after nobody, cycle " + std::to_string(k));
+  }
+}
+
+// A replayed recording feeds the same estimator, with the recording's own frame times.
+TEST(BridgeServer, ReplayedFramesCarryTheirVelocity) {
+  const Vector3 c(1.5, -0.5, 0.3), v(0.3, 0.4, -0.2);
+  std::vector<pc::SkeletonFrame> frames(30);
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    frames[k].t = 0.001 + static_cast<double>(k) / 30.0;  // off the 4 ms grid: no tie at a frame
+    for (Vector3& j : frames[k].joint) j = c + frames[k].t * v;
+  }
+  const pc::SkeletonTrajectory replay(frames);
+  SteppedBridge b(irb140(), cycle_options(), closed_form(), {}, &replay);
+  JointState moving = test_joints();
+  b.send_joints(moving);
+  b.cycle();  // the first joint state: at rest
+  const double origin = b.t();
+  const int needed = pc::SkeletonVelocityOptions{}.frames;
+  while (b.t() - origin < 0.5) {
+    moving.q[0] += 1e-4;
+    b.send_joints(moving);
+    const double t_replay = b.t() - origin;
+    b.cycle();
+    const pc::LawInput& in = b.server().last_law_input();
+    const pc::SkeletonFrame* f = replay.latest(t_replay);
+    if (f == nullptr) {
+      EXPECT_EQ(in.obstacle_count, 0) << "before the first frame";
+      continue;
+    }
+    const int seen = static_cast<int>(f - replay.frames().data()) + 1;
+    EXPECT_NEAR(in.obstacle_age, t_replay - f->t, 1e-9) << "t " << t_replay;
+    expect_obstacle_velocity(in, seen >= needed, v, "replay t " + std::to_string(t_replay));
+  }
+}
+
 // ---------------------------------------------------------------- the command line
 
 CliRun run_serve(std::vector<std::string> args) {
@@ -887,6 +973,17 @@ TEST(BridgeCli, ServeRunsForItsDurationAndLogsEveryMessage) {
   EXPECT_NE(r.out.find("listening: controller tcp 127.0.0.1:"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("unsent (no controller) SPEED 0 0 (period, no_input)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("summary: cycles"), std::string::npos) << r.out;
+}
+
+TEST(BridgeCli, HumanMotionOptionsAreAccepted) {
+  if (cli_path().empty() || !fs::exists(cli_path())) GTEST_SKIP() << "pathsafe executable not built";
+  for (const char* model : {"none", "worst-case", "measured"}) {
+    const CliRun r = run_serve({"--port", "0", "--joint-port", "0", "--skeleton-port", "0", "--duration", "0.1",
+                                "--human-motion", model, "--human-speed", "2.0", "--human-acceleration", "3",
+                                "--intrusion", "0.1", "--sensing-uncertainty", "0.02", "--robot-uncertainty", "0"});
+    EXPECT_EQ(r.code, 0) << model << ": " << r.err;
+    EXPECT_EQ(r.err, "") << model;
+  }
 }
 
 TEST(BridgeCli, BadInputIsOneLineAndExitTwo) {
@@ -910,6 +1007,12 @@ TEST(BridgeCli, BadInputIsOneLineAndExitTwo) {
       {{"--address", "not-an-ip"}, "not-an-ip"},
       {{"--port", port}, port},
       {{"--replay", bad_csv.string()}, "bad_skeleton.csv"},
+      {{"--human-motion", "sideways"}, "--human-motion"},
+      {{"--human-speed", "-1"}, "--human-speed"},
+      {{"--human-acceleration", "nan"}, "--human-acceleration"},
+      {{"--intrusion", "abc"}, "--intrusion"},
+      {{"--sensing-uncertainty", "-0.01"}, "--sensing-uncertainty"},
+      {{"--robot-uncertainty", "inf"}, "--robot-uncertainty"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args = c.args;

@@ -105,6 +105,7 @@ Server::Server(Robot robot, CycleOptions cycle_options, Solver& solver, ServerOp
   require_positive(options_.workspace_radius, "workspace radius");
   if (!(options_.resume_distance >= 0.0)) throw std::invalid_argument("resume distance: must be ≥ 0");
   if (!(options_.duration_s >= 0.0)) throw std::invalid_argument("duration: must be ≥ 0");
+  for (pc::SkeletonVelocity& v : velocity_) v = pc::SkeletonVelocity(options_.skeleton_velocity);
 
   listener_ = listen_tcp(options_.address, options_.controller_port);
   controller_port_ = local_port(listener_);
@@ -336,28 +337,55 @@ void Server::receive_skeleton(Clock::time_point now) {
     std::swap(skeleton_, skeleton_scratch_);
     have_skeleton_ = true;
     skeleton_time_ = now;
+    track_persons(seconds(now));
     std::lock_guard<std::mutex> lock(stats_mutex_);
     ++stats_.skeleton_accepted;
+  }
+}
+
+// The datagram carries no tracker time: the frame is stamped with its arrival, so network
+// jitter enters the velocity (a burst of frames is a time that does not advance: a new track).
+// Slot p is taken to be the same person while the count stays the same.
+void Server::track_persons(double arrival) {
+  if (skeleton_.persons != tracked_persons_) {
+    for (pc::SkeletonVelocity& v : velocity_) v.reset();
+    tracked_persons_ = skeleton_.persons;
+  }
+  for (int p = 0; p < skeleton_.persons; ++p) {
+    pc::SkeletonFrame& frame = skeleton_.person[static_cast<std::size_t>(p)];
+    frame.t = arrival;
+    velocity_[static_cast<std::size_t>(p)].add(frame);
   }
 }
 
 // --- the cycle ------------------------------------------------------------------------
 
 // The inputs of this cycle: whether they can be trusted, and the person as obstacles.
-SafetyState Server::observe(double t, int& count) {
+// The inputs of this cycle: whether they can be trusted, and the person as obstacles with
+// their velocities and `age`, the time since the frame [s].
+SafetyState Server::observe(double t, int& count, double& age) {
   count = 0;
+  age = 0.0;
   if (!have_joints_) return SafetyState::NoInput;
   if (t - seconds(joints_time_) > options_.max_joint_age_s) return SafetyState::StaleInput;
   if (replay_ != nullptr) {
     // The recording is the sensor; before its first frame the cell is empty, as in `pathsafe case-study`.
-    const pc::SkeletonFrame* f = replay_started_ ? replay_->latest(t - seconds(replay_origin_)) : nullptr;
-    if (f != nullptr) count = pc::body_obstacles(body_, *f, obstacles_.data());
+    const double t_replay = t - seconds(replay_origin_);
+    const pc::SkeletonFrame* f = replay_started_ ? replay_->latest(t_replay) : nullptr;
+    if (f != nullptr) {
+      if (f != replay_seen_) velocity_[0].add(*f);
+      replay_seen_ = f;
+      count = pc::body_obstacles(body_, *f, velocity_[0].velocities(), obstacles_.data());
+      age = t_replay - f->t;
+    }
     return SafetyState::Running;
   }
   if (!have_skeleton_) return SafetyState::NoInput;
-  if (t - seconds(skeleton_time_) > options_.max_skeleton_age_s) return SafetyState::StaleInput;
+  age = t - seconds(skeleton_time_);
+  if (age > options_.max_skeleton_age_s) return SafetyState::StaleInput;
   for (int p = 0; p < skeleton_.persons; ++p) {
-    count += pc::body_obstacles(body_, skeleton_.person[static_cast<std::size_t>(p)], obstacles_.data() + count);
+    const auto slot = static_cast<std::size_t>(p);
+    count += pc::body_obstacles(body_, skeleton_.person[slot], velocity_[slot].velocities(), obstacles_.data() + count);
   }
   return SafetyState::Running;
 }
@@ -365,7 +393,8 @@ SafetyState Server::observe(double t, int& count) {
 void Server::cycle(Clock::time_point now, Clock::time_point scheduled) {
   const double t = seconds(now);
   int count = 0;
-  SafetyState state = observe(t, count);
+  double age = 0.0;
+  SafetyState state = observe(t, count, age);
   input_.state.t = t;
   input_.input_status = state == SafetyState::Running ? Status::Optimal : Status::StaleInput;
   input_.state.q = &joints_.q;
@@ -373,6 +402,7 @@ void Server::cycle(Clock::time_point now, Clock::time_point scheduled) {
   input_.tau = joints_.tau;
   input_.state.obstacles = obstacles_.data();
   input_.state.obstacle_count = count;
+  input_.state.obstacle_age = age;
   input_.state.task = nullptr;
   if (state == SafetyState::Running && law_.drives_joints()) {
     forward_kinematics(robot_, joints_.q, kin_);

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "human_motion_options.hpp"
 #include "pathsafe/certified_exact.hpp"
 
 namespace CLI {
@@ -95,6 +96,7 @@ struct ServeOptions {
   double resume_distance = 0.25;      ///< [m]
   double workspace_radius = 10.0;     ///< [m]
   double duration = 0.0;              ///< [s]; 0: until SIGINT / SIGTERM
+  HumanMotionArgs human_motion;       ///< the person's motion while the robot stops
 };
 CLI::App* add_serve_command(CLI::App& app, ServeOptions& options);
 int run_serve(const ServeOptions& options);

@@ -68,6 +68,7 @@ CLI::App* add_serve_command(CLI::App& app, ServeOptions& o) {
       ->capture_default_str();
   cmd->add_option("--duration", o.duration, "stop after this long [s]; 0: until SIGINT/SIGTERM")->capture_default_str();
   cmd->add_option("--log", o.log, "log file (every message sent, every input rejected); default stdout");
+  add_human_motion_options(cmd, o.human_motion);
   cmd->footer(
       "Wire formats (docs/bridge.md):\n"
       "  to the controller (TCP)  SPEED <p> <seq>\\n        p = floor(100 delta) in [0, 100]\n"
@@ -102,6 +103,7 @@ std::unique_ptr<const pc::PathPreview> load_path(const std::string& file, const 
 
 int run_serve(const ServeOptions& o) {
   Selection sel = select(o.formulation, o.solver, o.capsule_rule);
+  const HumanMotionOptions human_motion = human_motion_options(o.human_motion);
   const Robot robot = load_robot(o.robot);
   std::optional<pc::SkeletonTrajectory> replay;
   if (!o.replay.empty()) replay = pc::load_skeleton_csv(o.replay);
@@ -121,6 +123,7 @@ int run_serve(const ServeOptions& o) {
   cycle.capsule_rule = sel.capsule_rule;
   cycle.t_react = o.t_react;
   cycle.t_comm = o.t_comm;
+  cycle.human_motion = human_motion;
   bridge::ServerOptions options;
   options.address = o.address;
   options.controller_port = o.port;

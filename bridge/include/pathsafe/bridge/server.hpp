@@ -18,6 +18,11 @@
 //
 // For eq. 11 and eq. 12 the task is the controller's own motion (Fig. 5): x' = J(q) q̇_nom and
 // no desired pose (ε = 0); the bridge outputs δ only.
+//
+// The person's motion (CycleOptions::human_motion): each accepted frame, stamped with its
+// arrival time, updates the estimate of its joints' velocities (pc::SkeletonVelocity, one per
+// person slot; a change of the person count starts every track anew), and the law gets the
+// capsules with those velocities and the frame's age since arrival.
 
 #include <atomic>
 #include <array>
@@ -35,6 +40,7 @@
 #include "pathsafe/pc/pc_step.hpp"
 #include "pathsafe/pc/scaling_law.hpp"
 #include "pathsafe/pc/skeleton.hpp"
+#include "pathsafe/pc/skeleton_velocity.hpp"
 #include "pathsafe/task.hpp"
 
 namespace pathsafe::bridge {
@@ -54,6 +60,7 @@ struct ServerOptions {
   std::size_t max_outbound_bytes = 4096;  ///< unsent bytes to a controller that does not read → disconnect
   double lookahead_s = -1.0;          ///< look-ahead H [s] (with a path); negative: t_comm + 2/rate; 0: none
   double lookahead_step_s = 0.1;      ///< grid step of the look-ahead [s]
+  pc::SkeletonVelocityOptions skeleton_velocity;  ///< the estimate of the joints' velocities
 };
 
 /// Why the last cycle's δ is what it is.
@@ -122,6 +129,10 @@ class Server {
   /// Thread-safe snapshot of the counters.
   ServerStats stats() const;
 
+  /// What the last cycle handed the law at the measured state (the obstacles stay valid until
+  /// the next cycle); call from the thread that runs the cycles.
+  const pc::LawInput& last_law_input() const noexcept { return input_.state; }
+
  private:
   double seconds(Clock::time_point t) const noexcept { return std::chrono::duration<double>(t - start_).count(); }
 
@@ -130,7 +141,8 @@ class Server {
   void drop_controller(Clock::time_point now, const char* why);
   void receive_joints(Clock::time_point now);
   void receive_skeleton(Clock::time_point now);
-  SafetyState observe(double t, int& count);
+  void track_persons(double arrival);
+  SafetyState observe(double t, int& count, double& age);
   void record(double t, SafetyState state, double lateness_us);
   void send_speed(Clock::time_point now, int percent, const char* why);
   void flush(Clock::time_point now);
@@ -155,6 +167,9 @@ class Server {
   JointState joints_, joints_scratch_;
   SkeletonMessage skeleton_, skeleton_scratch_;
   Clock::time_point joints_time_{}, skeleton_time_{}, replay_origin_{};
+  std::array<pc::SkeletonVelocity, kMaxPersons> velocity_;  ///< per person slot of the frames
+  int tracked_persons_ = 0;
+  const pc::SkeletonFrame* replay_seen_ = nullptr;
 
   // The cycle's workspace.
   pc::PaperLaw law_;
