@@ -148,6 +148,69 @@ TEST(CaseStudy, NoOperatorMeansDeltaOneThroughout) {
   }
 }
 
+// Sees what the PC hands the law each cycle; δ = 1 and no safety function, so the loop is nominal.
+class RecordingLaw final : public pc::ScalingLaw {
+ public:
+  struct Seen {
+    double t, age;
+    int count;
+    bool measured;
+    Vector3 v;             ///< v0 of the first obstacle
+    double spread;         ///< largest |v0 − v|, |v1 − v| over the obstacles [m/s]
+  };
+  std::string name() const override { return "recording"; }
+  bool is_safety_law() const noexcept override { return false; }
+  void compute(const pc::LawInput& in, pc::LawOutput& out) noexcept override {
+    Seen s{in.t, in.obstacle_age, in.obstacle_count, in.obstacle_count > 0 && in.obstacles[0].has_velocity,
+           in.obstacle_count > 0 ? in.obstacles[0].v0 : Vector3::Zero(), 0.0};
+    for (int o = 0; o < in.obstacle_count; ++o) {
+      s.measured = s.measured && in.obstacles[o].has_velocity;
+      s.spread = std::max({s.spread, (in.obstacles[o].v0 - s.v).norm(), (in.obstacles[o].v1 - s.v).norm()});
+    }
+    seen.push_back(s);
+    out.status = Status::Optimal;
+    out.delta = 1.0;
+    out.min_clearance = std::numeric_limits<double>::infinity();
+    out.compute_us = 0.0;
+  }
+  std::vector<Seen> seen;
+};
+
+// The PC reads the latest frame (zero-order hold), estimates the joints' velocities from the
+// frames it has seen (pc::SkeletonVelocity) and hands the law the capsules with them from the
+// 5th frame on, and the frame's age t − t_frame.
+TEST(CaseStudy, ThePcHandsTheLawTheOperatorsVelocityAndTheFramesAge) {
+  const Vector3 c(3.0, 3.0, 0.0), v(0.2, -0.1, 0.05);
+  std::vector<pc::SkeletonFrame> frames(100);
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    frames[k].t = 0.0005 + static_cast<double>(k) / 30.0;  // off the 4 ms grid
+    for (Vector3& j : frames[k].joint) j = c + frames[k].t * v;
+  }
+  const pc::SkeletonTrajectory person(frames);
+  RecordingLaw law;
+  law.seen.reserve(4096);
+  sim::simulate(short_path(), &person, pc::default_body(), law, CaseStudyOptions{});
+  const int needed = pc::SkeletonVelocityOptions{}.frames;
+  int checked = 0;
+  for (const RecordingLaw::Seen& s : law.seen) {
+    const pc::SkeletonFrame* f = person.latest(s.t);
+    if (f == nullptr) {
+      EXPECT_EQ(s.count, 0) << "t " << s.t;
+      continue;
+    }
+    const int seen_frames = static_cast<int>(f - person.frames().data()) + 1;
+    ASSERT_EQ(s.count, pc::default_body().size()) << "t " << s.t;
+    EXPECT_NEAR(s.age, s.t - f->t, 1e-12) << "t " << s.t;
+    ASSERT_EQ(s.measured, seen_frames >= needed) << "t " << s.t << ", frame " << seen_frames;
+    if (s.measured) {
+      EXPECT_LE((s.v - v).norm(), 1e-9) << "t " << s.t;
+      EXPECT_LE(s.spread, 1e-9) << "t " << s.t;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 500);
+}
+
 // The operator stands with the right hand on the first line of the path, then withdraws the
 // arm and steps back (t = 12 … 14 s). Under eq. 15 the robot slows down as it closes in
 // (δ ∝ clearance) until δ < 1 %, which SpeedRefresh sends as 0: a stop before contact, which
