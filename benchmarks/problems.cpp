@@ -34,8 +34,7 @@ std::unique_ptr<PreparedSet> prepare_problems(const StateSequence& seq, int caps
     pr.kin = &p->kin;
     pr.braking_times = &set.braking_times;
     pr.rows = &p->rows;
-    pr.obstacles = s.obstacles.data();
-    pr.obstacle_count = m;
+    pr.obstacles = ObstacleView(s.obstacles.data(), m);
     if (needs_task(f)) {
       pr.J = &p->J;
       pr.xdot = &p->xdot;

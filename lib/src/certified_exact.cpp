@@ -154,16 +154,15 @@ void CertifiedExact::bound(const Kinematics& kin, const PointVelocities& v, cons
 }
 
 CertifiedExactResult CertifiedExact::solve(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
-                                           const Obstacle* obstacles, int obstacle_count,
-                                           const CertifiedExactOptions& options) noexcept {
+                                           ObstacleView obstacles, const CertifiedExactOptions& options) noexcept {
   CertifiedExactResult out;
   size_ = 0;
   double upper = 1.0;
   double dropped = kInf;  // smallest L of a piece the queue could not take: δ stays below it
   for (int i = 1; i <= kin.link_count(); ++i) {
-    for (int o = 0; o < obstacle_count; ++o) {
+    for (int o = 0; o < obstacles.count(); ++o) {
       double s = 0.0;
-      if (link_penetrates(kin.point[i - 1], kin.point[i], obstacles[o], s)) {
+      if (link_penetrates(kin.point[i - 1], kin.point[i], obstacles(i, o), s)) {
         out.status = Status::Infeasible;
         out.link = i;
         out.obstacle = o;
@@ -173,7 +172,7 @@ CertifiedExactResult CertifiedExact::solve(const Kinematics& kin, const PointVel
       Piece root;
       root.link = i;
       root.obstacle = o;
-      bound(kin, v, tb, obstacles[o], root);
+      bound(kin, v, tb, obstacles(i, o), root);
       ++out.evaluations;
       upper = std::min(upper, root.upper);
       if (root.lower < 1.0 && !push(root)) {
@@ -191,7 +190,7 @@ CertifiedExactResult CertifiedExact::solve(const Kinematics& kin, const PointVel
     out.obstacle = top.obstacle;
     out.s = 0.5 * (top.s0 + top.s1);
     if (upper - top.lower <= options.tolerance * upper + kAbsoluteGap) break;
-    const Obstacle& ob = obstacles[top.obstacle];
+    const Obstacle& ob = obstacles(top.link, top.obstacle);
     const double link_length = (top.s1 - top.s0) * (kin.point[top.link] - kin.point[top.link - 1]).norm();
     const double axis_length = ob.is_point() ? 0.0 : (top.u1 - top.u0) * (ob.c1 - ob.c0).norm();
     if (out.evaluations + 2 > options.max_evaluations || std::max(link_length, axis_length) < kMinPieceLength ||

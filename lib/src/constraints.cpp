@@ -86,8 +86,18 @@ void push_sound_rows(int link, int obstacle_index, double t_b, const Vector3& r_
 
 }  // namespace
 
-void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, const Obstacle* obstacles,
-                   int obstacle_count, CapsuleRule rule, ConstraintSet& rows) noexcept {
+Clearance min_clearance(const Kinematics& kin, ObstacleView obstacles) noexcept {
+  Clearance out{std::numeric_limits<double>::infinity(), 0, -1};
+  for (int i = 1; i <= kin.link_count(); ++i)
+    for (int o = 0; o < obstacles.count(); ++o) {
+      const double d = link_obstacle_geometry(kin.point[i - 1], kin.point[i], obstacles(i, o)).clearance;
+      if (d < out.min_clearance) out = Clearance{d, i, o};
+    }
+  return out;
+}
+
+void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
+                   ConstraintSet& rows) noexcept {
   rows.clear();
   rows.clearance = Clearance{std::numeric_limits<double>::infinity(), 0, -1};
   const int links = kin.link_count();
@@ -95,8 +105,8 @@ void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, const Obstacle
     const Vector3& r_a = kin.point[i - 1];
     const Vector3& r_b = kin.point[i];
     const double t_b = tb.link[i];
-    for (int o = 0; o < obstacle_count; ++o) {
-      const Obstacle& obstacle = obstacles[o];
+    for (int o = 0; o < obstacles.count(); ++o) {
+      const Obstacle& obstacle = obstacles(i, o);
       const LinkObstacleGeometry g = link_obstacle_geometry(r_a, r_b, obstacle);
       if (g.clearance < rows.clearance.min_clearance) rows.clearance = Clearance{g.clearance, i, o};
       const double d = g.clearance > 0.0 ? g.clearance : 0.0;

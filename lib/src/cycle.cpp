@@ -31,7 +31,9 @@ bool input_is_finite(const CycleInput& in, bool task_based) noexcept {
   for (int o = 0; o < in.obstacle_count; ++o) {
     const Obstacle& ob = in.obstacles[o];
     if (!ob.c0.allFinite() || !ob.c1.allFinite() || !std::isfinite(ob.radius) || ob.radius < 0.0) return false;
+    if (ob.has_velocity && (!ob.v0.allFinite() || !ob.v1.allFinite())) return false;
   }
+  if (!std::isfinite(in.obstacle_age) || in.obstacle_age < 0.0) return false;
   if (task_based) {
     const Task& t = *in.task;
     if (!t.xdot.allFinite() || !t.K.allFinite() || t.xdot.size() != t.size() || t.K.size() != t.size()) return false;
@@ -48,16 +50,15 @@ bool sizes_match(const CycleInput& in, int n, bool task_based, int max_obstacles
 
 /// The problem's model and obstacles; the formulation's own inputs are added by the caller.
 Problem base_problem(const CycleOptions& options, const Robot& robot, const Kinematics& kin, const BrakingTimes& tb,
-                     const ConstraintSet& rows, const CycleInput& in) noexcept {
+                     const ConstraintSet& rows, ObstacleView obstacles) noexcept {
   Problem problem;
+  problem.obstacles = obstacles;
   problem.formulation = options.formulation;
   problem.capsule_rule = options.capsule_rule;
   problem.robot = &robot;
   problem.kin = &kin;
   problem.braking_times = &tb;
   problem.rows = &rows;
-  problem.obstacles = in.obstacles;
-  problem.obstacle_count = in.obstacle_count;
   problem.exact = options.exact;
   return problem;
 }
@@ -117,6 +118,7 @@ void validate(const CycleOptions& options) {
           "exact_tolerance", "must be in (0, 1)");
   require(options.criterion == Criterion::Rows || needs_task(options.formulation), "criterion",
           "exact applies to eq11 and eq12 (for eq14 use the formulation exact)");
+  validate(options.human_motion);
   require(options.exact.max_evaluations >= 1 && options.exact.max_evaluations <= kMaxExactEvaluations,
           "exact_budget", "must be in [1, " + std::to_string(kMaxExactEvaluations) + "]");
 }
@@ -137,6 +139,7 @@ SafetyCycle::SafetyCycle(Robot robot, CycleOptions options, Solver& solver)
     capacity = std::max(capacity, refinement_->max_rows());
   }
   rows_.reserve(capacity);
+  if (options_.human_motion.grows()) grown_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));
   solver_->prepare(robot_, capacity);
   solution_.qdot = JointVector::Zero(robot_.dof());
 }
@@ -156,8 +159,7 @@ double SafetyCycle::check_answer(const Problem& problem, const Solution& sol) no
   // Rows at the answer's own q̇ (for every formulation but `exact`, whose constraint is eq. 2).
   point_velocities(kin_, sol.qdot, v_check_);
   if (problem.formulation == Formulation::Exact) {
-    const ExactMargin m = exact_criterion_check(kin_, v_check_, braking_times_, problem.obstacles,
-                                                problem.obstacle_count, kCycleExactSamples);
+    const ExactMargin m = exact_criterion_check(kin_, v_check_, braking_times_, problem.obstacles, kCycleExactSamples);
     return m.margin < -kCycleExactMargin ? -m.margin : 0.0;
   }
   double worst = 0.0;
@@ -166,6 +168,17 @@ double SafetyCycle::check_answer(const Problem& problem, const Solution& sol) no
     if (!(excess <= worst)) worst = excess;  // NaN propagates as a violation
   }
   return worst;
+}
+
+ObstacleView SafetyCycle::obstacles_seen(const CycleInput& in) noexcept {
+  if (!options_.human_motion.grows()) return ObstacleView(in.obstacles, in.obstacle_count);
+  for (int i = 1; i <= robot_.link_count(); ++i) {
+    // The person moves while the data ages and while link i stops (human_motion.hpp).
+    const double time = braking_times_.link[i] + in.obstacle_age;
+    Obstacle* seen = grown_.data() + static_cast<long>(i - 1) * in.obstacle_count;
+    for (int o = 0; o < in.obstacle_count; ++o) seen[o] = grown(in.obstacles[o], time, options_.human_motion);
+  }
+  return ObstacleView(grown_.data(), in.obstacle_count, in.obstacle_count);
 }
 
 void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
@@ -192,15 +205,18 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
   }
 
   forward_kinematics(robot_, in.q, kin_);
-  assemble_rows(kin_, braking_times_, in.obstacles, in.obstacle_count, options_.capsule_rule, rows_);
-  out.min_clearance = rows_.clearance.min_clearance;
+  const ObstacleView seen = obstacles_seen(in);
+  assemble_rows(kin_, braking_times_, seen, options_.capsule_rule, rows_);
+  // The clearance to the person as sensed; the rows' own is to the grown obstacles.
+  out.min_clearance = seen.per_link() ? min_clearance(kin_, ObstacleView(in.obstacles, in.obstacle_count)).min_clearance
+                                      : rows_.clearance.min_clearance;
   if (rows_.overflowed()) {  // cannot happen within max_obstacles; a stop if it ever does
     stop(out, Status::Failed, "constraint workspace overflowed");
     finish();
     return;
   }
 
-  Problem problem = base_problem(options_, robot_, kin_, braking_times_, rows_, in);
+  Problem problem = base_problem(options_, robot_, kin_, braking_times_, rows_, seen);
   if (task_based) {
     const Task& task = *in.task;
     task_jacobian(kin_, task.position_only(), J_);

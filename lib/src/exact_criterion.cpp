@@ -62,16 +62,16 @@ bool sound_rows_hold(const Vector3& r_a, const Vector3& r_b, const Vector3& v_a,
 
 template <class Skip>
 ExactMargin worst_margin(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
-                         const Obstacle* obstacles, int obstacle_count, int samples, Skip skip) noexcept {
+                         ObstacleView obstacles, int samples, Skip skip) noexcept {
   ExactMargin worst;
   worst.margin = std::numeric_limits<double>::infinity();
   samples = std::max(samples, 2);
   for (int i = 1; i <= kin.link_count(); ++i) {
     const Vector3 &r_a = kin.point[i - 1], &r_b = kin.point[i];
     const Vector3 &v_a = v[i - 1], &v_b = v[i];
-    for (int o = 0; o < obstacle_count; ++o) {
-      if (skip(r_a, r_b, v_a, v_b, tb.link[i], obstacles[o])) continue;
-      ExactMargin m = pair_margin(r_a, r_b, v_a, v_b, tb.link[i], obstacles[o], samples);
+    for (int o = 0; o < obstacles.count(); ++o) {
+      if (skip(r_a, r_b, v_a, v_b, tb.link[i], obstacles(i, o))) continue;
+      ExactMargin m = pair_margin(r_a, r_b, v_a, v_b, tb.link[i], obstacles(i, o), samples);
       if (m.margin < worst.margin) worst = ExactMargin{m.margin, i, o, m.s};
     }
   }
@@ -81,16 +81,16 @@ ExactMargin worst_margin(const Kinematics& kin, const PointVelocities& v, const 
 }  // namespace
 
 ExactMargin exact_criterion_margin(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
-                                   const Obstacle* obstacles, int obstacle_count, int samples) noexcept {
+                                   ObstacleView obstacles, int samples) noexcept {
   const auto none = [](const Vector3&, const Vector3&, const Vector3&, const Vector3&, double, const Obstacle&) {
     return false;
   };
-  return worst_margin(kin, v, tb, obstacles, obstacle_count, samples, none);
+  return worst_margin(kin, v, tb, obstacles, samples, none);
 }
 
 ExactMargin exact_criterion_check(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
-                                  const Obstacle* obstacles, int obstacle_count, int samples) noexcept {
-  return worst_margin(kin, v, tb, obstacles, obstacle_count, samples, sound_rows_hold);
+                                  ObstacleView obstacles, int samples) noexcept {
+  return worst_margin(kin, v, tb, obstacles, samples, sound_rows_hold);
 }
 
 }  // namespace pathsafe

@@ -70,7 +70,7 @@ bool link_penetrates(const Vector3& r_a, const Vector3& r_b, const Obstacle& ob,
 }
 
 ExactDelta solve_exact(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
-                       const Obstacle* obstacles, int obstacle_count, int samples) noexcept {
+                       ObstacleView obstacles, int samples) noexcept {
   ExactDelta out;
   out.status = Status::Optimal;
   out.delta = 1.0;
@@ -79,14 +79,15 @@ ExactDelta solve_exact(const Kinematics& kin, const PointVelocities& v, const Br
   for (int i = 1; i <= kin.link_count(); ++i) {
     const Vector3 &r_a = kin.point[i - 1], &r_b = kin.point[i];
     const Vector3 &v_a = v[i - 1], &v_b = v[i];
-    for (int o = 0; o < obstacle_count; ++o) {
+    for (int o = 0; o < obstacles.count(); ++o) {
+      const Obstacle& ob = obstacles(i, o);
       // Penetration anywhere on the link, not only at the samples (a capsule 6e-7 m into a
       // link between two samples was missed): the link–axis distance in closed form, against ρ
       // less its rounding (as exact_delta_at's N, and the NLopt backend's check).
       double s_in = 0.0;
-      if (link_penetrates(r_a, r_b, obstacles[o], s_in)) return ExactDelta{Status::Infeasible, 0.0, i, o, s_in};
+      if (link_penetrates(r_a, r_b, ob, s_in)) return ExactDelta{Status::Infeasible, 0.0, i, o, s_in};
       const auto phi = [&](double s) {
-        return exact_delta_at(r_a + s * (r_b - r_a), v_a + s * (v_b - v_a), tb.link[i], obstacles[o]);
+        return exact_delta_at(r_a + s * (r_b - r_a), v_a + s * (v_b - v_a), tb.link[i], ob);
       };
       double prev2 = kInf, prev = phi(0.0);
       if (prev == -kInf) return ExactDelta{Status::Infeasible, 0.0, i, o, 0.0};

@@ -20,13 +20,13 @@ const double kL1Relaxation = 1.0 / std::sqrt(3.0);
 
 }  // namespace
 
-void assemble_piece_rows(const Kinematics& kin, const BrakingTimes& tb, const Obstacle* obstacles,
+void assemble_piece_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles,
                          const ExactPiece* pieces, int piece_count, bool relaxed, double cone_scale,
                          ConstraintSet& rows, int* row_piece) noexcept {
   rows.clear();
   for (int p = 0; p < piece_count; ++p) {
     const ExactPiece& piece = pieces[p];
-    const Obstacle& ob = obstacles[piece.obstacle];
+    const Obstacle& ob = obstacles(piece.link, piece.obstacle);
     const Vector3& r_a = kin.point[piece.link - 1];
     const Vector3 dr = kin.point[piece.link] - r_a, e = ob.c1 - ob.c0;
     const double s[2] = {piece.s0, piece.s1}, u[2] = {piece.u0, piece.u1};
@@ -86,9 +86,9 @@ bool ExactRefinement::seed(const Problem& problem, Solution& out) noexcept {
   const Kinematics& kin = *problem.kin;
   count_ = 0;
   for (int i = 1; i <= kin.link_count(); ++i) {
-    for (int o = 0; o < problem.obstacle_count; ++o) {
+    for (int o = 0; o < problem.obstacles.count(); ++o) {
       double s = 0.0;
-      if (link_penetrates(kin.point[i - 1], kin.point[i], problem.obstacles[o], s)) {
+      if (link_penetrates(kin.point[i - 1], kin.point[i], problem.obstacles(i, o), s)) {
         out.stop(kin.dof, Status::Infeasible, "an obstacle penetrates a link: eq. (2) fails at delta = 0");
         return false;
       }
@@ -96,7 +96,7 @@ bool ExactRefinement::seed(const Problem& problem, Solution& out) noexcept {
         out.stop(kin.dof, Status::Failed, "more link-obstacle pairs than the refinement holds");
         return false;
       }
-      const double u1 = problem.obstacles[o].is_point() ? 0.0 : 1.0;
+      const double u1 = problem.obstacles(i, o).is_point() ? 0.0 : 1.0;
       pieces_[static_cast<size_t>(count_++)] = ExactPiece{i, o, 0.0, 1.0, 0.0, u1};
     }
   }
@@ -124,12 +124,12 @@ int ExactRefinement::mark(const Kinematics& kin, const ConstraintSet& rows, cons
   return marked;
 }
 
-void ExactRefinement::split_marked(const Kinematics& kin, const Obstacle* obstacles) noexcept {
+void ExactRefinement::split_marked(const Kinematics& kin, ObstacleView obstacles) noexcept {
   const int before = count_;
   for (int p = 0; p < before && count_ < static_cast<int>(pieces_.size()); ++p) {
     if (!binding_[static_cast<size_t>(p)]) continue;
     ExactPiece& piece = pieces_[static_cast<size_t>(p)];
-    const Obstacle& ob = obstacles[piece.obstacle];
+    const Obstacle& ob = obstacles(piece.link, piece.obstacle);
     const double link_length = (piece.s1 - piece.s0) * (kin.point[piece.link] - kin.point[piece.link - 1]).norm();
     const double axis_length = (piece.u1 - piece.u0) * (ob.c1 - ob.c0).norm();
     ExactPiece other = piece;

@@ -299,20 +299,32 @@ Robot load_robot_file(const std::string& path) {
 
 Obstacle parse_obstacle(const Fields& in, const Json& j, const std::string& at) {
   in.require_object(j, at);
-  in.check_keys(j, at, {"point", "capsule"});
+  in.check_keys(j, at, {"point", "velocity", "capsule"});
   const Json* point = in.find(j, "point");
   const Json* capsule = in.find(j, "capsule");
   if ((point == nullptr) == (capsule == nullptr)) {
     in.fail(at, "needs exactly one of {\"point\": [x, y, z]} or {\"capsule\": {\"a\", \"b\", \"radius\"}}");
   }
-  if (point != nullptr) return Obstacle::point(in.vector3(*point, join_path(at, "point")));
+  const Json* velocity = in.find(j, "velocity");
+  if (point != nullptr) {
+    const Vector3 p = in.vector3(*point, join_path(at, "point"));
+    return velocity ? Obstacle::point(p, in.vector3(*velocity, join_path(at, "velocity"))) : Obstacle::point(p);
+  }
+  if (velocity != nullptr) in.fail(join_path(at, "velocity"), "belongs to a point; a capsule has velocity_a, velocity_b");
   const std::string cpath = join_path(at, "capsule");
   in.require_object(*capsule, cpath);
-  in.check_keys(*capsule, cpath, {"a", "b", "radius"});
+  in.check_keys(*capsule, cpath, {"a", "b", "radius", "velocity_a", "velocity_b"});
   const Vector3 a = in.vector3(in.required(*capsule, cpath, "a", "array of 3 numbers"), join_path(cpath, "a"));
   const Vector3 b = in.vector3(in.required(*capsule, cpath, "b", "array of 3 numbers"), join_path(cpath, "b"));
   const double radius = in.non_negative(in.required(*capsule, cpath, "radius", "number"), join_path(cpath, "radius"));
-  return Obstacle::capsule(a, b, radius);
+  const Json* v_a = in.find(*capsule, "velocity_a");
+  const Json* v_b = in.find(*capsule, "velocity_b");
+  if ((v_a == nullptr) != (v_b == nullptr)) {
+    in.fail(join_path(cpath, v_a ? "velocity_b" : "velocity_a"), "missing: give both end velocities or neither");
+  }
+  if (v_a == nullptr) return Obstacle::capsule(a, b, radius);
+  return Obstacle::capsule(a, b, radius, in.vector3(*v_a, join_path(cpath, "velocity_a")),
+                           in.vector3(*v_b, join_path(cpath, "velocity_b")));
 }
 
 Task parse_task(const Fields& in, const Json& j, const std::string& path) {
@@ -476,9 +488,16 @@ std::string scenario_to_json(const Scenario& sc) {
   nlohmann::ordered_json obstacles = nlohmann::ordered_json::array();
   for (const Obstacle& o : sc.obstacles) {
     if (o.is_point()) {
-      obstacles.push_back({{"point", array_of(o.c0)}});
+      nlohmann::ordered_json point = {{"point", array_of(o.c0)}};
+      if (o.has_velocity) point["velocity"] = array_of(o.v0);
+      obstacles.push_back(point);
     } else {
-      obstacles.push_back({{"capsule", {{"a", array_of(o.c0)}, {"b", array_of(o.c1)}, {"radius", o.radius}}}});
+      nlohmann::ordered_json capsule = {{"a", array_of(o.c0)}, {"b", array_of(o.c1)}, {"radius", o.radius}};
+      if (o.has_velocity) {
+        capsule["velocity_a"] = array_of(o.v0);
+        capsule["velocity_b"] = array_of(o.v1);
+      }
+      obstacles.push_back({{"capsule", capsule}});
     }
   }
   j["obstacles"] = obstacles;

@@ -30,8 +30,7 @@ Problem problem_of(const State& s, Formulation f) {
   p.kin = &s.kin;
   p.braking_times = &s.tb;
   p.rows = &s.rows;
-  p.obstacles = s.obstacles.data();
-  p.obstacle_count = static_cast<int>(s.obstacles.size());
+  p.obstacles = ObstacleView(s.obstacles.data(), static_cast<int>(s.obstacles.size()));
   p.qdot_nom = &s.qdot_nom;
   p.v_nom = &s.v_nom;
   p.J = &s.J;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "human_motion_options.hpp"
 #include "pathsafe/certified_exact.hpp"
 
 namespace CLI {
@@ -22,6 +23,7 @@ struct EvalOptions {
   std::string capsule_rule = "nearest";
   double exact_tolerance = CertifiedExactOptions{}.tolerance;
   std::string criterion = "rows";
+  HumanMotionArgs human_motion;
   bool json = false;
 };
 CLI::App* add_eval_command(CLI::App& app, EvalOptions& options);
@@ -74,6 +76,7 @@ struct CompareOptions {
   bool json = false;
   int repeat = 0;                     ///< timed cycles per pair, when repeat_given
   bool repeat_given = false;          ///< else up to 100 within a time budget (compare.cpp)
+  HumanMotionArgs human_motion;
 };
 CLI::App* add_compare_command(CLI::App& app, CompareOptions& options);
 int run_compare(const CompareOptions& options);

@@ -28,6 +28,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "human_motion_options.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "pair_run.hpp"
@@ -95,6 +96,7 @@ CLI::App* add_compare_command(CLI::App& app, CompareOptions& o) {
   cmd->add_flag("--json", o.json, "print one JSON object instead of a table");
   cmd->add_option("--repeat", o.repeat,
                   "timed cycles per pair (default: up to 100, stopping after 0.5 s of cycles, at least 5)");
+  add_human_motion_options(cmd, o.human_motion);
   cmd->callback([&o, cmd] { o.repeat_given = cmd->count("--repeat") > 0; });
   cmd->footer(
       "Columns: formulation, solver, capsule rule, status, delta, n (timed cycles), median cycle time [us]\n"
@@ -131,6 +133,7 @@ RunPlan timing_plan(const CompareOptions& o) {
     plan.min_repeats = kMinRepeats;
     plan.budget_s = kDefaultBudget;
   }
+  plan.human_motion = human_motion_options(o.human_motion);
   return plan;
 }
 

@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "human_motion_options.hpp"
 #include "pathsafe/cycle.hpp"
 #include "pathsafe/io.hpp"
 #include "pair_run.hpp"
@@ -37,6 +38,7 @@ CLI::App* add_eval_command(CLI::App& app, EvalOptions& o) {
   cmd->add_option("--criterion", o.criterion,
                   "eq11, eq12: rows (eqs. 8-9 under the capsule rule) | exact (eq. 2 itself, refined pieces, within --exact-tol)")
       ->capture_default_str();
+  add_human_motion_options(cmd, o.human_motion);
   cmd->add_flag("--json", o.json, "print one JSON object instead of a summary");
   cmd->footer(
       "JSON output (one line): scenario, robot, formulation, solver, capsule_rule,\n"
@@ -73,6 +75,7 @@ int run_eval(const EvalOptions& o) {
   plan.warmup = kWarmupCycles;
   plan.exact.tolerance = o.exact_tolerance;
   plan.criterion = *criterion;
+  plan.human_motion = human_motion_options(o.human_motion);
   const PairRun run = run_pair(o.scenario, sc, sel.formulation, sel.capsule_rule, *sel.solver, plan);
   const CycleOutput& out = run.out;
   const bool solved = out.status == Status::Optimal;

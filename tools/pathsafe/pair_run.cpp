@@ -46,6 +46,7 @@ PairRun run_pair(const std::string& scenario_file, const Scenario& sc, Formulati
   options.max_obstacles = std::max<int>(1, static_cast<int>(sc.obstacles.size()));
   options.exact = plan.exact;
   options.criterion = plan.criterion;
+  options.human_motion = plan.human_motion;
 
   std::unique_ptr<SafetyCycle> cycle;
   try {
@@ -68,6 +69,7 @@ PairRun run_pair(const std::string& scenario_file, const Scenario& sc, Formulati
   run.formulation = formulation;
   run.capsule_rule = capsule_rule;
   run.criterion = plan.criterion;
+  run.human_motion = plan.human_motion;
   run.solver = std::string(solver.name());
   run.has_obstacles = !sc.obstacles.empty();
   CycleOutput& out = run.out;
@@ -105,6 +107,12 @@ nlohmann::ordered_json result_json(const PairRun& run) {
   j["solver"] = run.solver;
   j["capsule_rule"] = std::string(to_string(run.capsule_rule));
   if (run.criterion == Criterion::Exact) j["criterion"] = "exact";
+  if (run.human_motion.grows()) {
+    const HumanMotionOptions& h = run.human_motion;
+    j["human_motion"] = {{"model", std::string(to_string(h.model))}, {"human_speed", h.human_speed},
+                         {"human_acceleration", h.human_acceleration}, {"intrusion", h.intrusion},
+                         {"sensing_uncertainty", h.sensing_uncertainty}, {"robot_uncertainty", h.robot_uncertainty}};
+  }
   j["status"] = std::string(to_string(run.out.status));
   j["delta"] = run.out.delta;
   nlohmann::ordered_json qdot = nlohmann::ordered_json::array();

@@ -27,6 +27,7 @@ struct RunPlan {
   double budget_s = 0.0;  ///< [s]
   CertifiedExactOptions exact;  ///< the certified `exact` law's tolerance and budget
   Criterion criterion = Criterion::Rows;  ///< eq11, eq12: rows or the exact criterion
+  HumanMotionOptions human_motion;        ///< the person's motion while the robot stops
 };
 
 /// The row that set δ (the result's `binding`, conventions.md).
@@ -42,6 +43,7 @@ struct PairRun {
   CapsuleRule capsule_rule = CapsuleRule::Nearest;
   std::string solver;               ///< Solver::name()
   Criterion criterion = Criterion::Rows;
+  HumanMotionOptions human_motion;
   CycleOutput out;                  ///< the last timed cycle
   std::optional<Binding> binding;   ///< of `out`, when a row set δ
   bool has_obstacles = false;

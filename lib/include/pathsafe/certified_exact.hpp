@@ -47,8 +47,12 @@ class CertifiedExact {
   explicit CertifiedExact(int max_pairs = 0, int max_evaluations = kMaxExactEvaluations);
 
   CertifiedExactResult solve(const Kinematics& kin, const PointVelocities& v_nom, const BrakingTimes& tb,
+                             ObstacleView obstacles, const CertifiedExactOptions& options = {}) noexcept;
+  CertifiedExactResult solve(const Kinematics& kin, const PointVelocities& v_nom, const BrakingTimes& tb,
                              const Obstacle* obstacles, int obstacle_count,
-                             const CertifiedExactOptions& options = {}) noexcept;
+                             const CertifiedExactOptions& options = {}) noexcept {
+    return solve(kin, v_nom, tb, ObstacleView(obstacles, obstacle_count), options);
+  }
 
   struct Piece {
     int link = 0, obstacle = 0;

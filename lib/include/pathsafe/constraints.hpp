@@ -119,8 +119,15 @@ LinkObstacleGeometry link_obstacle_geometry(const Vector3& r_a, const Vector3& r
                                             const Obstacle& obstacle) noexcept;
 
 /// Assembles every row for every link against every obstacle (eqs. 8–9, conventions.md rules).
-/// Obstacles are passed as a pointer and count so that callers keep their own storage.
-void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, const Obstacle* obstacles,
-                   int obstacle_count, CapsuleRule rule, ConstraintSet& rows) noexcept;
+/// Obstacles are passed as a view so that callers keep their own storage.
+void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
+                   ConstraintSet& rows) noexcept;
+inline void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, const Obstacle* obstacles,
+                          int obstacle_count, CapsuleRule rule, ConstraintSet& rows) noexcept {
+  assemble_rows(kin, tb, ObstacleView(obstacles, obstacle_count), rule, rows);
+}
+
+/// The smallest link–obstacle clearance and where it is (+inf with no obstacles).
+Clearance min_clearance(const Kinematics& kin, ObstacleView obstacles) noexcept;
 
 }  // namespace pathsafe

@@ -16,6 +16,7 @@
 
 #include <limits>
 #include <memory>
+#include <vector>
 
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/exact_rows.hpp"
@@ -89,6 +90,7 @@ class SafetyCycle {
  private:
   void stop(CycleOutput& out, Status status, const char* reason) const noexcept;
   double check_answer(const Problem& problem, const Solution& sol) noexcept;
+  ObstacleView obstacles_seen(const CycleInput& in) noexcept;
 
   Robot robot_;
   CycleOptions options_;
@@ -104,6 +106,7 @@ class SafetyCycle {
   TaskVector feedback_;
   Solution solution_;
   std::unique_ptr<ExactRefinement> refinement_;  ///< with Criterion::Exact
+  std::vector<Obstacle> grown_;                  ///< per link, with human motion (link-major)
 };
 
 /// Validation at the edge: throws std::invalid_argument naming the field.

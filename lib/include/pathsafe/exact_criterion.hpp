@@ -30,14 +30,18 @@ double exact_margin_at(const Vector3& r_a, const Vector3& r_b, const Vector3& v_
 /// Worst margin over every link and obstacle: `samples` + 1 uniform values of s per link,
 /// refined by golden-section search around the worst sample.
 ExactMargin exact_criterion_margin(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
-                                   const Obstacle* obstacles, int obstacle_count, int samples = 64) noexcept;
+                                   ObstacleView obstacles, int samples = 64) noexcept;
+inline ExactMargin exact_criterion_margin(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
+                                          const Obstacle* obstacles, int obstacle_count, int samples = 64) noexcept {
+  return exact_criterion_margin(kin, v, tb, ObstacleView(obstacles, obstacle_count), samples);
+}
 
 /// The cycle's re-check of an `exact` answer: as exact_criterion_margin, but a pair whose
 /// `sound` rows hold at these velocities is proven safe (conventions.md, Capsule rules) and not sampled. The margin
 /// is the worst over the sampled pairs (+inf when every pair is proven), so `holds()` answers
 /// the same question at a fraction of the cost.
 ExactMargin exact_criterion_check(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
-                                  const Obstacle* obstacles, int obstacle_count, int samples = 64) noexcept;
+                                  ObstacleView obstacles, int samples = 64) noexcept;
 
 }  // namespace pathsafe
 
@@ -60,7 +64,11 @@ struct ExactDelta {
   double s = 0.0;
 };
 ExactDelta solve_exact(const Kinematics& kin, const PointVelocities& v_nom, const BrakingTimes& tb,
-                       const Obstacle* obstacles, int obstacle_count, int samples = 64) noexcept;
+                       ObstacleView obstacles, int samples = 64) noexcept;
+inline ExactDelta solve_exact(const Kinematics& kin, const PointVelocities& v_nom, const BrakingTimes& tb,
+                              const Obstacle* obstacles, int obstacle_count, int samples = 64) noexcept {
+  return solve_exact(kin, v_nom, tb, ObstacleView(obstacles, obstacle_count), samples);
+}
 
 /// Whether an obstacle penetrates link [r_a, r_b]: the closed-form link–axis distance below ρ
 /// by more than its rounding (a distance within rounding of ρ is contact). `s`: where.

@@ -39,7 +39,7 @@ struct ExactPiece {
 
 /// Rows of `pieces` into `rows` (cleared first): `sufficient` rows, or the `relaxed` corner rows
 /// with the norm term scaled by `cone_scale`. `row_piece[k]` is row k's piece (nullptr: not kept).
-void assemble_piece_rows(const Kinematics& kin, const BrakingTimes& tb, const Obstacle* obstacles,
+void assemble_piece_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles,
                          const ExactPiece* pieces, int piece_count, bool relaxed, double cone_scale,
                          ConstraintSet& rows, int* row_piece) noexcept;
 
@@ -68,7 +68,7 @@ class ExactRefinement {
   int mark(const Kinematics& kin, const ConstraintSet& rows, const JointVector& qdot, bool l1, double slack,
            int also_row) noexcept;
   /// Halves every marked piece along its longer side (metric length) while pieces are left.
-  void split_marked(const Kinematics& kin, const Obstacle* obstacles) noexcept;
+  void split_marked(const Kinematics& kin, ObstacleView obstacles) noexcept;
 
   std::vector<ExactPiece> pieces_;
   std::vector<int> row_piece_;  ///< the piece of each sufficient row

@@ -37,6 +37,8 @@ class ObstacleView {
       : list_(list), count_(count), stride_(link_stride) {}
   int count() const noexcept { return count_; }
   bool per_link() const noexcept { return stride_ != 0; }
+  /// A non-empty view has storage.
+  bool valid() const noexcept { return count_ >= 0 && (count_ == 0 || list_ != nullptr); }
   /// Obstacle `o` as link `link` (1-based) sees it.
   const Obstacle& operator()(int link, int o) const noexcept {
     return list_[static_cast<long>(link - 1) * stride_ + o];

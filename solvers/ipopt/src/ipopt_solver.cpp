@@ -496,9 +496,9 @@ namespace {
 bool penetrates(const Problem& problem) noexcept {
   const Kinematics& kin = *problem.kin;
   for (int i = 1; i <= kin.link_count(); ++i)
-    for (int o = 0; o < problem.obstacle_count; ++o)
-      if (link_obstacle_geometry(kin.point[i - 1], kin.point[i], problem.obstacles[o]).clearance <
-          -contact_roundoff(kin.point[i - 1], kin.point[i], problem.obstacles[o])) {
+    for (int o = 0; o < problem.obstacles.count(); ++o)
+      if (link_obstacle_geometry(kin.point[i - 1], kin.point[i], problem.obstacles(i, o)).clearance <
+          -contact_roundoff(kin.point[i - 1], kin.point[i], problem.obstacles(i, o))) {
         return true;
       }
   return false;
@@ -558,7 +558,7 @@ bool IpoptSolver::Impl::check_exact(const Problem& problem, PairFunction& f, dou
   for (int round = 0;; ++round) {
     for (int k = 0; k < kin.point_count(); ++k) v_check[k] = delta * v[k];
     const ExactMargin margin =
-        exact_criterion_margin(kin, v_check, tb, problem.obstacles, problem.obstacle_count, kCheckSamples);
+        exact_criterion_margin(kin, v_check, tb, problem.obstacles, kCheckSamples);
     if (margin.margin >= -kExactMarginAccept) break;
     if (round == kCheckRounds || margin.link < 1 || margin.obstacle < 0) {
       out.status = Status::Failed;
@@ -566,7 +566,7 @@ bool IpoptSolver::Impl::check_exact(const Problem& problem, PairFunction& f, dou
       return false;
     }
     const int i = margin.link;
-    f.set(kin.point[i - 1], kin.point[i], v[i - 1], v[i], tb.link[i], problem.obstacles[margin.obstacle]);
+    f.set(kin.point[i - 1], kin.point[i], v[i - 1], v[i], tb.link[i], problem.obstacles(i, margin.obstacle));
     double u0 = 0.0, best = kInf;
     for (int iu = 0; iu < (f.has_axis ? kGridU : 1); ++iu) {
       const double u = f.has_axis ? static_cast<double>(iu) / (kGridU - 1) : 0.0;
@@ -596,8 +596,8 @@ void IpoptSolver::Impl::solve_exact(const Problem& problem, Solution& out) {
   double delta = 1.0;
   PairFunction f;
   for (int i = 1; i <= kin.link_count(); ++i) {
-    for (int o = 0; o < problem.obstacle_count; ++o) {
-      f.set(kin.point[i - 1], kin.point[i], v[i - 1], v[i], tb.link[i], problem.obstacles[o]);
+    for (int o = 0; o < problem.obstacles.count(); ++o) {
+      f.set(kin.point[i - 1], kin.point[i], v[i - 1], v[i], tb.link[i], problem.obstacles(i, o));
       if (!exact_pair(f, delta, out)) return;
     }
   }
@@ -653,7 +653,7 @@ void IpoptSolver::solve(const Problem& problem, Solution& out) noexcept {
 
     if (problem.formulation == Formulation::Exact) {
       if (problem.v_nom == nullptr || problem.qdot_nom == nullptr ||
-          (problem.obstacle_count > 0 && problem.obstacles == nullptr)) {
+          !problem.obstacles.valid()) {
         out.reason = "ipopt: exact needs q̇_nom, its point velocities and the obstacles";
         return;
       }

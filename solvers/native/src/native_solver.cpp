@@ -202,12 +202,11 @@ void NativeSolver::Impl::solve_eq12(const Problem& pb, Solution& out) noexcept {
 void NativeSolver::Impl::solve_exact(const Problem& pb, Solution& out) noexcept {
   const int n = pb.robot->dof();
   if (pb.qdot_nom == nullptr || pb.v_nom == nullptr || pb.braking_times == nullptr ||
-      pb.qdot_nom->size() != n || (pb.obstacle_count > 0 && pb.obstacles == nullptr)) {
+      pb.qdot_nom->size() != n || !pb.obstacles.valid()) {
     out.stop(n, Status::Failed, "native: exact needs q'_nom, braking times and obstacles");
     return;
   }
-  const CertifiedExactResult r = certified.solve(*pb.kin, *pb.v_nom, *pb.braking_times, pb.obstacles,
-                                                   pb.obstacle_count, pb.exact);
+  const CertifiedExactResult r = certified.solve(*pb.kin, *pb.v_nom, *pb.braking_times, pb.obstacles, pb.exact);
   out.certificate = Certificate{true, r.upper, r.gap, r.evaluations, r.budget_spent};
   if (r.status != Status::Optimal || !std::isfinite(r.delta)) {
     out.stop(n, r.status == Status::Optimal ? Status::Failed : r.status,

@@ -244,8 +244,8 @@ void NloptSolver::Impl::solve_exact(const Problem& pb, Solution& out) {
   }
   double delta = 1.0;
   for (int i = 1; i <= kin.link_count(); ++i) {
-    for (int o = 0; o < pb.obstacle_count; ++o) {
-      const char* failure = exact_pair(pb, i, pb.obstacles[o], delta, out);
+    for (int o = 0; o < pb.obstacles.count(); ++o) {
+      const char* failure = exact_pair(pb, i, pb.obstacles(i, o), delta, out);
       if (failure == nullptr) continue;
       if (*failure) stop(out, n, out.status, failure);
       return;

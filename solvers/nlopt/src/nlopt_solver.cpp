@@ -113,7 +113,7 @@ void NloptSolver::solve(const Problem& pb, Solution& out) noexcept {
   const bool complete = pb.robot && pb.kin && pb.rows && pb.braking_times &&
                         (lp ? (pb.formulation == Formulation::Eq14 ? pb.qdot_nom && pb.v_nom
                                                                    : pb.J && pb.xdot && pb.feedback)
-                            : pb.qdot_nom && pb.v_nom && (pb.obstacle_count == 0 || pb.obstacles));
+                            : pb.qdot_nom && pb.v_nom && pb.obstacles.valid());
   if (!complete) {
     stop(out, n, Status::Failed, "the problem lacks an input its formulation needs");
     return;
