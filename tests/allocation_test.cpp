@@ -22,6 +22,7 @@
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/cycle.hpp"
 #include "pathsafe/exact_criterion.hpp"
+#include "pathsafe/human_motion.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/solvers/closed_form.hpp"
 #include "pathsafe/solvers/native.hpp"
@@ -163,6 +164,10 @@ void move(Scene& scene, int step) {
     const Vector3 axis = o.c1 - o.c0;
     o.c0 = scene.base[k] + phase * away;
     o.c1 = o.is_point() ? o.c0 : Vector3(o.c0 + axis);
+    // A tenth of the scene's own speed (≤ 1.6 m/s), so that the measured model both sweeps and
+    // falls back to the worst-case sphere.
+    o.v0 = o.v1 = (0.1 * 2.0 * test::kPi / 100.0 * std::cos(2.0 * test::kPi * step / 100.0) / 0.004) * away;
+    o.has_velocity = true;
   }
 }
 
@@ -171,12 +176,14 @@ struct CycleCase {
   Formulation formulation;
   CapsuleRule rule;
   TaskSpace space = TaskSpace::Pose;  ///< position: eq. 11 keeps n − m = 3 free directions
+  HumanMotion motion = HumanMotion::None;  ///< with growth: one grown list per link, every cycle
 };
 
 std::string case_name(const CycleCase& c) {
   return std::string(c.solver) + " " + std::string(to_string(c.formulation)) +
          (c.rule == CapsuleRule::Sound ? " sound" : " nearest") +
-         (c.space == TaskSpace::Position ? " position" : "");
+         (c.space == TaskSpace::Position ? " position" : "") +
+         (c.motion != HumanMotion::None ? " " + std::string(to_string(c.motion)) : "");
 }
 
 // `steps` updates (1000 by default) with changing q, q̇_nom (or task) and obstacles after a
@@ -188,6 +195,7 @@ void expect_no_allocation_in_cycle(Solver& solver, const CycleCase& cc, int step
   options.formulation = cc.formulation;
   options.capsule_rule = cc.rule;
   options.t_comm = 0.1;
+  options.human_motion.model = cc.motion;
   // Wrist bent (q5 = 30°): J is regular, so eq12 is solvable.
   SafetyCycle cycle(test::irb140_table1_with_tool(Vector3(0, 0, 0.1)), options, solver);
   const JointVector q0 = test::joints_deg({20, -20, 40, 10, 30, 0}), qdot0 = test::fig3_qdot();
@@ -225,6 +233,7 @@ void expect_no_allocation_in_cycle(Solver& solver, const CycleCase& cc, int step
       }
       set_task();
       move(scene, step);
+      in.obstacle_age = 0.001 * (step % 33);
       in.obstacle_count = step % 100 == 50 ? 0 : static_cast<int>(scene.obstacles.size());
       cycle.update(in, out);
       if (out.status != Status::Optimal || out.delta == 0.0) {
@@ -271,6 +280,18 @@ TEST(Allocation, NativeCycleUpdateAllocatesNothing) {
       std::printf("[ info ] native %s %s: %.0f ms\n", std::string(to_string(f)).c_str(),
                   rule == CapsuleRule::Sound ? "sound" : "nearest",
                   std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    }
+  }
+}
+
+TEST(Allocation, HumanMotionCycleUpdateAllocatesNothing) {
+  for (HumanMotion motion : {HumanMotion::WorstCase, HumanMotion::Measured}) {
+    ClosedFormSolver closed_form;
+    expect_no_allocation_in_cycle(closed_form, {"closed-form", Formulation::Eq14, CapsuleRule::Sound,
+                                                TaskSpace::Pose, motion});
+    for (Formulation f : {Formulation::Eq11, Formulation::Exact}) {
+      NativeSolver native;
+      expect_no_allocation_in_cycle(native, {"native", f, CapsuleRule::Sound, TaskSpace::Position, motion}, 200);
     }
   }
 }

@@ -165,6 +165,44 @@ TEST(CliEval, SoundCapsuleRuleIsAccepted) {
       << "sound rows are at least as strict as the nearest rule here";
 }
 
+// --human-motion: worst-case equals the paper's law on obstacles grown by hand (v_h t_b + Z_d;
+// every link of Table I has t_b = 0.377 s), and the measured velocity lies between the two.
+TEST(CliEval, HumanMotionGrowsTheObstaclesAndIsReported) {
+  PATHSAFE_REQUIRE_CLI();
+  const std::string scenario = "data/scenarios/fig3_moving.json";
+  const auto delta = [&](const std::string& model, const std::string& file) {
+    std::vector<std::string> args = eval_args(file);
+    for (const char* a : {"--capsule-rule", "sound", "--human-motion"}) args.push_back(a);
+    args.push_back(model);
+    const CliRun r = run_cli(args);
+    EXPECT_EQ(r.code, 0) << r.err;
+    const Json j = Json::parse(r.out);
+    EXPECT_EQ(j.contains("human_motion"), model != "none");
+    if (model != "none") EXPECT_EQ(j["human_motion"]["model"], model);
+    return j["delta"].get<double>();
+  };
+  const double paper = delta("none", scenario), worst = delta("worst-case", scenario);
+  const double measured = delta("measured", scenario);
+  EXPECT_EQ(paper, 1.0);
+  EXPECT_GT(worst, 0.0);
+  EXPECT_LT(worst, measured);
+  EXPECT_LT(measured, paper);
+
+  Json grown = Json::parse(slurp(fs::path(source_dir()) / scenario));
+  grown["robot"] = (fs::path(source_dir()) / "data/robots/abb_irb140.json").string();
+  const double extra = 1.6 * 0.377 + 0.05;
+  for (Json& o : grown["obstacles"]) {
+    if (o.contains("point")) {
+      o = Json{{"capsule", {{"a", o["point"]}, {"b", o["point"]}, {"radius", extra}}}};
+    } else {
+      o["capsule"]["radius"] = o["capsule"]["radius"].get<double>() + extra;
+    }
+  }
+  const fs::path file = scratch_dir() / "fig3_grown_by_hand.json";
+  std::ofstream(file) << grown.dump(2);
+  EXPECT_NEAR(delta("none", file.string()), worst, 1e-12);
+}
+
 TEST(CliVersion, PrintsTheVersion) {
   PATHSAFE_REQUIRE_CLI();
   const CliRun r = run_cli({"--version"});
@@ -231,6 +269,22 @@ TEST(CliBadInput, EveryKindExitsTwoWithOneLineNamingFileAndField) {
       {"exact tolerance out of range",
        {"eval", "data/scenarios/fig3.json", "--formulation", "exact", "--solver", "native", "--exact-tol", "0"},
        {"--exact-tol"}},
+      {"infinite obstacle velocity", eval_bad("infinite_velocity.json"),
+       {"infinite_velocity.json", "obstacles[0].velocity[1]", "finite"}},
+      {"one capsule end velocity", eval_bad("capsule_one_velocity.json"),
+       {"capsule_one_velocity.json", "obstacles[0].capsule.velocity_b"}},
+      {"unknown human motion",
+       {"eval", "data/scenarios/fig3.json", "--formulation", "eq14", "--solver", "closed-form", "--human-motion",
+        "walking"},
+       {"--human-motion", "walking", "none", "worst-case", "measured"}},
+      {"negative human speed",
+       {"eval", "data/scenarios/fig3.json", "--formulation", "eq14", "--solver", "closed-form", "--human-speed", "-1"},
+       {"--human-speed", ">= 0"}},
+      {"NaN intrusion",
+       {"eval", "data/scenarios/fig3.json", "--formulation", "eq14", "--solver", "closed-form", "--intrusion", "nan"},
+       {"--intrusion", "finite"}},
+      {"non-numeric sensing uncertainty",
+       {"compare", "data/scenarios/fig3.json", "--sensing-uncertainty", "abc"}, {"--sensing-uncertainty", "abc"}},
       {"missing argument", {"eval", "--formulation", "eq14", "--solver", "closed-form"}, {"SCENARIO"}},
       {"missing subcommand", {}, {"subcommand"}},
       {"unknown option", {"eval", "data/scenarios/fig3.json", "--formulation", "eq14", "--solver", "closed-form",

@@ -26,9 +26,15 @@ constexpr double kRadToDeg = 57.295779513082320876798;
 std::string to_json(const Vector3& v) { return "[" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "]"; }
 
 std::string to_json(const Obstacle& obstacle) {
-  if (obstacle.is_point()) return "{\"point\": " + to_json(obstacle.c0) + "}";
+  if (obstacle.is_point()) {
+    return "{\"point\": " + to_json(obstacle.c0) +
+           (obstacle.has_velocity ? ", \"velocity\": " + to_json(obstacle.v0) : std::string()) + "}";
+  }
+  const std::string velocities = obstacle.has_velocity ? ", \"velocity_a\": " + to_json(obstacle.v0) +
+                                                             ", \"velocity_b\": " + to_json(obstacle.v1)
+                                                       : std::string();
   return "{\"capsule\": {\"a\": " + to_json(obstacle.c0) + ", \"b\": " + to_json(obstacle.c1) +
-         ", \"radius\": " + num(obstacle.radius) + "}}";
+         ", \"radius\": " + num(obstacle.radius) + velocities + "}}";
 }
 
 std::string scenario_json(const Robot& robot, const JointVector& q, const JointVector& qdot,
