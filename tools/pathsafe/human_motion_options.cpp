@@ -1,52 +1,46 @@
 #include "human_motion_options.hpp"
 
-#include <CLI/CLI.hpp>
-
 #include <cmath>
-#include <sstream>
 
 #include "common.hpp"
 
 namespace pathsafe::cli {
 
-void add_human_motion_options(CLI::App* command, HumanMotionArgs& args) {
-  HumanMotionOptions& v = args.values;
-  command
-      ->add_option("--human-motion", args.model,
-                   "the person's motion while the robot stops: none (the paper) | worst-case (v_h in every "
-                   "direction, ISO/TS 15066) | measured (the skeleton's own velocities; docs/human-motion.md)")
+void add_human_motion_options(CLI::App* cmd, HumanMotionArgs& a) {
+  cmd->add_option("--human-motion", a.model,
+                  "none (the paper) | worst-case (v_h in every direction) | measured (the obstacles' velocities)")
       ->capture_default_str();
-  command->add_option("--human-speed", v.human_speed, "v_h [m/s]")->capture_default_str();
-  command->add_option("--human-acceleration", v.human_acceleration, "a_h, measured model [m/s^2]")
+  cmd->add_option("--human-speed", a.values.human_speed, "v_h [m/s], ISO 13855 walking speed")->capture_default_str();
+  cmd->add_option("--human-acceleration", a.values.human_acceleration,
+                  "a_h [m/s^2]: change of the measured velocity within the stopping time")
       ->capture_default_str();
-  command->add_option("--intrusion", v.intrusion, "C [m]")->capture_default_str();
-  command->add_option("--sensing-uncertainty", v.sensing_uncertainty, "Z_d [m]")->capture_default_str();
-  command->add_option("--robot-uncertainty", v.robot_uncertainty, "Z_r [m]")->capture_default_str();
+  cmd->add_option("--intrusion", a.values.intrusion, "C [m], ISO/TS 15066 intrusion distance")->capture_default_str();
+  cmd->add_option("--sensing-uncertainty", a.values.sensing_uncertainty, "Z_d [m], position error of the person sensing")
+      ->capture_default_str();
+  cmd->add_option("--robot-uncertainty", a.values.robot_uncertainty, "Z_r [m], position error of the robot")
+      ->capture_default_str();
 }
 
-namespace {
-
-void require_non_negative(double value, const char* option, const char* unit) {
-  if (std::isfinite(value) && value >= 0.0) return;
-  std::ostringstream message;
-  message << option << ": must be a finite number >= 0 " << unit << " (got " << value << ")";
-  throw UsageError(message.str());
-}
-
-}  // namespace
-
-HumanMotionOptions human_motion_options(const HumanMotionArgs& args) {
-  HumanMotionOptions o = args.values;
-  const std::optional<HumanMotion> model = parse_human_motion(args.model);
-  if (!model) throw UsageError("--human-motion: unknown model '" + args.model + "' (none, worst-case, measured)");
-  o.model = *model;
-  require_non_negative(o.human_speed, "--human-speed", "[m/s]");
-  require_non_negative(o.human_acceleration, "--human-acceleration", "[m/s^2]");
-  require_non_negative(o.intrusion, "--intrusion", "[m]");
-  require_non_negative(o.sensing_uncertainty, "--sensing-uncertainty", "[m]");
-  require_non_negative(o.robot_uncertainty, "--robot-uncertainty", "[m]");
-  validate(o);  // anything the library adds to these checks
-  return o;
+HumanMotionOptions human_motion_options(const HumanMotionArgs& a) {
+  HumanMotionOptions out = a.values;
+  const auto model = parse_human_motion(a.model);
+  if (!model) {
+    throw UsageError("--human-motion: unknown model '" + a.model + "'; valid: " +
+                     join({to_string(HumanMotion::None), to_string(HumanMotion::WorstCase),
+                           to_string(HumanMotion::Measured)}));
+  }
+  out.model = *model;
+  const auto check = [](double x, const char* option, const char* unit) {
+    if (!(std::isfinite(x) && x >= 0.0)) {
+      throw UsageError(std::string(option) + ": must be finite and >= 0 " + unit + ", got " + std::to_string(x));
+    }
+  };
+  check(out.human_speed, "--human-speed", "[m/s]");
+  check(out.human_acceleration, "--human-acceleration", "[m/s^2]");
+  check(out.intrusion, "--intrusion", "[m]");
+  check(out.sensing_uncertainty, "--sensing-uncertainty", "[m]");
+  check(out.robot_uncertainty, "--robot-uncertainty", "[m]");
+  return out;
 }
 
 }  // namespace pathsafe::cli

@@ -1,28 +1,25 @@
 #pragma once
-// The command-line options of the person's motion during the stopping time
-// (pathsafe/human_motion.hpp), shared by every subcommand that runs the cycle:
-//   --human-motion none|worst-case|measured  --human-speed  --human-acceleration
-//   --intrusion  --sensing-uncertainty  --robot-uncertainty
-// A bad value (negative, NaN, infinite) is a UsageError naming the option: exit 2.
+// The human-motion options every command that runs a law shares (eval, compare, case-study,
+// serve): the model and the ISO/TS 15066 terms v_h, a_h, C, Z_d, Z_r (docs/human-motion.md).
 
 #include <string>
 
-#include "pathsafe/human_motion.hpp"
+#include <CLI/CLI.hpp>
 
-namespace CLI {
-class App;
-}
+#include "pathsafe/human_motion.hpp"
 
 namespace pathsafe::cli {
 
 struct HumanMotionArgs {
   std::string model = "none";
-  HumanMotionOptions values;  ///< the parameters; `values.model` is set from `model`
+  HumanMotionOptions values;  ///< the numbers as given (defaults: HumanMotionOptions)
 };
 
-void add_human_motion_options(CLI::App* command, HumanMotionArgs& args);
+/// Adds --human-motion, --human-speed, --human-acceleration, --intrusion, --sensing-uncertainty,
+/// --robot-uncertainty to `cmd`.
+void add_human_motion_options(CLI::App* cmd, HumanMotionArgs& args);
 
-/// The options the cycle takes; throws UsageError naming the first bad option.
+/// The options as the library takes them; a bad value is a UsageError naming the option.
 HumanMotionOptions human_motion_options(const HumanMotionArgs& args);
 
 }  // namespace pathsafe::cli
