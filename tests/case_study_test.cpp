@@ -123,7 +123,7 @@ TEST(CaseStudy, NoOperatorMeansDeltaOneThroughout) {
 
   Eq14Law nearest(CapsuleRule::Nearest, o.t_react, o.t_comm, robot), sound(CapsuleRule::Sound, o.t_react, o.t_comm, robot);
   pc::ZoneLaw zone(robot, pc::ZoneParameters{});
-  pc::SsmLaw ssm(robot, o.iso);
+  pc::SsmLaw ssm(robot, pc::SsmParameters{});
   ClosedFormSolver eq12_solver;
   CycleOptions eq12_options;
   eq12_options.formulation = Formulation::Eq12;

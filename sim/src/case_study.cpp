@@ -30,32 +30,24 @@ struct TruthCheck {
   bool moving = false;
 };
 
-// The safety checks at the actual state against the true obstacles.
+// The safety checks at the actual state: eq. (2) against the true obstacles at t, the ISO
+// distance against the person's true trajectory from t on.
 TruthCheck check_truth(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb, const Obstacle* obstacles,
-                       int count, const CaseStudyOptions& options) {
+                       int count, const pc::SkeletonTrajectory* person, const pc::BodyModel& body, double t,
+                       const CaseStudyOptions& options) {
   TruthCheck out;
   for (int k = 0; k < kin.point_count(); ++k) out.moving = out.moving || v[k].norm() > kMovingSpeed;
   if (count == 0) return out;
   for (int i = 1; i <= kin.link_count(); ++i) {
-    const Vector3 &r_a = kin.point[i - 1], &r_b = kin.point[i];
     for (int o = 0; o < count; ++o) {
       const Obstacle& ob = obstacles[o];
-      const SegmentSegment ss = closest_points_segments(r_a, r_b, ob.c0, ob.c1);
-      const double d = ss.distance - ob.radius;
+      const double d = closest_points_segments(kin.point[i - 1], kin.point[i], ob.c0, ob.c1).distance - ob.radius;
       out.min_clearance = std::min(out.min_clearance, d);
-      if (!out.moving) continue;
-      // Speed toward the person, as the ISO check defines it (largest over ends and closest point).
-      double v_toward = 0.0;
-      if (ss.distance > 0.0) {
-        const Vector3 n = (ss.c2 - ss.c1) / ss.distance;
-        const Vector3 v_s = v[i - 1] + ss.s * (v[i] - v[i - 1]);
-        v_toward = std::max({n.dot(v[i - 1]), n.dot(v[i]), n.dot(v_s), 0.0});
-      }
-      if (v_toward > kMovingSpeed) out.iso_margin = std::min(out.iso_margin, d - pc::protective_separation(options.iso, v_toward));
     }
   }
   if (out.moving) {
     out.criterion_margin = exact_criterion_margin(kin, v, tb, obstacles, count, options.check_samples).margin;
+    if (person) out.iso_margin = iso_protective_margin(kin, v, tb, *person, body, t, options.iso, options.check_samples).margin;
   }
   return out;
 }
@@ -202,7 +194,8 @@ void Run::check(double t, double applied) {
   forward_kinematics(robot_, *q_robot_, kin_);
   point_velocities(kin_, *qdot_robot_, v_);
   if (t < 0.0) return;
-  const TruthCheck tc = check_truth(kin_, v_, in_force_, truth_.data(), truth_count, options_);
+  const TruthCheck tc =
+      check_truth(kin_, v_, in_force_, truth_.data(), truth_count, person_, body_, t, options_);
   sum_.min_clearance_m = std::min(sum_.min_clearance_m, tc.min_clearance);
   if (tc.moving && tc.criterion_margin < 0.0) {
     ++sum_.criterion_violations;
@@ -226,6 +219,7 @@ void Run::check(double t, double applied) {
     s.delta_applied = applied;
     s.min_clearance = tc.min_clearance;
     s.criterion_margin = tc.moving ? tc.criterion_margin : std::numeric_limits<double>::infinity();
+    s.iso_margin = tc.moving ? tc.iso_margin : std::numeric_limits<double>::infinity();
     s.tcp = kin_.tcp();
     s.q = *q_robot_;
     history_->push_back(s);

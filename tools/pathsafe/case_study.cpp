@@ -103,7 +103,9 @@ LawInstance make_law(const LawSpec& spec, const Robot& robot, const sim::CaseStu
   } else if (spec.name == "zone") {
     li.law = std::make_unique<pc::ZoneLaw>(robot, pc::ZoneParameters{});
   } else if (spec.name == "iso-ssm") {
-    li.law = std::make_unique<pc::SsmLaw>(robot, sim_options.iso);
+    pc::SsmParameters ssm;
+    ssm.reaction_time = sim_options.t_react + sim_options.t_comm;
+    li.law = std::make_unique<pc::SsmLaw>(robot, ssm);
   } else {
     Selection sel = select(spec.formulation, spec.solver, spec.capsule_rule);
     CycleOptions options;
@@ -462,7 +464,6 @@ int run_case_study(const CaseStudyOptions& o) {
   sim_options.t_comm = o.t_comm;
   sim_options.t_react = o.t_react;
   sim_options.resume_distance = o.resume_distance;
-  sim_options.iso.reaction_time = o.t_react + o.t_comm;
   sim_options.lookahead = o.lookahead;
   std::vector<LawInstance> laws;
   for (const LawSpec& s : specs) laws.push_back(make_law(s, path.robot(), sim_options, body.size()));

@@ -17,16 +17,18 @@
 // Safety is checked against the person's TRUE pose (interpolated between frames) at every
 // cycle: the paper's criterion, eq. (2) at every s of every link in its ball form with the
 // braking time in force t_b,i + t_react + t_comm (the time from the PC's decision to
-// standstill, section III end), and the ISO/TS 15066 protective separation distance with
-// `iso`. Both count only while the robot moves: a person touching a stopped robot is the
-// paper's "soft contact", not a violation. A law built with a smaller braking time than the
-// options' (t_comm left out) is judged against the same check.
+// standstill, section III end), and the ISO/TS 15066 protective separation distance with the
+// robot's own stopping model over that same window and the person's true travel in it
+// (iso_check.hpp, margins `iso`). Both count only while the robot moves: a person touching a
+// stopped robot is the paper's "soft contact", not a violation. A law built with a smaller
+// braking time than the options' (t_comm left out) is judged against the same checks.
 
 #include <string>
 #include <vector>
 
 #include "pathsafe/pc/scaling_law.hpp"
 #include "pathsafe/pc/skeleton.hpp"
+#include "pathsafe/sim/iso_check.hpp"
 #include "pathsafe/sim/joint_path.hpp"
 
 namespace pathsafe::sim {
@@ -40,12 +42,12 @@ struct CaseStudyOptions {
   double resume_distance = 0.25; ///< hysteresis: resume once the min clearance ≥ this [m]
   double horizon = 600.0;        ///< give up after this simulated time [s]
   double feedback_gain = 5.0;    ///< K of the Fig. 4 laws [1/s]
-  int check_samples = 16;        ///< s samples per link in the criterion check
+  int check_samples = 16;        ///< s samples per link in the criterion and ISO checks
   double lookahead = -1.0;       ///< Fig. 5 look-ahead H [s]; negative: t_comm + 2/message_rate; 0: none
   /// h [s] of the look-ahead's coarse grid; the ends of every ramp inside the horizon are
   /// sampled too, where the programmed speed peaks (q̇_nom from the 4 ms IK grid).
   double lookahead_step = 0.1;
-  pc::SsmParameters iso;             ///< parameters of the ISO protective distance check
+  IsoCheckOptions iso;           ///< C, Z_d, Z_r of the ISO protective distance check
   bool record_history = true;
 };
 
@@ -56,6 +58,7 @@ struct CaseStudySample {
   double delta_computed = 0.0, delta_applied = 0.0;
   double min_clearance = 0.0;   ///< true clearance [m] (+inf: nobody there)
   double criterion_margin = 0.0;  ///< ball-form margin at the actual state [m]
+  double iso_margin = 0.0;        ///< μ_iso at the actual state [m] (iso_check.hpp; +inf: not moving)
   Vector3 tcp = Vector3::Zero();
   JointVector q;
 };
@@ -70,8 +73,8 @@ struct CaseStudySummary {
   double min_clearance_m = 0.0;
   int criterion_violations = 0;    ///< cycles at which eq. (2) fails while moving
   double criterion_worst_margin_m = 0.0;  ///< most negative ball-form margin (0: none)
-  int iso_violations = 0;          ///< cycles at which d < S_p while moving toward the person
-  double iso_worst_margin_m = 0.0; ///< most negative d − S_p (0: none)
+  int iso_violations = 0;          ///< cycles at which μ_iso < 0 (d < S_p) while moving
+  double iso_worst_margin_m = 0.0; ///< most negative μ_iso (0: none)
   int law_stops = 0;               ///< cycles at which the law returned a non-optimal status
   double compute_us_median = 0.0, compute_us_p99 = 0.0, compute_us_max = 0.0;
   int cycles = 0;
