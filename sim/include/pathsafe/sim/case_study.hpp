@@ -58,7 +58,7 @@ struct CaseStudySample {
   double delta_computed = 0.0, delta_applied = 0.0;
   double min_clearance = 0.0;   ///< true clearance [m] (+inf: nobody there)
   double criterion_margin = 0.0;  ///< ball-form margin at the actual state [m]
-  double iso_margin = 0.0;        ///< μ_iso at the actual state [m] (iso_check.hpp; +inf: not moving)
+  double iso_margin = 0.0;        ///< μ_iso at the actual state [m] (iso_check.hpp; +inf: not moving, nobody)
   Vector3 tcp = Vector3::Zero();
   JointVector q;
 };
