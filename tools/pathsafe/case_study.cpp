@@ -21,6 +21,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,8 +45,10 @@ using Clock = std::chrono::steady_clock;
 // The laws of the comparison, in table order. The paper's laws use the closed form where it
 // exists (eq. 14 is eq. 15; eq. 12 is a one-variable LP); eq. 11 needs an LP solver.
 const std::vector<std::string>& standard_law_names() {
-  static const std::vector<std::string> names = {"nominal", "zone", "iso-ssm", "eq14-nearest",
-                                                 "eq14-sound", "exact", "eq12", "eq12-exact", "eq11", "eq11-exact"};
+  static const std::vector<std::string> names = {
+      "nominal", "zone",       "iso-ssm", "eq14-nearest",  "eq14-sound",        "exact",
+      "eq12",    "eq12-exact", "eq11",    "eq11-exact",    "eq14-iso",          "eq14-iso-measured",
+      "exact-iso-measured",    "eq11-iso", "eq11-iso-measured"};
   return names;
 }
 
@@ -56,6 +59,7 @@ struct LawSpec {
   std::string name;
   std::string formulation, solver, capsule_rule;  // empty for the baselines
   Criterion criterion = Criterion::Rows;
+  HumanMotion motion = HumanMotion::None;         // the paper's laws: none
 };
 
 LawSpec paper_spec(const std::string& name, const std::string& f, const std::string& s, const std::string& rule,
@@ -63,7 +67,33 @@ LawSpec paper_spec(const std::string& name, const std::string& f, const std::str
   return LawSpec{name, f, s, rule, criterion};
 }
 
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() > tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+LawSpec standard_spec(const std::string& name);
+
+// "<law>-iso" (worst-case) and "<law>-iso-measured" (the skeleton's velocities): the paper's law
+// on the grown obstacles (docs/human-motion.md) under the `sound` rule, which they need.
+std::optional<LawSpec> iso_spec(const std::string& name) {
+  const bool measured = ends_with(name, "-iso-measured");
+  if (!measured && !ends_with(name, "-iso")) return std::nullopt;
+  const std::string base = name.substr(0, name.size() - (measured ? 13 : 4));
+  if (base != "eq14" && base != "exact" && base != "eq12" && base != "eq11") return std::nullopt;
+  LawSpec spec = standard_spec(base == "eq14" ? "eq14-sound" : base);
+  spec.name = name;
+  // eq. 11 on the cycle's own LP: GLPK's ℓ1 columns for ~400 sound rows cost up to 0.2 s a cycle.
+  if (base == "eq11") {
+    if (!make_solver("native")) throw UsageError("--law: " + name + " needs the native backend, which is not in this build");
+    spec.solver = "native";
+  }
+  spec.capsule_rule = "sound";
+  spec.motion = measured ? HumanMotion::Measured : HumanMotion::WorstCase;
+  return spec;
+}
+
 LawSpec standard_spec(const std::string& name) {
+  if (std::optional<LawSpec> iso = iso_spec(name)) return *iso;
   if (name == "nominal" || name == "zone" || name == "iso-ssm") return LawSpec{name, "", "", ""};
   if (name == "eq14-nearest") return paper_spec(name, "eq14", "closed-form", "nearest");
   if (name == "eq14-sound") return paper_spec(name, "eq14", "closed-form", "sound");
@@ -113,6 +143,8 @@ LawInstance make_law(const LawSpec& spec, const Robot& robot, const sim::CaseStu
     options.t_comm = sim_options.t_comm;
     options.max_obstacles = max_obstacles;
     options.criterion = spec.criterion;
+    options.human_motion = sim_options.human_motion;
+    options.human_motion.model = spec.motion;
     li.solver = std::move(sel.solver);
     li.law = std::make_unique<pc::PaperLaw>(spec.name, robot, options, *li.solver);
   }
@@ -151,6 +183,7 @@ json summary_json(const LawSpec& spec, const sim::CaseStudySummary& s) {
     j["formulation"] = spec.formulation;
     j["solver"] = spec.solver;
     j["capsule_rule"] = spec.capsule_rule;
+    if (spec.motion != HumanMotion::None) j["human_motion"] = std::string(to_string(spec.motion));
   }
   j["finished"] = s.finished;
   j["completion_time_s"] = s.completion_time_s;
@@ -257,6 +290,7 @@ CLI::App* add_case_study_command(CLI::App& app, CaseStudyOptions& o) {
                   "eq12-exact, eq11, eq11-exact, all (default: all)");
   cmd->add_option("--formulation", o.formulation, "add a custom paper law: eq11 | eq12 | eq14 (with --solver)");
   cmd->add_option("--solver", o.solver, "solver of the custom law (default closed-form)");
+  add_human_motion_options(cmd, o.human_motion);
   cmd->add_option("--capsule-rule", o.capsule_rule, "capsule rule of the custom law: nearest | sound")
       ->capture_default_str();
   cmd->add_option("--operator", o.operator_file, "skeleton CSV (data/case_study/README.md); default: the scripted operator");
@@ -299,6 +333,8 @@ std::vector<LawSpec> law_specs(const CaseStudyOptions& o) {
   if (!o.formulation.empty()) {
     const std::string solver = o.solver.empty() ? "closed-form" : o.solver;
     specs.push_back(paper_spec(o.formulation + "-" + solver + "-" + o.capsule_rule, o.formulation, solver, o.capsule_rule));
+    specs.back().motion = human_motion_options(o.human_motion).model;
+    if (specs.back().motion != HumanMotion::None) specs.back().name += "-" + o.human_motion.model;
   } else if (!o.solver.empty()) {
     throw UsageError("--solver: needs --formulation (the custom paper law)");
   }
@@ -464,6 +500,7 @@ int run_case_study(const CaseStudyOptions& o) {
   sim_options.resume_distance = o.resume_distance;
   sim_options.iso.reaction_time = o.t_react + o.t_comm;
   sim_options.lookahead = o.lookahead;
+  sim_options.human_motion = human_motion_options(o.human_motion);
   std::vector<LawInstance> laws;
   for (const LawSpec& s : specs) laws.push_back(make_law(s, path.robot(), sim_options, body.size()));
   // Productivity is against the nominal law: run it once (without a person it is the same).

@@ -56,6 +56,7 @@ struct CaseStudyOptions {
   double t_react = 0.1;                              ///< [s]
   double resume_distance = 0.25;                     ///< [m]
   double lookahead = -1.0;                           ///< [s]; negative: automatic
+  HumanMotionArgs human_motion;                      ///< the -iso laws' terms; the model: the custom law's
   bool quiet = false;
 };
 CLI::App* add_case_study_command(CLI::App& app, CaseStudyOptions& options);

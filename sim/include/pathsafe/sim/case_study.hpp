@@ -46,6 +46,7 @@ struct CaseStudyOptions {
   /// sampled too, where the programmed speed peaks (q̇_nom from the 4 ms IK grid).
   double lookahead_step = 0.1;
   pc::SsmParameters iso;             ///< parameters of the ISO protective distance check
+  HumanMotionOptions human_motion;   ///< v_h, a_h, C, Z_d, Z_r of the laws with human motion
   bool record_history = true;
 };
 
