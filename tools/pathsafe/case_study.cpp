@@ -133,8 +133,10 @@ LawInstance make_law(const LawSpec& spec, const Robot& robot, const sim::CaseStu
   } else if (spec.name == "zone") {
     li.law = std::make_unique<pc::ZoneLaw>(robot, pc::ZoneParameters{});
   } else if (spec.name == "iso-ssm") {
-    pc::SsmParameters ssm;
+    pc::SsmParameters ssm;  // the same ISO terms as the -iso laws and the check
     ssm.reaction_time = sim_options.t_react + sim_options.t_comm;
+    ssm.human_speed = sim_options.human_motion.human_speed;
+    ssm.intrusion = sim_options.human_motion.margin();
     li.law = std::make_unique<pc::SsmLaw>(robot, ssm);
   } else {
     Selection sel = select(spec.formulation, spec.solver, spec.capsule_rule);
@@ -502,6 +504,8 @@ int run_case_study(const CaseStudyOptions& o) {
   sim_options.resume_distance = o.resume_distance;
   sim_options.lookahead = o.lookahead;
   sim_options.human_motion = human_motion_options(o.human_motion);
+  sim_options.iso = sim::IsoCheckOptions{sim_options.human_motion.intrusion, sim_options.human_motion.sensing_uncertainty,
+                                         sim_options.human_motion.robot_uncertainty};
   std::vector<LawInstance> laws;
   for (const LawSpec& s : specs) laws.push_back(make_law(s, path.robot(), sim_options, body.size()));
   // Productivity is against the nominal law: run it once (without a person it is the same).
