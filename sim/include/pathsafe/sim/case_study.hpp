@@ -12,7 +12,9 @@
 // The end of the path is JointPath::finished(τ) (eq. 13's sum lands ~1e-11 s short of T).
 //
 // The PC's cycle — the law, its look-ahead over the path, the hysteresis and the SpeedRefresh
-// sender — is pc::PcStep (pathsafe/pc/pc_step.hpp), the same one the bridge runs.
+// sender — is pc::PcStep (pathsafe/pc/pc_step.hpp), the same one the bridge runs. On each new
+// frame the PC updates its estimate of the joints' velocities (pc::SkeletonVelocity, as the
+// bridge does); the law gets the capsules with them and the frame's age t − t_frame.
 //
 // Safety is checked against the person's TRUE pose (interpolated between frames) at every
 // cycle: the paper's criterion, eq. (2) at every s of every link in its ball form with the
@@ -28,6 +30,7 @@
 
 #include "pathsafe/pc/scaling_law.hpp"
 #include "pathsafe/pc/skeleton.hpp"
+#include "pathsafe/pc/skeleton_velocity.hpp"
 #include "pathsafe/sim/iso_check.hpp"
 #include "pathsafe/sim/joint_path.hpp"
 
@@ -49,6 +52,7 @@ struct CaseStudyOptions {
   double lookahead_step = 0.1;
   IsoCheckOptions iso;           ///< C, Z_d, Z_r of the ISO protective distance check
   HumanMotionOptions human_motion;   ///< v_h, a_h, C, Z_d, Z_r of the laws with human motion
+  pc::SkeletonVelocityOptions skeleton_velocity;  ///< the PC's estimate of the joints' velocities
   bool record_history = true;
 };
 
