@@ -208,6 +208,10 @@ TEST(HumanMotion, WorstCaseGrowsEveryObstacleByTheDistanceCoveredWhileTheLinkSto
   EXPECT_TRUE(m.c0.isApprox(Vector3(0.2, 0, 0)));
   EXPECT_TRUE(m.c1.isApprox(Vector3(0.1, 0, 1)));
   EXPECT_DOUBLE_EQ(m.radius, 0.1 + 1.0 * 0.4 / 2.0 + 0.05);
+  // A velocity estimate L old: the drift a_h (T² / 2 + L T), here with a_h = 1.
+  h.human_acceleration = 1.0;
+  EXPECT_DOUBLE_EQ(grown(moving, 0.4, h, 0.05).radius, 0.1 + 0.2 + 1.0 * 0.4 * (0.2 + 0.05) + 0.05);
+  h.human_acceleration = 0.0;
   // Without a measured velocity the measured model is the worst case.
   const Obstacle unknown = grown(Obstacle::capsule(Vector3(0, 0, 0), Vector3(0, 0, 1), 0.1), 0.4, h);
   EXPECT_DOUBLE_EQ(unknown.radius, 0.1 + 1.6 * 0.4 + 0.05);

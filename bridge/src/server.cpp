@@ -403,6 +403,8 @@ void Server::cycle(Clock::time_point now, Clock::time_point scheduled) {
   input_.state.obstacles = obstacles_.data();
   input_.state.obstacle_count = count;
   input_.state.obstacle_age = age;
+  input_.state.velocity_lag = 0.0;
+  for (const pc::SkeletonVelocity& v : velocity_) input_.state.velocity_lag = std::max(input_.state.velocity_lag, v.lag());
   input_.state.task = nullptr;
   if (state == SafetyState::Running && law_.drives_joints()) {
     forward_kinematics(robot_, joints_.q, kin_);

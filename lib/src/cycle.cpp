@@ -34,6 +34,7 @@ bool input_is_finite(const CycleInput& in, bool task_based) noexcept {
     if (ob.has_velocity && (!ob.v0.allFinite() || !ob.v1.allFinite())) return false;
   }
   if (!std::isfinite(in.obstacle_age) || in.obstacle_age < 0.0) return false;
+  if (!std::isfinite(in.velocity_lag) || in.velocity_lag < 0.0) return false;
   if (task_based) {
     const Task& t = *in.task;
     if (!t.xdot.allFinite() || !t.K.allFinite() || t.xdot.size() != t.size() || t.K.size() != t.size()) return false;
@@ -176,7 +177,8 @@ ObstacleView SafetyCycle::obstacles_seen(const CycleInput& in) noexcept {
     // The person moves while the data ages and while link i stops (human_motion.hpp).
     const double time = braking_times_.link[i] + in.obstacle_age;
     Obstacle* seen = grown_.data() + static_cast<long>(i - 1) * in.obstacle_count;
-    for (int o = 0; o < in.obstacle_count; ++o) seen[o] = grown(in.obstacles[o], time, options_.human_motion);
+    for (int o = 0; o < in.obstacle_count; ++o)
+      seen[o] = grown(in.obstacles[o], time, options_.human_motion, in.velocity_lag);
   }
   return ObstacleView(grown_.data(), in.obstacle_count, in.obstacle_count);
 }

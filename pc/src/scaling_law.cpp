@@ -101,6 +101,7 @@ void PaperLaw::compute(const LawInput& in, LawOutput& out) noexcept {
   input_.obstacles = in.obstacles;
   input_.obstacle_count = in.obstacle_count;
   input_.obstacle_age = in.obstacle_age;
+  input_.velocity_lag = in.velocity_lag;
   input_.task = in.task;
   cycle_.update(input_, output_);
   out.status = output_.status;

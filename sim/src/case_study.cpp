@@ -61,6 +61,7 @@ class Run {
 
  private:
   void pc_cycle(double t);
+  const pc::SkeletonFrame* tracker_frame(double t);
   double robot_cycle(double t);
   void check(double t, double applied);
   bool advance(double t, double applied);
@@ -84,7 +85,8 @@ class Run {
 
   std::vector<Obstacle> seen_, truth_;
   pc::SkeletonVelocity velocity_;  // of the frames the PC has seen
-  const pc::SkeletonFrame* last_seen_ = nullptr;
+  double last_seen_t_ = -std::numeric_limits<double>::infinity();
+  pc::SkeletonFrame held_;         // the tracker's frames after the recording's last one
   pc::SkeletonFrame frame_;
   Kinematics kin_;
   PointVelocities v_{};
@@ -146,12 +148,24 @@ Run::Run(const JointPath& path, const pc::SkeletonTrajectory* person, const pc::
 }
 
 // What the PC sees (the latest tracker frame, its joints' velocities) and what it decides.
+// The latest frame the tracker has sent by t. After the recording's last frame the tracker goes on
+// seeing the person where they stay (the truth holds them there too) at the recording's rate:
+// fresh frames of a person standing still, not one frame growing ever older.
+const pc::SkeletonFrame* Run::tracker_frame(double t) {
+  const pc::SkeletonFrame* f = person_ ? person_->latest(t) : nullptr;
+  if (f == nullptr || person_->size() < 2 || t < person_->end_time()) return f;
+  const double period = (person_->end_time() - person_->start_time()) / (person_->size() - 1);
+  held_ = *f;
+  held_.t = person_->end_time() + std::floor((t - person_->end_time()) / period) * period;
+  return &held_;
+}
+
 void Run::pc_cycle(double t) {
   int seen_count = 0;
   double age = 0.0;
-  if (const pc::SkeletonFrame* f = person_ ? person_->latest(t) : nullptr) {
-    if (f != last_seen_) velocity_.add(*f);
-    last_seen_ = f;
+  if (const pc::SkeletonFrame* f = tracker_frame(t)) {
+    if (f->t != last_seen_t_) velocity_.add(*f);
+    last_seen_t_ = f->t;
     seen_count = pc::body_obstacles(body_, *f, velocity_.velocities(), seen_.data());
     age = t - f->t;
   }
@@ -165,6 +179,7 @@ void Run::pc_cycle(double t) {
   in_.state.obstacles = seen_.data();
   in_.state.obstacle_count = seen_count;
   in_.state.obstacle_age = age;
+  in_.state.velocity_lag = velocity_.lag();
   in_.state.task = &task_;
   pc_.update(in_, out_);
   if (out_.status != Status::Optimal && t >= 0.0) ++sum_.law_stops;

@@ -52,6 +52,7 @@ struct CycleInput {
   int obstacle_count = 0;
   const Task* task = nullptr;        ///< x', desired pose and K (eq11, eq12)
   double obstacle_age = 0.0;         ///< time since the obstacles were sensed [s]; the person moves then too
+  double velocity_lag = 0.0;         ///< how much older their velocities are than their positions [s]
 };
 
 struct CycleOutput {

@@ -5,7 +5,8 @@
 // the position uncertainties (m = C + Z_d + Z_r):
 //   worst-case  radius + v_h T_i + m                          (any direction; v_h = 1.6 m/s)
 //   measured    the axis swept along its ends' measured velocities v_k over T_i, i.e. shifted
-//               by v_k T_i / 2, radius + max_k ‖v_k‖ T_i / 2 + a_h T_i² / 2 + m; the worst-case
+//               by v_k T_i / 2, radius + max_k ‖v_k‖ T_i / 2 + a_h (T_i² / 2 + L T_i) + m, L the
+//               age of the velocity estimate at the obstacle's own time; the worst-case
 //               sphere instead when that is no larger, or when the obstacle has no velocity
 // with T_i = t_b,i (t_react and t_comm included) + the age of the obstacle data. The growth keeps
 // every row linear in δ. Why the grown obstacle is sufficient for S_p: docs/human-motion.md.
@@ -50,9 +51,11 @@ struct HumanMotionOptions {
   bool grows() const noexcept { return model != HumanMotion::None; }
 };
 
-/// The obstacle as a link with stopping time `time` [s] must treat it (unchanged for `None`).
+/// The obstacle as a link with stopping time `time` [s] must treat it (unchanged for `None`);
+/// `velocity_lag` [s]: L above (a filtered velocity describes the motion L before the position).
 /// A grown point becomes a capsule (a sphere for worst-case).
-Obstacle grown(const Obstacle& obstacle, double time, const HumanMotionOptions& options) noexcept;
+Obstacle grown(const Obstacle& obstacle, double time, const HumanMotionOptions& options,
+               double velocity_lag = 0.0) noexcept;
 
 /// Validation at the edge: throws std::invalid_argument naming the field (`human_speed`, …).
 void validate(const HumanMotionOptions& options);

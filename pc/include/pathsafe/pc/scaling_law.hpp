@@ -30,6 +30,7 @@ struct LawInput {
   int obstacle_count = 0;
   const Task* task = nullptr;          ///< path task at τ (Fig. 4 laws)
   double obstacle_age = 0.0;           ///< t minus the time the person was sensed [s]
+  double velocity_lag = 0.0;           ///< age of the velocity estimate at that time [s] (SkeletonVelocity::lag)
 };
 
 struct LawOutput {
