@@ -201,7 +201,7 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
                                                            : nullptr;
   if (invalid != nullptr) {
     stop(out, Status::InvalidInput, invalid);
-    out.min_clearance = std::numeric_limits<double>::infinity();
+    out.min_clearance = out.row_clearance = std::numeric_limits<double>::infinity();
     finish();
     return;
   }
@@ -210,8 +210,9 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
   const ObstacleView seen = obstacles_seen(in);
   assemble_rows(kin_, braking_times_, seen, options_.capsule_rule, rows_);
   // The clearance to the person as sensed; the rows' own is to the grown obstacles.
+  out.row_clearance = rows_.clearance.min_clearance;
   out.min_clearance = seen.per_link() ? min_clearance(kin_, ObstacleView(in.obstacles, in.obstacle_count)).min_clearance
-                                      : rows_.clearance.min_clearance;
+                                      : out.row_clearance;
   if (rows_.overflowed()) {  // cannot happen within max_obstacles; a stop if it ever does
     stop(out, Status::Failed, "constraint workspace overflowed");
     finish();

@@ -17,11 +17,7 @@ double micros_since(Clock::time_point start) {
 }
 
 double min_clearance(const Kinematics& kin, const Obstacle* obstacles, int count) noexcept {
-  double best = std::numeric_limits<double>::infinity();
-  for (int i = 1; i <= kin.link_count(); ++i)
-    for (int o = 0; o < count; ++o)
-      best = std::min(best, link_obstacle_geometry(kin.point[i - 1], kin.point[i], obstacles[o]).clearance);
-  return best;
+  return pathsafe::min_clearance(kin, ObstacleView(obstacles, count)).min_clearance;
 }
 
 }  // namespace
@@ -107,7 +103,7 @@ void PaperLaw::compute(const LawInput& in, LawOutput& out) noexcept {
   out.status = output_.status;
   out.delta = output_.delta;
   out.qdot = output_.qdot;
-  out.min_clearance = output_.min_clearance;
+  out.min_clearance = output_.row_clearance;
   out.compute_us = output_.cycle_time_us;
   out.reason = output_.reason;
 }

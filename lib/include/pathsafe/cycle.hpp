@@ -63,6 +63,9 @@ struct CycleOutput {
   int binding_link = 0;              ///< link of the binding row (0: none)
   int binding_obstacle = -1;         ///< obstacle of the binding row (−1: none)
   double min_clearance = std::numeric_limits<double>::infinity();  ///< [m]; +inf: no obstacles
+  /// The clearance to the obstacles as the rows see them (grown with human motion; else
+  /// min_clearance): the distance of √(min f), on which the hysteresis resumes [m].
+  double row_clearance = std::numeric_limits<double>::infinity();
   double max_row_violation = 0.0;    ///< largest row excess of the solver's answer [m²]
   double cycle_time_us = 0.0;        ///< whole update: kinematics, rows, solve, check [µs]
   const char* reason = "";           ///< non-empty when the status is not Optimal

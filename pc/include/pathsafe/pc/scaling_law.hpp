@@ -37,7 +37,9 @@ struct LawOutput {
   Status status = Status::Optimal;
   double delta = 1.0;
   JointVector qdot;                    ///< commanded q̇ (Fig. 4 laws only)
-  double min_clearance = std::numeric_limits<double>::infinity();  ///< [m]
+  /// The clearance the hysteresis resumes on [m]: to the person, or to the obstacles as a law
+  /// with human motion grows them (CycleOutput::row_clearance).
+  double min_clearance = std::numeric_limits<double>::infinity();
   double compute_us = 0.0;             ///< time spent in the law [µs]
   const char* reason = "";             ///< why, when the status is not Optimal
 };
