@@ -16,6 +16,7 @@
 #include "pathsafe/human_motion.hpp"
 #include "pathsafe/solvers/closed_form.hpp"
 #include "pathsafe/solvers/native.hpp"
+#include "pathsafe/solvers/registry.hpp"
 #include "support/print.hpp"
 #include "support/randomizer.hpp"
 #include "support/robots.hpp"
@@ -30,9 +31,10 @@ struct State {
   double age = 0.0;
 };
 
-// A random state of the IRB 140 (Table I) or the iiwa, 1–3 obstacles 0.3–1.5 m from the arm,
-// each moving at up to 1.6 m/s (both capsule ends independently).
-State random_state(test::Randomizer& rng) {
+// A random state of the IRB 140 (Table I) or the iiwa, 1–3 obstacles 0.3–1.5 m (by default) from a
+// point of the arm and, where it can be found, `keep_out` from all of it, each moving at up to
+// 1.6 m/s (both capsule ends independently).
+State random_state(test::Randomizer& rng, double min_gap = 0.3, double max_gap = 1.5, double keep_out = 0.0) {
   static const double kIiwaBraking[7] = {0.30, 0.30, 0.25, 0.25, 0.20, 0.20, 0.15};
   State st;
   st.robot = rng.chance(0.5) ? test::irb140_table1() : test::iiwa_dh("iiwa", kIiwaBraking, true);
@@ -43,7 +45,9 @@ State random_state(test::Randomizer& rng) {
   forward_kinematics(st.robot, st.q, kin);
   const int count = rng.integer(1, 3);
   for (int k = 0; k < count; ++k) {
-    Obstacle o = rng.obstacle_near(kin, 0.6, 0.3, 1.5);
+    Obstacle o = rng.obstacle_near(kin, 0.6, min_gap, max_gap);
+    for (int retry = 0; retry < 50 && test::chain_clearance(kin, o) < keep_out; ++retry)
+      o = rng.obstacle_near(kin, 0.6, min_gap, max_gap);
     o.v0 = rng.unit_vector() * rng.uniform(0.0, 1.6);
     o.v1 = o.is_point() ? o.v0 : Vector3(rng.unit_vector() * rng.uniform(0.0, 1.6));
     o.has_velocity = rng.chance(0.8);
@@ -147,6 +151,59 @@ TEST(HumanMotion, GrownObstaclesKeepTheReachableSetOutOfEveryStoppingBall) {
     }
   }
   EXPECT_GT(scaled, count / 4) << "too few states where the person's motion limits delta";
+}
+
+// Every backend of the build solves the grown problem: eq. 14 within its δ tolerance of the closed
+// form, `exact` against the library's sampled solve_exact on obstacles the test grows per link
+// (native's certified answer may lie up to its 1e-3 relative gap below).
+TEST(HumanMotion, EveryBackendSolvesTheGrownProblem) {
+  const int count = test::test_count(64);
+  int compared = 0, scaled = 0;
+  for (int k = 0; k < count; ++k) {
+    test::Randomizer rng("HumanMotion.Backends", static_cast<std::uint64_t>(k));
+    const State st = random_state(rng, 0.65, 1.0, 0.65);  // beyond the worst-case growth v_h t_b + Z_d
+    const HumanMotion model = k % 2 == 0 ? HumanMotion::WorstCase : HumanMotion::Measured;
+    CycleOptions options = with_delays({});
+    options.t_react = options.t_comm = 0.0;  // growth v_h t_b ≈ 0.5–0.6 m: room for δ in (0, 1)
+    options.capsule_rule = CapsuleRule::Sound;
+    options.human_motion.model = model;
+    Kinematics kin;
+    forward_kinematics(st.robot, st.q, kin);
+    PointVelocities v{};
+    point_velocities(kin, st.qdot, v);
+    const BrakingTimes tb = braking_times(st.robot, options.t_react, options.t_comm);
+    const int m = static_cast<int>(st.obstacles.size());
+    std::vector<Obstacle> per_link;
+    for (int i = 1; i <= kin.link_count(); ++i)
+      for (const Obstacle& o : st.obstacles) per_link.push_back(grown(o, tb.link[i] + st.age, options.human_motion));
+    const ExactDelta reference = solve_exact(kin, v, tb, ObstacleView(per_link.data(), m, m), 256);
+    scaled += reference.status == Status::Optimal && reference.delta > 0.0 && reference.delta < 1.0;
+    ClosedFormSolver closed_form;
+    const double eq14 = run(st, options, closed_form).delta;
+    for (const Backend& b : backends()) {
+      if (b.slow && k % 8 != 0) continue;
+      for (Formulation f : {Formulation::Eq14, Formulation::Exact}) {
+        std::unique_ptr<Solver> solver = b.make();
+        if (!solver->supports(f, CapsuleRule::Sound)) continue;
+        options.formulation = f;
+        const CycleOutput out = run(st, options, *solver);
+        const std::string what = rng.context() + " " + std::string(b.name) + " " + std::string(to_string(f));
+        ++compared;
+        if (f == Formulation::Eq14) {
+          EXPECT_NEAR(out.delta, eq14, b.delta_tolerance) << what;
+        } else if (reference.status != Status::Optimal) {
+          EXPECT_EQ(out.delta, 0.0) << what;
+        } else if (out.certificate.present) {
+          EXPECT_LE(out.delta, reference.delta + 1e-5) << what;
+          if (!out.certificate.budget_spent) EXPECT_GE(out.delta, (1.0 - 1e-3) * reference.delta - 1e-5) << what;
+        } else {
+          EXPECT_NEAR(out.delta, reference.delta, 1e-5) << what;
+        }
+      }
+    }
+  }
+  EXPECT_GT(compared, 2 * count);
+  EXPECT_GE(scaled, count / 8) << "too few states where the grown obstacles limit delta";
 }
 
 TEST(HumanMotion, ZeroGrowthGivesThePapersRowsExactly) {
