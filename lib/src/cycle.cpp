@@ -183,6 +183,33 @@ ObstacleView SafetyCycle::obstacles_seen(const CycleInput& in) noexcept {
   return ObstacleView(grown_.data(), in.obstacle_count, in.obstacle_count);
 }
 
+// The re-check (tolerances.hpp, kCycle*) of solution_: anything outside it is a stop, never a δ.
+void SafetyCycle::accept(const Problem& problem, const CycleInput& in, CycleOutput& out) noexcept {
+  const int n = robot_.dof();
+  if (solution_.status != Status::Optimal) {
+    stop(out, solution_.status, *solution_.reason ? solution_.reason : "solver returned no solution");
+    out.binding_row = solution_.binding_row;
+    return;
+  }
+  if (!well_formed(solution_, n)) {
+    stop(out, Status::Failed, "solver answer is not finite or δ is outside [0, 1]");
+    return;
+  }
+  out.max_row_violation = check_answer(problem, solution_);
+  const bool equality_ok = needs_task(options_.formulation) ? task_equality_holds(J_, xdot_, feedback_, solution_)
+                                                            : nominal_equality_holds(in.qdot_nom, solution_);
+  if (!(out.max_row_violation <= solver_->tolerance())) {
+    stop(out, Status::Failed, "solver answer violates the safety rows beyond its tolerance");
+  } else if (!equality_ok) {
+    stop(out, Status::Failed, "solver answer violates the task equality");
+  } else {
+    out.status = Status::Optimal;
+    out.delta = std::min(1.0, std::max(0.0, solution_.delta));
+    out.qdot = solution_.qdot;
+    out.binding_row = solution_.binding_row;
+  }
+}
+
 void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
   const auto start = std::chrono::steady_clock::now();
   out.binding_row = -1;
@@ -242,27 +269,7 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
   }
   out.certificate = solution_.certificate;
 
-  // The re-check (tolerances.hpp, kCycle*): anything outside it is a stop, never a δ.
-  if (solution_.status != Status::Optimal) {
-    stop(out, solution_.status, *solution_.reason ? solution_.reason : "solver returned no solution");
-    out.binding_row = solution_.binding_row;
-  } else if (!well_formed(solution_, n)) {
-    stop(out, Status::Failed, "solver answer is not finite or δ is outside [0, 1]");
-  } else {
-    out.max_row_violation = check_answer(problem, solution_);
-    const bool equality_ok = task_based ? task_equality_holds(J_, xdot_, feedback_, solution_)
-                                        : nominal_equality_holds(in.qdot_nom, solution_);
-    if (!(out.max_row_violation <= solver_->tolerance())) {
-      stop(out, Status::Failed, "solver answer violates the safety rows beyond its tolerance");
-    } else if (!equality_ok) {
-      stop(out, Status::Failed, "solver answer violates the task equality");
-    } else {
-      out.status = Status::Optimal;
-      out.delta = std::min(1.0, std::max(0.0, solution_.delta));
-      out.qdot = solution_.qdot;
-      out.binding_row = solution_.binding_row;
-    }
-  }
+  accept(problem, in, out);
   if (out.binding_row >= 0 && out.binding_row < rows_.size()) {
     out.binding_link = rows_[out.binding_row].link;
     out.binding_obstacle = rows_[out.binding_row].obstacle;

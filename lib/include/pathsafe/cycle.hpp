@@ -95,6 +95,7 @@ class SafetyCycle {
   void stop(CycleOutput& out, Status status, const char* reason) const noexcept;
   double check_answer(const Problem& problem, const Solution& sol) noexcept;
   ObstacleView obstacles_seen(const CycleInput& in) noexcept;
+  void accept(const Problem& problem, const CycleInput& in, CycleOutput& out) noexcept;
 
   Robot robot_;
   CycleOptions options_;
