@@ -178,7 +178,9 @@ TEST(CliEval, HumanMotionGrowsTheObstaclesAndIsReported) {
     EXPECT_EQ(r.code, 0) << r.err;
     const Json j = Json::parse(r.out);
     EXPECT_EQ(j.contains("human_motion"), model != "none");
-    if (model != "none") EXPECT_EQ(j["human_motion"]["model"], model);
+    if (model != "none") {
+      EXPECT_EQ(j["human_motion"]["model"], model);
+    }
     return j["delta"].get<double>();
   };
   const double paper = delta("none", scenario), worst = delta("worst-case", scenario);

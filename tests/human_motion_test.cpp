@@ -195,7 +195,9 @@ TEST(HumanMotion, EveryBackendSolvesTheGrownProblem) {
           EXPECT_EQ(out.delta, 0.0) << what;
         } else if (out.certificate.present) {
           EXPECT_LE(out.delta, reference.delta + 1e-5) << what;
-          if (!out.certificate.budget_spent) EXPECT_GE(out.delta, (1.0 - 1e-3) * reference.delta - 1e-5) << what;
+          if (!out.certificate.budget_spent) {
+            EXPECT_GE(out.delta, (1.0 - 1e-3) * reference.delta - 1e-5) << what;
+          }
         } else {
           EXPECT_NEAR(out.delta, reference.delta, 1e-5) << what;
         }
