@@ -1,3 +1,4 @@
+#include <algorithm>
 #include "pathsafe/pc/skeleton.hpp"
 
 #include <cmath>
@@ -68,7 +69,11 @@ SkeletonTrajectory::SkeletonTrajectory(std::vector<SkeletonFrame> frames) : fram
 const SkeletonFrame* SkeletonTrajectory::latest(double t) const noexcept {
   if (frames_.empty() || t < frames_.front().t) return nullptr;
   const int n = size();
-  if (cursor_ >= n || frames_[static_cast<size_t>(cursor_)].t > t) cursor_ = 0;  // went back in time
+  if (cursor_ >= n || frames_[static_cast<size_t>(cursor_)].t > t) {  // went back in time: search
+    const auto after = std::upper_bound(frames_.begin(), frames_.end(), t,
+                                        [](double x, const SkeletonFrame& f) { return x < f.t; });
+    cursor_ = static_cast<int>(after - frames_.begin()) - 1;
+  }
   while (cursor_ + 1 < n && frames_[static_cast<size_t>(cursor_ + 1)].t <= t) ++cursor_;
   return &frames_[static_cast<size_t>(cursor_)];
 }

@@ -13,18 +13,11 @@ namespace {
 
 using Pose = std::array<Vector3, pc::kSkeletonJoints>;
 
-// The true pose at `time` ≥ the first frame: linear between frames, held after the last. A binary
-// search, not SkeletonTrajectory::interpolate: the window runs ahead of t, and the trajectory's
-// cursor restarts from the first frame whenever the next query goes back in time.
-Pose pose_at(const std::vector<pc::SkeletonFrame>& frames, double time) {
-  const auto next = std::upper_bound(frames.begin(), frames.end(), time,
-                                     [](double x, const pc::SkeletonFrame& f) { return x < f.t; });
-  const pc::SkeletonFrame& a = *(next - 1);
-  if (next == frames.end()) return a.joint;
-  const double x = (time - a.t) / (next->t - a.t);
-  Pose p;
-  for (int j = 0; j < pc::kSkeletonJoints; ++j) p[j] = a.joint[j] + x * (next->joint[j] - a.joint[j]);
-  return p;
+// The true pose at `time` ≥ the first frame: linear between frames, held after the last.
+Pose pose_at(const pc::SkeletonTrajectory& person, double time) {
+  pc::SkeletonFrame f;
+  person.interpolate(time, f);
+  return f.joint;
 }
 
 // The window [t, t + max_i T_i] sampled where the pose can turn — t, every frame inside, each
@@ -41,8 +34,8 @@ struct Window {
   }
 };
 
-Window sample_window(const std::vector<pc::SkeletonFrame>& frames, double t, const BrakingTimes& windows,
-                     int links) {
+Window sample_window(const pc::SkeletonTrajectory& person, double t, const BrakingTimes& windows, int links) {
+  const std::vector<pc::SkeletonFrame>& frames = person.frames();
   std::vector<double> knots{0.0};
   double longest = 0.0;
   for (int i = 1; i <= links; ++i) {
@@ -60,7 +53,7 @@ Window sample_window(const std::vector<pc::SkeletonFrame>& frames, double t, con
   }
   w.travel.resize(w.tau.size());
   for (size_t k = 0; k < w.tau.size(); ++k) {
-    w.pose.push_back(pose_at(frames, t + w.tau[k]));
+    w.pose.push_back(pose_at(person, t + w.tau[k]));
     for (int j = 0; j < pc::kSkeletonJoints; ++j) {
       const double d = (w.pose[k][j] - w.pose[0][j]).norm();
       w.travel[k][j] = k == 0 ? d : std::max(w.travel[k - 1][j], d);
@@ -128,7 +121,7 @@ IsoMargin iso_protective_margin(const Kinematics& kin, const PointVelocities& v,
   IsoMargin out;
   const std::vector<pc::SkeletonFrame>& frames = person.frames();
   if (frames.empty() || t < frames.front().t || body.size() == 0) return out;
-  const Window w = sample_window(frames, t, windows, kin.link_count());
+  const Window w = sample_window(person, t, windows, kin.link_count());
   for (int i = 1; i <= kin.link_count(); ++i) {
     const OneLink link(kin, v, windows, i);
     const int last = w.last(windows.link[i]);

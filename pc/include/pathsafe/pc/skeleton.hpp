@@ -76,7 +76,8 @@ class SkeletonTrajectory {
   double end_time() const noexcept { return frames_.empty() ? 0.0 : frames_.back().t; }
 
   /// The latest frame with t_frame ≤ t (held after the last frame: stale data never reads as
-  /// "nobody there"), or nullptr before the first frame. Amortised O(1) for increasing t.
+  /// "nobody there"), or nullptr before the first frame. Amortised O(1) for increasing t, O(log n)
+  /// when t goes back.
   const SkeletonFrame* latest(double t) const noexcept;
 
   /// The person's true pose at t, linearly interpolated between frames (held after the last):
