@@ -47,7 +47,7 @@ TEST(IsoCheck, StaticPersonIsTheCriterionWithGrownCapsules) {
   const BrakingTimes windows = braking_times(path.robot(), 0.1, 0.1);
   const pc::BodyModel body = pc::default_body();
   const pc::SkeletonTrajectory person = test::static_operator({0.92, 0.0}, 1.0, {0.57, 0.0, -0.05}, 10.0);
-  const sim::IsoCheckOptions iso;
+  const HumanMotionOptions iso;
   ASSERT_GT(iso.margin(), 0.0);
   pc::SkeletonFrame frame;
   std::vector<Obstacle> grown(static_cast<size_t>(body.size()));
@@ -99,7 +99,7 @@ TEST(IsoCheck, WalkingTowardALinkAtRestIsFlaggedBelowItsTravelPlusTheMargin) {
   BrakingTimes windows;
   windows.link[1] = 0.577;  // IRB 140: t_b,1 + t_react + t_comm
   const pc::BodyModel body{{{pc::SkeletonJoint::Head, pc::SkeletonJoint::Head, 0.1, "head"}}};
-  const sim::IsoCheckOptions iso;
+  const HumanMotionOptions iso;
   const double speed = 1.2, rho = 0.1;
   const double threshold = speed * windows.link[1] + iso.margin();
   int flagged = 0, clear = 0;
@@ -159,7 +159,7 @@ TEST(IsoCheck, RobotAtRestNeverCounts) {
   PointVelocities at_rest;
   at_rest.fill(Vector3::Zero());
   const double at_rest_margin = sim::iso_protective_margin(start.kin, at_rest, braking_times(path.robot(), o.t_react, o.t_comm),
-                                                           person, pc::default_body(), 1.0, o.iso, kSamples)
+                                                           person, pc::default_body(), 1.0, o.human_motion, kSamples)
                                     .margin;
   EXPECT_LT(at_rest_margin, 0.0) << "the operator should come within reach of the standing robot";
 

@@ -47,7 +47,7 @@ TruthCheck check_truth(const Kinematics& kin, const PointVelocities& v, const Br
   }
   if (out.moving) {
     out.criterion_margin = exact_criterion_margin(kin, v, tb, obstacles, count, options.check_samples).margin;
-    if (person) out.iso_margin = iso_protective_margin(kin, v, tb, *person, body, t, options.iso, options.check_samples).margin;
+    if (person) out.iso_margin = iso_protective_margin(kin, v, tb, *person, body, t, options.human_motion, options.check_samples).margin;
   }
   return out;
 }

@@ -117,7 +117,7 @@ void check_pair(const OneLink& link, const Window& w, int last, const pc::BodyCa
 
 IsoMargin iso_protective_margin(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& windows,
                                 const pc::SkeletonTrajectory& person, const pc::BodyModel& body, double t,
-                                const IsoCheckOptions& options, int samples) {
+                                const HumanMotionOptions& terms, int samples) {
   IsoMargin out;
   const std::vector<pc::SkeletonFrame>& frames = person.frames();
   if (frames.empty() || t < frames.front().t || body.size() == 0) return out;
@@ -128,7 +128,7 @@ IsoMargin iso_protective_margin(const Kinematics& kin, const PointVelocities& v,
     for (int c = 0; c < body.size(); ++c) {
       const double before = out.margin;
       double tau = 0.0;
-      check_pair(link, w, last, body.capsules[static_cast<size_t>(c)], options.margin(), samples, out.margin, tau);
+      check_pair(link, w, last, body.capsules[static_cast<size_t>(c)], terms.margin(), samples, out.margin, tau);
       if (out.margin < before) {
         out.link = i;
         out.capsule = c;

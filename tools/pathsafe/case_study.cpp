@@ -504,8 +504,6 @@ int run_case_study(const CaseStudyOptions& o) {
   sim_options.resume_distance = o.resume_distance;
   sim_options.lookahead = o.lookahead;
   sim_options.human_motion = human_motion_options(o.human_motion);
-  sim_options.iso = sim::IsoCheckOptions{sim_options.human_motion.intrusion, sim_options.human_motion.sensing_uncertainty,
-                                         sim_options.human_motion.robot_uncertainty};
   std::vector<LawInstance> laws;
   for (const LawSpec& s : specs) laws.push_back(make_law(s, path.robot(), sim_options, body.size()));
   // Productivity is against the nominal law: run it once (without a person it is the same).

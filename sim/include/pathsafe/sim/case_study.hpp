@@ -21,7 +21,7 @@
 // braking time in force t_b,i + t_react + t_comm (the time from the PC's decision to
 // standstill, section III end), and the ISO/TS 15066 protective separation distance with the
 // robot's own stopping model over that same window and the person's true travel in it
-// (iso_check.hpp, margins `iso`). Both count only while the robot moves: a person touching a
+// (iso_check.hpp, with C + Z_d + Z_r of `human_motion`). Both count only while the robot moves: a person touching a
 // stopped robot is the paper's "soft contact", not a violation. A law built with a smaller
 // braking time than the options' (t_comm left out) is judged against the same checks.
 
@@ -50,8 +50,8 @@ struct CaseStudyOptions {
   /// h [s] of the look-ahead's coarse grid; the ends of every ramp inside the horizon are
   /// sampled too, where the programmed speed peaks (q̇_nom from the 4 ms IK grid).
   double lookahead_step = 0.1;
-  IsoCheckOptions iso;           ///< C, Z_d, Z_r of the ISO protective distance check
-  HumanMotionOptions human_motion;   ///< v_h, a_h, C, Z_d, Z_r of the laws with human motion
+  /// v_h, a_h, C, Z_d, Z_r of the laws with human motion; C + Z_d + Z_r also of the ISO check.
+  HumanMotionOptions human_motion;
   pc::SkeletonVelocityOptions skeleton_velocity;  ///< the PC's estimate of the joints' velocities
   bool record_history = true;
 };

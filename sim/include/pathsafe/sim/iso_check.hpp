@@ -30,14 +30,6 @@
 
 namespace pathsafe::sim {
 
-/// The allowances added to every capsule; defaults as the human-motion model's.
-struct IsoCheckOptions {
-  double intrusion = HumanMotionOptions{}.intrusion;                      ///< C [m]
-  double sensing_uncertainty = HumanMotionOptions{}.sensing_uncertainty;  ///< Z_d [m]
-  double robot_uncertainty = HumanMotionOptions{}.robot_uncertainty;      ///< Z_r [m]
-  double margin() const noexcept { return intrusion + sensing_uncertainty + robot_uncertainty; }
-};
-
 struct IsoMargin {
   double margin = std::numeric_limits<double>::infinity();  ///< μ_iso [m]; +inf: nobody there
   int link = 0;      ///< the pair of the minimum (0: nobody there)
@@ -49,6 +41,6 @@ struct IsoMargin {
 /// trajectory with the body's capsules (nobody before its first frame). `samples`: s per link.
 IsoMargin iso_protective_margin(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& windows,
                                 const pc::SkeletonTrajectory& person, const pc::BodyModel& body, double t,
-                                const IsoCheckOptions& options, int samples);
+                                const HumanMotionOptions& terms, int samples);
 
 }  // namespace pathsafe::sim
