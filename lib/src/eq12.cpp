@@ -1,7 +1,6 @@
 #include "pathsafe/eq12.hpp"
 
-#include <Eigen/SVD>
-
+#include "pathsafe/null_space.hpp"
 #include "pathsafe/tolerances.hpp"
 
 namespace pathsafe {
@@ -9,15 +8,11 @@ namespace pathsafe {
 Status eq12_line(const TaskJacobian& J, const TaskVector& xdot, const TaskVector& feedback, JointVector& u,
                  JointVector& w) noexcept {
   if (J.rows() != J.cols()) return Status::Singular;
-  using Square = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
-  const Square A = J;
-  // J is square here: no QR preconditioner is needed (and GCC's -O2 flow analysis warns on
-  // the unused one's fixed-size storage).
-  const Eigen::JacobiSVD<Square, Eigen::NoQRPreconditioner> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const auto& sigma = svd.singularValues();
-  if (!(sigma.minCoeff() >= kSingularValueMin)) return Status::Singular;
-  u = svd.solve(xdot);
-  w = svd.solve(feedback);
+  SquareTaskFactor factor;  // SVD only when σ_min is near kSingularValueMin (null_space.hpp)
+  factor.compute(J, true);
+  if (factor.authority() < J.cols()) return Status::Singular;
+  factor.solve(xdot, u);
+  factor.solve(feedback, w);
   return Status::Optimal;
 }
 

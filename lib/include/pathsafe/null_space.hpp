@@ -4,7 +4,11 @@
 // of A = J (native) or A = A_eq = [−x'  J] (NLopt, Ipopt). One factorisation and one rank rule
 // for every backend; native also splits off the directions without task authority
 // (σ_i < kSingularValueMin), its documented policy. Fixed-maximum storage, no allocation in
-// compute(): it runs in the 4 ms cycle. Details: docs/solvers.md.
+// compute(): it runs in the 4 ms cycle.
+// Why a certified mode: the Householder QR alone gives A's triangular factor R, and
+// σ_min(A) = σ_min(R) ≥ 1 / ‖R⁻¹‖_F. When that bound clears both rank rules, the rank is full
+// and the SVD's answer is known without it (null(A) = Q's last columns either way); the Jacobi
+// SVD then runs only near the thresholds. Details: docs/solvers.md.
 
 #include <Eigen/Core>
 #include <Eigen/SVD>
@@ -32,8 +36,16 @@ class SvdNullSpace {
   using SquareP = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxCols, MaxCols>;
   using Values = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
 
-  /// Factors A and decides its rank. noexcept, no allocation.
-  void compute(const Input& A) noexcept;
+  /// Factors A and decides its rank. noexcept, no allocation. With `certify`, the SVD of R is
+  /// skipped when 1 / ‖R⁻¹‖_F proves full rank and full authority (has_svd() is then false).
+  void compute(const Input& A, bool certify = false) noexcept;
+
+  /// Whether U, Σ and V were computed; false when full rank was certified without them.
+  bool has_svd() const noexcept { return has_svd_; }
+  /// x = Σ_{σ_i ≥ kSingularValueMin} V_i U_iᵀ b / σ_i: A⁺ b over the directions with task
+  /// authority (with full authority, A⁺ b). Valid in both modes.
+  template <class Rhs, class Out>
+  void solve(const Rhs& b, Out& x) const noexcept;
 
   int rows() const noexcept { return m_; }
   int cols() const noexcept { return p_; }
@@ -41,15 +53,20 @@ class SvdNullSpace {
   int rank() const noexcept { return rank_; }
   /// Singular values of at least kSingularValueMin (authority_rank); ≤ rank() for A = O(1).
   int authority() const noexcept { return authority_; }
-  /// min(m, p) singular values, decreasing.
+  /// min(m, p) singular values, decreasing (has_svd() only).
   const Values& singularValues() const noexcept { return sigma_; }
+  /// U and V; without has_svd() only their columns from rank() on (the null spaces of Aᵀ and A).
   const Square6& matrixU() const noexcept { return U_; }
   const SquareP& matrixV() const noexcept { return V_; }
   /// Orthonormal basis of null(A) (the last p − rank columns of V).
   auto null_basis() const noexcept { return V_.rightCols(p_ - rank_); }
 
  private:
+  bool certified_full_rank() noexcept;
+
   int m_ = 0, p_ = 0, rank_ = 0, authority_ = 0;
+  bool has_svd_ = false, wide_ = true;
+  Square6 Rinv_;  ///< R⁻¹ (upper triangular, q × q) in the certified mode
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxCols, 6> T_, H_;
   SquareP Q_, V_;
   Square6 R_, U_;
@@ -57,11 +74,30 @@ class SvdNullSpace {
   Eigen::JacobiSVD<Square6, Eigen::NoQRPreconditioner> small_;
 };
 
+template <int MaxCols>
+template <class Rhs, class Out>
+void SvdNullSpace<MaxCols>::solve(const Rhs& b, Out& x) const noexcept {
+  x.setZero(p_);
+  if (has_svd_) {
+    for (int i = 0; i < authority_; ++i) x += (U_.col(i).dot(b) / sigma_[i]) * V_.col(i);
+    return;
+  }
+  const int q = static_cast<int>(Rinv_.rows());
+  if (wide_) {  // A = R1ᵀ Q1ᵀ: A⁺ b = Q1 R1⁻ᵀ b
+    x.noalias() = Q_.leftCols(q) * (Rinv_.transpose() * b);
+  } else {      // A = Q1 R1: A⁺ b = R1⁻¹ Q1ᵀ b
+    x.noalias() = Rinv_ * (Q_.leftCols(q).transpose() * b);
+  }
+}
+
 /// Of J (m × n): native's eq. 11.
 using TaskNullSpace = SvdNullSpace<kMaxJoints>;
+/// Of a square J (eq. 12's J⁻¹).
+using SquareTaskFactor = SvdNullSpace<6>;
 /// Of A_eq = [−x'  J] (m × (1 + n)): the dense program's eq. 11 (NLopt, Ipopt).
 using EqualityNullSpace = SvdNullSpace<kMaxJoints + 1>;
 
+extern template class SvdNullSpace<6>;
 extern template class SvdNullSpace<kMaxJoints>;
 extern template class SvdNullSpace<kMaxJoints + 1>;
 
