@@ -70,10 +70,11 @@ struct NativeSolver::Impl {
   CertifiedExact certified;
   // eq12
   JointVector u, w;
-  PointVelocities v_u{}, v_w{}, v_check{};
+  PointVelocities v_u{}, v_w{}, v_check{};  // eq12, and eq11 with d = 1
   // eq11
   TaskNullSpace svd;
   ColumnMatrix Mq;
+  JointVector column;
   OmegaMatrix omega;
   InequalityLp lp;
   native::DualSimplex simplex;
@@ -92,7 +93,7 @@ struct NativeSolver::Impl {
   // The steps of solve_eq11.
   bool consistent_deltas(const TaskVector& xdot, const TaskVector& fb, int rank, double& lo, double& hi) const noexcept;
   void eliminate_task(const TaskVector& xdot, const TaskVector& fb, int rank, int n) noexcept;
-  bool solve_one_variable(int m, int n, Solution& out) noexcept;
+  bool solve_line(const Problem& pb, double lo, double hi, Solution& out) noexcept;
   bool solve_simplex(const Problem& pb, int d, int m, int rank, int limited, Solution& out) noexcept;
   // The LP point of link `link` at s ∈ (0, 1), made once per build: V's rows (1 − s) V_a + s V_b.
   std::array<int, native::kMaxLinkPoints> link_point_link{};
@@ -123,6 +124,7 @@ void NativeSolver::prepare(const Robot& robot, int max_rows) {
   s.certified = CertifiedExact(s.max_rows);  // rows ≥ link–obstacle pairs under either rule
   const int cap = s.max_rows + extra_rows(n);
   s.u.setZero(n);
+  s.column.setZero(n);
   s.w.setZero(n);
   s.Mq.setZero(n, kMaxDim + 1);
   s.omega.setZero(3, kMaxDim + 1);
@@ -179,7 +181,7 @@ void NativeSolver::Impl::solve_eq14(const Problem& pb, Solution& out) noexcept {
     out.stop(n, Status::Failed, "native: eq14 needs the nominal joint velocity");
     return;
   }
-  const OneVariableLp::Result r = pathsafe::solve_eq14(*pb.rows, *pb.v_nom);
+  const OneVariableLp::Result r = pathsafe::solve_eq14(*pb.rows, *pb.v_nom, pb.row_nominal);
   if (take_line_result(r, n, out)) out.qdot = r.delta * *pb.qdot_nom;
 }
 
@@ -311,16 +313,20 @@ int NativeSolver::Impl::add_safety_rows(const ConstraintSet& rows, int d, int m)
   auto& V = lp.V;
   const int cols = d + 1;
   lp.has_cones = false;
+  Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, kMaxDim + 1> value(cols);
   for (int k = 0; k < rows.size(); ++k) {
     const ConstraintRow& row = rows[k];
     const int a = row.link - 1, b = row.link;
-    const double tb = row.braking_time;
-    for (int c = 0; c <= d; ++c) {
-      const double value = tb * (row.g_a.dot(V.block<3, 1>(3 * a, c)) + row.g_b.dot(V.block<3, 1>(3 * b, c)));
-      if (c < d) G(m, c) = value;
-      else lp.h[m] = row.f - value;
-    }
-    double scale = G.row(m).head(d).norm();
+    // t_b (g_aᵀ V_a + g_bᵀ V_b) for every column at once; a zero g (the s = 0 row's g_b, a
+    // corner row's other end) contributes nothing and is skipped.
+    const bool with_a = (row.g_a.array() != 0.0).any(), with_b = (row.g_b.array() != 0.0).any();
+    if (with_a) value.noalias() = row.g_a.transpose().lazyProduct(V.block(3 * a, 0, 3, cols));
+    else value.setZero();
+    if (with_b) value.noalias() += row.g_b.transpose().lazyProduct(V.block(3 * b, 0, 3, cols));
+    value *= row.braking_time;
+    G.row(m).head(d) = value.head(d);
+    lp.h[m] = row.f - value[d];
+    double scale = value.head(d).norm();
     if (row.has_cone()) {
       int e = row.cone_s == 0.0 ? a : b;
       if (row.cone_s != 0.0 && row.cone_s != 1.0) e = link_point(row.link, row.cone_s, cols);
@@ -358,7 +364,7 @@ void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
 
   // J = U Σ Vᵀ; directions below kSingularValueMin have no task authority (null_space.hpp):
   // they join the null space, boxed, and the equality must hold without them.
-  svd.compute(J);
+  svd.compute(J, true);
   const int rank = svd.authority();
   double lo = 0.0, hi = 1.0;
   if (!consistent_deltas(*pb.xdot, *pb.feedback, rank, lo, hi)) {
@@ -369,14 +375,19 @@ void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
   stats.dimension = d;
   eliminate_task(*pb.xdot, *pb.feedback, rank, n);
 
-  int limited = 0;
-  const int m = build_rows(pb, d, lo, hi, rank, rank, std::min(mt, n), limited);
-  if (m < 0) {
-    out.stop(n, Status::Failed, "native: more norm-term link points than the LP holds");
-    return;
+  bool solved = false;
+  if (d == 1) {
+    solved = solve_line(pb, lo, hi, out);
+  } else {
+    int limited = 0;
+    const int m = build_rows(pb, d, lo, hi, rank, rank, std::min(mt, n), limited);
+    if (m < 0) {
+      out.stop(n, Status::Failed, "native: more norm-term link points than the LP holds");
+      return;
+    }
+    stats.lp_rows = m;
+    solved = solve_simplex(pb, d, m, rank, limited, out);
   }
-  stats.lp_rows = m;
-  const bool solved = d == 1 ? solve_one_variable(m, n, out) : solve_simplex(pb, d, m, rank, limited, out);
   if (!solved) return;
   y[0] = std::min(hi, std::max(lo, y[0]));
   if (!check_answer(pb, d, out)) return;
@@ -408,41 +419,59 @@ bool NativeSolver::Impl::consistent_deltas(const TaskVector& xdot, const TaskVec
   return !(lo > hi);
 }
 
-// q̇(y) = δ J⁺x' + J⁺K ε + N z into Mq (J⁺ over the singular values kept, N = V's last n − rank
-// columns).
+// q̇(y) = δ J⁺x' + J⁺K ε + N z into Mq (J⁺ over the directions with task authority, N = V's
+// last n − rank columns).
 void NativeSolver::Impl::eliminate_task(const TaskVector& xdot, const TaskVector& fb, int rank, int n) noexcept {
-  const auto& sigma = svd.singularValues();
-  const auto& U = svd.matrixU();
-  const auto& Vr = svd.matrixV();
   const int r = n - rank, d = 1 + r;
   Mq.setZero(n, d + 1);
-  for (int i = 0; i < rank; ++i) {
-    Mq.col(0) += (U.col(i).dot(xdot) / sigma[i]) * Vr.col(i);
-    Mq.col(d) += (U.col(i).dot(fb) / sigma[i]) * Vr.col(i);
-  }
-  for (int j = 0; j < r; ++j) Mq.col(1 + j) = Vr.col(rank + j);
+  svd.solve(xdot, column);
+  Mq.col(0) = column;
+  svd.solve(fb, column);
+  Mq.col(d) = column;
+  for (int j = 0; j < r; ++j) Mq.col(1 + j) = svd.matrixV().col(rank + j);
 }
 
-// d = 1 (no null space): the one-variable rule (conventions.md), as eq. 12, with each ℓ1 norm
-// row as its 8 linear rows. Sets y; false after a stop.
-bool NativeSolver::Impl::solve_one_variable(int m, int n, Solution& out) noexcept {
+// d = 1 (no null space): q̇(δ) = δ u + w, so every row is linear in δ through the point
+// velocities of u and w (no E formed); the one-variable rule (conventions.md), as eq. 12, with
+// each ℓ1 norm row as its 8 linear rows. Sets y; false after a stop.
+bool NativeSolver::Impl::solve_line(const Problem& pb, double lo, double hi, Solution& out) noexcept {
+  const Kinematics& kin = *pb.kin;
+  const int n = kin.dof;
+  point_velocities(kin, Mq.col(0), v_u);
+  point_velocities(kin, Mq.col(1), v_w);
   OneVariableLp lp1;
-  for (int i = 0; i < m; ++i) {
-    if (lp.cone_w[i] > 0.0) {
-      const int e = lp.cone_pt[i];
-      for (int pattern = 0; pattern < 8; ++pattern) {
-        double a = lp.G(i, 0), b = lp.h[i];
-        for (int c = 0; c < 3; ++c) {
-          const double ws = lp.cone_w[i] * (((pattern >> c) & 1) ? -1.0 : 1.0);
-          a += ws * lp.V(3 * e + c, 0);
-          b -= ws * lp.V(3 * e + c, 1);
-        }
-        lp1.add(a, b, source[i]);
+  lp1.add(1.0, hi);
+  lp1.add(-1.0, -lo);
+  int lp_rows = 2;
+  for (int j = 0; j < n; ++j) {
+    const auto& limit = pb.robot->joints[static_cast<size_t>(j)].qdot_max;
+    if (!limit) continue;
+    lp1.add(Mq(j, 0), *limit - Mq(j, 1));
+    lp1.add(-Mq(j, 0), *limit + Mq(j, 1));
+    lp_rows += 2;
+  }
+  const ConstraintSet& rows = *pb.rows;
+  for (int k = 0; k < rows.size(); ++k) {
+    const ConstraintRow& row = rows[k];
+    const Vector3 &ua = v_u[row.link - 1], &ub = v_u[row.link];
+    const Vector3 &wa = v_w[row.link - 1], &wb = v_w[row.link];
+    const double a = row.linear(ua, ub), b = row.f - row.linear(wa, wb);
+    if (!row.has_cone()) {
+      lp1.add(a, b, k);
+      continue;
+    }
+    const Vector3 cu = row.cone_velocity(ua, ub), cw = row.cone_velocity(wa, wb);
+    for (int pattern = 0; pattern < 8; ++pattern) {
+      double ap = a, bp = b;
+      for (int c = 0; c < 3; ++c) {
+        const double ws = row.cone_weight * (((pattern >> c) & 1) ? -1.0 : 1.0);
+        ap += ws * cu[c];
+        bp -= ws * cw[c];
       }
-    } else {
-      lp1.add(lp.G(i, 0), lp.h[i], source[i]);
+      lp1.add(ap, bp, k);
     }
   }
+  stats.lp_rows = lp_rows + rows.size();
   const OneVariableLp::Result res = lp1.solve();
   out.binding_row = res.binding;
   if (res.status != Status::Optimal) {
