@@ -729,7 +729,7 @@ TEST(Eq14Cycle, Fig3StateMatchesIndependentReference) {
 
 class FakeSolver final : public Solver {
  public:
-  enum class Mode { ViolatesRows, NanDelta, NanQdot, Fails, Infeasible, DeltaAboveOne, NotPathConsistent };
+  enum class Mode { ViolatesRows, NanDelta, NanQdot, Fails, Infeasible, DeltaAboveOne, NotPathConsistent, OffByRounding };
   explicit FakeSolver(Mode mode) : mode_(mode) {}
   std::string_view name() const noexcept override { return "fake"; }
   bool supports(Formulation, CapsuleRule) const noexcept override { return true; }
@@ -771,6 +771,10 @@ class FakeSolver final : public Solver {
         out.qdot = JointVector::Zero(qdot_nom.size());
         out.qdot[0] = 0.01 * qdot_nom[0] + 0.05;
         break;
+      case Mode::OffByRounding:  // the closed form's δ with q̇ off δ q̇_nom by 1e-9 (within the equality check)
+        out.delta = solve_eq14(*p.rows, *p.v_nom).delta;
+        out.qdot = out.delta * qdot_nom + JointVector::Constant(qdot_nom.size(), 1e-9);
+        break;
     }
   }
 
@@ -806,6 +810,21 @@ TEST(Eq14Cycle, FakeBackendsAreCaughtByTheFailSafe) {
       EXPECT_STREQ(fx.out.reason, "fake backend failed");
     }
   }
+}
+
+TEST(Eq14Cycle, TheCycleCommandsDeltaTimesTheNominalVelocity) {
+  // eq14's q̇ is δ q̇_nom by definition: the cycle commands exactly that (the q̇ its re-check
+  // judged, row(δ q̇_nom) = δ row(q̇_nom)), not a backend's q̇ that is only close to it.
+  FakeSolver solver(FakeSolver::Mode::OffByRounding);
+  CycleFixture fx;
+  fx.obstacles = {Obstacle::point(Vector3(0.5, 0.48, -0.48))};  // binding: δ ≈ 0.687
+  SafetyCycle cycle(fx.robot, fx.options, solver);
+  fx.run(cycle);
+  ASSERT_EQ(fx.out.status, Status::Optimal) << fx.out.reason;
+  EXPECT_GT(fx.out.delta, 0.5);
+  EXPECT_LT(fx.out.delta, 0.9);
+  EXPECT_EQ(fx.out.qdot, JointVector(fx.out.delta * fx.in.qdot_nom));
+  EXPECT_LE(fx.out.max_row_violation, 1e-12);
 }
 
 TEST(Eq14Cycle, TheSameFakeAnswerPassesWhenItIsSafe) {

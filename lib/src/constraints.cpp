@@ -7,8 +7,7 @@
 
 namespace pathsafe {
 
-double ConstraintRow::lhs(const Vector3& v_a, const Vector3& v_b) const noexcept {
-  if (!has_cone()) return linear(v_a, v_b);
+double ConstraintRow::cone_lhs(const Vector3& v_a, const Vector3& v_b) const noexcept {
   const double speed = cone_velocity(v_a, v_b).norm();
   if (speed < kMinPointSpeed) return 0.0;  // a link point this slow imposes nothing
   return linear(v_a, v_b) + cone_weight * speed;
@@ -44,27 +43,38 @@ LinkObstacleGeometry link_obstacle_geometry(const Vector3& r_a, const Vector3& r
 
 namespace {
 
-// The paper's two rows of eq. (9) for obstacle point r_obst.
-void push_paper_rows(int link, int obstacle, double t_b, const Vector3& r_a, const Vector3& r_b,
-                     const Vector3& r_obst, double f, ConstraintSet& rows) noexcept {
-  ConstraintRow row;
+// One linear row, every field written (the slot holds an old row).
+void set_row(ConstraintRow& row, int link, int obstacle, RowKind kind, double t_b, const Vector3& g_a,
+             const Vector3& g_b, double f) noexcept {
   row.link = link;
   row.obstacle = obstacle;
+  row.kind = kind;
+  row.corner = 0;
   row.braking_time = t_b;
+  row.g_a = g_a;
+  row.g_b = g_b;
+  row.cone_weight = 0.0;
+  row.cone_s = 0.0;
   row.f = f;
-  row.kind = RowKind::Start;
-  row.g_a = r_obst - r_a;
-  row.g_b.setZero();
-  rows.push(row);
-  row.kind = RowKind::End;
-  row.g_a = -(r_b - r_a);
-  row.g_b = r_obst - r_a;
-  rows.push(row);
+}
+
+// The paper's two rows of eq. (9) for obstacle point r_obst, and their values at `at.v` (if any),
+// t_b gᵀv_a and t_b [(r_a − r_b)ᵀ v_a + gᵀ v_b], as ConstraintRow::linear computes them.
+void push_paper_rows(int link, int obstacle, double t_b, const Vector3& r_a, const Vector3& r_b,
+                     const Vector3& r_obst, double f, const RowValues& at, ConstraintSet& rows) noexcept {
+  const Vector3 g = r_obst - r_a, back = r_a - r_b;
+  if (at.v != nullptr && rows.size() + 2 <= rows.capacity()) {
+    const Vector3 &v_a = (*at.v)[static_cast<size_t>(link - 1)], &v_b = (*at.v)[static_cast<size_t>(link)];
+    at.values[rows.size()] = t_b * (g.dot(v_a) + 0.0);
+    at.values[rows.size() + 1] = t_b * (back.dot(v_a) + g.dot(v_b));
+  }
+  if (ConstraintRow* row = rows.append()) set_row(*row, link, obstacle, RowKind::Start, t_b, g, Vector3::Zero(), f);
+  if (ConstraintRow* row = rows.append()) set_row(*row, link, obstacle, RowKind::End, t_b, back, g, f);
 }
 
 // The `sound` corner rows t_b [(c_k − r_e)ᵀ v_e + ρ ‖v_e‖] ≤ f_s.
 void push_sound_rows(int link, int obstacle_index, double t_b, const Vector3& r_a, const Vector3& r_b,
-                     const Obstacle& obstacle, double f, ConstraintSet& rows) noexcept {
+                     const Obstacle& obstacle, double f, const RowValues& at, ConstraintSet& rows) noexcept {
   ConstraintRow row;
   row.link = link;
   row.obstacle = obstacle_index;
@@ -79,7 +89,8 @@ void push_sound_rows(int link, int obstacle_index, double t_b, const Vector3& r_
       row.cone_s = e;
       row.g_a = e == 0 ? Vector3(c - r_a) : Vector3::Zero();
       row.g_b = e == 1 ? Vector3(c - r_b) : Vector3::Zero();
-      rows.push(row);
+      if (!rows.push(row)) continue;
+      if (at.v != nullptr) at.values[rows.size() - 1] = row.lhs(*at.v);
     }
   }
 }
@@ -97,7 +108,7 @@ Clearance min_clearance(const Kinematics& kin, ObstacleView obstacles) noexcept 
 }
 
 void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
-                   ConstraintSet& rows) noexcept {
+                   ConstraintSet& rows, const RowValues& at) noexcept {
   rows.clear();
   rows.clearance = Clearance{std::numeric_limits<double>::infinity(), 0, -1};
   const int links = kin.link_count();
@@ -112,9 +123,9 @@ void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView o
       const double d = g.clearance > 0.0 ? g.clearance : 0.0;
       if (rule == CapsuleRule::Sound && !obstacle.is_point()) {
         // f_s = min over link and axis of ‖c(u) − r_s‖² − ρ² = (d + ρ)² − ρ² (conventions.md, Capsule rules).
-        push_sound_rows(i, o, t_b, r_a, r_b, obstacle, d * (d + 2.0 * obstacle.radius), rows);
+        push_sound_rows(i, o, t_b, r_a, r_b, obstacle, d * (d + 2.0 * obstacle.radius), at, rows);
       } else {
-        push_paper_rows(i, o, t_b, r_a, r_b, g.r_obst, d * d, rows);
+        push_paper_rows(i, o, t_b, r_a, r_b, g.r_obst, d * d, at, rows);
       }
     }
   }

@@ -140,6 +140,7 @@ SafetyCycle::SafetyCycle(Robot robot, CycleOptions options, Solver& solver)
     capacity = std::max(capacity, refinement_->max_rows());
   }
   rows_.reserve(capacity);
+  if (options_.formulation == Formulation::Eq14) row_nominal_.resize(static_cast<size_t>(capacity));
   if (options_.human_motion.grows()) grown_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));
   solver_->prepare(robot_, capacity);
   solution_.qdot = JointVector::Zero(robot_.dof());
@@ -156,14 +157,23 @@ void SafetyCycle::stop(CycleOutput& out, Status status, const char* reason) cons
   out.reason = reason;
 }
 
-double SafetyCycle::check_answer(const Problem& problem, const Solution& sol) noexcept {
+double SafetyCycle::check_answer(const Problem& problem, const Solution& sol, double delta) noexcept {
+  double worst = 0.0;
+  if (problem.row_nominal != nullptr) {
+    // eq14: the answer is q̇ = δ q̇_nom (accept() commands exactly that), and every row is
+    // positively homogeneous in q̇, so row(q̇) = δ row(q̇_nom), evaluated once this cycle.
+    for (int k = 0; k < rows_.size(); ++k) {
+      const double excess = delta * problem.row_nominal[k] - rows_[k].f;
+      if (!(excess <= worst)) worst = excess;  // NaN propagates as a violation
+    }
+    return worst;
+  }
   // Rows at the answer's own q̇ (for every formulation but `exact`, whose constraint is eq. 2).
   point_velocities(kin_, sol.qdot, v_check_);
   if (problem.formulation == Formulation::Exact) {
     const ExactMargin m = exact_criterion_check(kin_, v_check_, braking_times_, problem.obstacles, kCycleExactSamples);
     return m.margin < -kCycleExactMargin ? -m.margin : 0.0;
   }
-  double worst = 0.0;
   for (const ConstraintRow& row : rows_) {
     const double excess = row.lhs(v_check_) - row.f;
     if (!(excess <= worst)) worst = excess;  // NaN propagates as a violation
@@ -195,7 +205,8 @@ void SafetyCycle::accept(const Problem& problem, const CycleInput& in, CycleOutp
     stop(out, Status::Failed, "solver answer is not finite or δ is outside [0, 1]");
     return;
   }
-  out.max_row_violation = check_answer(problem, solution_);
+  const double delta = std::min(1.0, std::max(0.0, solution_.delta));
+  out.max_row_violation = check_answer(problem, solution_, delta);
   const bool equality_ok = needs_task(options_.formulation) ? task_equality_holds(J_, xdot_, feedback_, solution_)
                                                             : nominal_equality_holds(in.qdot_nom, solution_);
   if (!(out.max_row_violation <= solver_->tolerance())) {
@@ -204,8 +215,9 @@ void SafetyCycle::accept(const Problem& problem, const CycleInput& in, CycleOutp
     stop(out, Status::Failed, "solver answer violates the task equality");
   } else {
     out.status = Status::Optimal;
-    out.delta = std::min(1.0, std::max(0.0, solution_.delta));
-    out.qdot = solution_.qdot;
+    out.delta = delta;
+    if (problem.row_nominal != nullptr) out.qdot = delta * in.qdot_nom;  // what check_answer checked
+    else out.qdot = solution_.qdot;
     out.binding_row = solution_.binding_row;
   }
 }
@@ -235,7 +247,11 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
 
   forward_kinematics(robot_, in.q, kin_);
   const ObstacleView seen = obstacles_seen(in);
-  assemble_rows(kin_, braking_times_, seen, options_.capsule_rule, rows_);
+  // eq14: each row at q̇_nom, written during the assembly, shared by the solve and the re-check.
+  const bool rows_at_nominal = options_.formulation == Formulation::Eq14;
+  if (!task_based) point_velocities(kin_, in.qdot_nom, v_nom_);
+  assemble_rows(kin_, braking_times_, seen, options_.capsule_rule, rows_,
+                rows_at_nominal ? RowValues{&v_nom_, row_nominal_.data()} : RowValues{});
   // The clearance to the person as sensed; the rows' own is to the grown obstacles.
   out.row_clearance = rows_.clearance.min_clearance;
   out.min_clearance = seen.per_link() ? min_clearance(kin_, ObstacleView(in.obstacles, in.obstacle_count)).min_clearance
@@ -256,9 +272,9 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
     problem.xdot = &xdot_;
     problem.feedback = &feedback_;
   } else {
-    point_velocities(kin_, in.qdot_nom, v_nom_);
     problem.qdot_nom = &in.qdot_nom;
     problem.v_nom = &v_nom_;
+    if (rows_at_nominal) problem.row_nominal = row_nominal_.data();
   }
 
   reset(solution_, n);

@@ -2,9 +2,10 @@
 
 namespace pathsafe {
 
-OneVariableLp::Result solve_eq14(const ConstraintSet& rows, const PointVelocities& v_nom) noexcept {
+OneVariableLp::Result solve_eq14(const ConstraintSet& rows, const PointVelocities& v_nom,
+                                 const double* row_nominal) noexcept {
   OneVariableLp lp;
-  for (int k = 0; k < rows.size(); ++k) lp.add(rows[k].lhs(v_nom), rows[k].f, k);
+  for (int k = 0; k < rows.size(); ++k) lp.add(row_nominal != nullptr ? row_nominal[k] : rows[k].lhs(v_nom), rows[k].f, k);
   return lp.solve();
 }
 

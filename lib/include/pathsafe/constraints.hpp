@@ -51,7 +51,11 @@ struct ConstraintRow {
     return braking_time * (g_a.dot(v_a) + g_b.dot(v_b));
   }
   /// Full left-hand side row(q̇) for the given link end velocities [m²].
-  double lhs(const Vector3& v_a, const Vector3& v_b) const noexcept;
+  double lhs(const Vector3& v_a, const Vector3& v_b) const noexcept {
+    return has_cone() ? cone_lhs(v_a, v_b) : linear(v_a, v_b);
+  }
+  /// lhs() of a row with a norm term (kept out of line: the linear rows are the hot path).
+  double cone_lhs(const Vector3& v_a, const Vector3& v_b) const noexcept;
   /// Left-hand side at the chain's point velocities.
   double lhs(const PointVelocities& v) const noexcept { return lhs(v[link - 1], v[link]); }
   bool has_cone() const noexcept { return cone_weight > 0.0; }
@@ -85,12 +89,18 @@ class ConstraintSet {
   }
   /// Appends a row; returns false (and marks the set overflowed) when full.
   bool push(const ConstraintRow& row) noexcept {
+    ConstraintRow* slot = append();
+    if (slot != nullptr) *slot = row;
+    return slot != nullptr;
+  }
+  /// The next row's storage, to be filled in place (every field: it holds an old row), or
+  /// nullptr (and the set marked overflowed) when full.
+  ConstraintRow* append() noexcept {
     if (size_ >= capacity()) {
       overflowed_ = true;
-      return false;
+      return nullptr;
     }
-    rows_[static_cast<size_t>(size_++)] = row;
-    return true;
+    return &rows_[static_cast<size_t>(size_++)];
   }
   const ConstraintRow& operator[](int k) const noexcept { return rows_[static_cast<size_t>(k)]; }
   const ConstraintRow* begin() const noexcept { return rows_.data(); }
@@ -118,10 +128,17 @@ struct LinkObstacleGeometry {
 LinkObstacleGeometry link_obstacle_geometry(const Vector3& r_a, const Vector3& r_b,
                                             const Obstacle& obstacle) noexcept;
 
+/// Optionally, every row's value row(q̇) at the chain's point velocities v, written while the
+/// row is assembled (eq14's a_k = row(q̇_nom)): `values` holds capacity() entries.
+struct RowValues {
+  const PointVelocities* v = nullptr;
+  double* values = nullptr;
+};
+
 /// Assembles every row for every link against every obstacle (eqs. 8–9, conventions.md rules).
 /// Obstacles are passed as a view so that callers keep their own storage.
 void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
-                   ConstraintSet& rows) noexcept;
+                   ConstraintSet& rows, const RowValues& at = RowValues{}) noexcept;
 inline void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, const Obstacle* obstacles,
                           int obstacle_count, CapsuleRule rule, ConstraintSet& rows) noexcept {
   assemble_rows(kin, tb, ObstacleView(obstacles, obstacle_count), rule, rows);

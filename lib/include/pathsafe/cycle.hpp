@@ -93,7 +93,7 @@ class SafetyCycle {
 
  private:
   void stop(CycleOutput& out, Status status, const char* reason) const noexcept;
-  double check_answer(const Problem& problem, const Solution& sol) noexcept;
+  double check_answer(const Problem& problem, const Solution& sol, double delta) noexcept;
   ObstacleView obstacles_seen(const CycleInput& in) noexcept;
   void accept(const Problem& problem, const CycleInput& in, CycleOutput& out) noexcept;
 
@@ -112,6 +112,7 @@ class SafetyCycle {
   Solution solution_;
   std::unique_ptr<ExactRefinement> refinement_;  ///< with Criterion::Exact
   std::vector<Obstacle> grown_;                  ///< per link, with human motion (link-major)
+  std::vector<double> row_nominal_;              ///< eq14: each row at q̇_nom
 };
 
 /// Validation at the edge: throws std::invalid_argument naming the field.

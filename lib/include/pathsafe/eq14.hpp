@@ -11,8 +11,10 @@
 
 namespace pathsafe {
 
-/// δ of eq. (15) for rows assembled at the current state, given v = J q̇_nom at every point.
+/// δ of eq. (15) for rows assembled at the current state, given v = J q̇_nom at every point, or
+/// the rows already evaluated there (`row_nominal`, one value per row; nullptr: from v_nom).
 /// `binding` is the index of the row that set δ, −1 when δ = 1 by the bound.
-OneVariableLp::Result solve_eq14(const ConstraintSet& rows, const PointVelocities& v_nom) noexcept;
+OneVariableLp::Result solve_eq14(const ConstraintSet& rows, const PointVelocities& v_nom,
+                                 const double* row_nominal = nullptr) noexcept;
 
 }  // namespace pathsafe

@@ -32,6 +32,9 @@ struct Problem {
   // eq14 / exact
   const JointVector* qdot_nom = nullptr;      ///< q̇_nom [rad/s]
   const PointVelocities* v_nom = nullptr;     ///< J_P q̇_nom at every chain point [m/s]
+  /// eq14: row k at q̇_nom, `rows->size()` values, when the caller evaluated them (the cycle does,
+  /// once, for the solve and its re-check); nullptr: evaluate from v_nom.
+  const double* row_nominal = nullptr;
   // eq11 / eq12
   const TaskJacobian* J = nullptr;            ///< task Jacobian (6×n or 3×n)
   const TaskVector* xdot = nullptr;           ///< x'
