@@ -65,14 +65,15 @@ void SvdNullSpace<MaxCols>::compute(const Input& A, bool certify) noexcept {
     v /= v.norm();
     for (int j = k; j < q; ++j) T_.col(j).tail(p - k) -= 2.0 * v.dot(T_.col(j).tail(p - k)) * v;
   }
-  // Q = H_0 ⋯ H_{q−1} (p × p), applied to the identity from the last reflector back.
-  Q_.setIdentity(p, p);
-  for (int k = q - 1; k >= 0; --k) {
-    const auto v = H_.col(k).tail(p - k);
-    if (v.squaredNorm() == 0.0) continue;
-    for (int j = 0; j < p; ++j) Q_.col(j).tail(p - k) -= 2.0 * v.dot(Q_.col(j).tail(p - k)) * v;
+  // Q = H_0 ⋯ H_{q−1} (p × p): only its last p − q columns (the null space) when certified.
+  const bool certified = certify && certified_full_rank();
+  Q_.setZero(p, p);
+  for (int j = certified ? q : 0; j < p; ++j) {
+    Q_(j, j) = 1.0;
+    auto column = Q_.col(j);
+    apply_q(column);
   }
-  if (certify && certified_full_rank()) {  // rank = authority = q; null(A) = span(Q2) as below
+  if (certified) {  // rank = authority = q; null(A) = span(Q2) as below
     has_svd_ = false;
     rank_ = authority_ = q;
     sigma_.setConstant(q, std::numeric_limits<double>::quiet_NaN());  // not computed

@@ -63,6 +63,9 @@ class SvdNullSpace {
 
  private:
   bool certified_full_rank() noexcept;
+  /// x ← Q x = H_0 ⋯ H_{q−1} x (x of size p), or x ← Qᵀ x.
+  template <class X>
+  void apply_q(X& x, bool transpose = false) const noexcept;
 
   int m_ = 0, p_ = 0, rank_ = 0, authority_ = 0;
   bool has_svd_ = false, wide_ = true;
@@ -83,10 +86,24 @@ void SvdNullSpace<MaxCols>::solve(const Rhs& b, Out& x) const noexcept {
     return;
   }
   const int q = static_cast<int>(Rinv_.rows());
-  if (wide_) {  // A = R1ᵀ Q1ᵀ: A⁺ b = Q1 R1⁻ᵀ b
-    x.noalias() = Q_.leftCols(q) * (Rinv_.transpose() * b);
-  } else {      // A = Q1 R1: A⁺ b = R1⁻¹ Q1ᵀ b
-    x.noalias() = Rinv_ * (Q_.leftCols(q).transpose() * b);
+  if (wide_) {  // A = R1ᵀ Q1ᵀ: A⁺ b = Q1 R1⁻ᵀ b = Q [R1⁻ᵀ b; 0]
+    x.head(q).noalias() = Rinv_.transpose() * b;
+    apply_q(x);
+  } else {      // A = Q1 R1: A⁺ b = R1⁻¹ Q1ᵀ b, Q1ᵀ b the first q entries of Qᵀ b
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> t = b;
+    apply_q(t, true);
+    x.noalias() = Rinv_ * t.head(q);
+  }
+}
+
+template <int MaxCols>
+template <class X>
+void SvdNullSpace<MaxCols>::apply_q(X& x, bool transpose) const noexcept {
+  const int p = static_cast<int>(H_.rows()), q = static_cast<int>(H_.cols());
+  for (int i = 0; i < q; ++i) {
+    const int k = transpose ? i : q - 1 - i;  // Q x: the last reflector first; Qᵀ x: the first
+    const auto v = H_.col(k).tail(p - k);
+    x.tail(p - k) -= (2.0 * v.dot(x.tail(p - k))) * v;
   }
 }
 
