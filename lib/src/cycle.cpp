@@ -61,6 +61,7 @@ Problem base_problem(const CycleOptions& options, const Robot& robot, const Kine
   problem.braking_times = &tb;
   problem.rows = &rows;
   problem.exact = options.exact;
+  problem.rows_rechecked = true;  // accept() checks every answer
   return problem;
 }
 
@@ -250,8 +251,13 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
   // eq14: each row at q̇_nom, written during the assembly, shared by the solve and the re-check.
   const bool rows_at_nominal = options_.formulation == Formulation::Eq14;
   if (!task_based) point_velocities(kin_, in.qdot_nom, v_nom_);
-  assemble_rows(kin_, braking_times_, seen, options_.capsule_rule, rows_,
-                rows_at_nominal ? RowValues{&v_nom_, row_nominal_.data()} : RowValues{});
+  if (options_.formulation == Formulation::Exact) {  // eq. (2) itself: no rows to assemble
+    rows_.clear();
+    rows_.clearance = min_clearance(kin_, seen);
+  } else {
+    assemble_rows(kin_, braking_times_, seen, options_.capsule_rule, rows_,
+                  rows_at_nominal ? RowValues{&v_nom_, row_nominal_.data()} : RowValues{});
+  }
   // The clearance to the person as sensed; the rows' own is to the grown obstacles.
   out.row_clearance = rows_.clearance.min_clearance;
   out.min_clearance = seen.per_link() ? min_clearance(kin_, ObstacleView(in.obstacles, in.obstacle_count)).min_clearance

@@ -88,6 +88,7 @@ class SafetyCycle {
   const CycleOptions& options() const noexcept { return options_; }
   const BrakingTimes& braking_times() const noexcept { return braking_times_; }
   const Kinematics& kinematics() const noexcept { return kin_; }
+  /// This cycle's rows (eqs. 8–9); empty for `exact`, whose constraint is eq. (2) itself.
   const ConstraintSet& rows() const noexcept { return rows_; }
   const PointVelocities& nominal_point_velocities() const noexcept { return v_nom_; }
 

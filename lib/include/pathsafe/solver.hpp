@@ -40,6 +40,9 @@ struct Problem {
   const TaskVector* xdot = nullptr;           ///< x'
   const TaskVector* feedback = nullptr;       ///< K ε
   CertifiedExactOptions exact;                ///< tolerance and budget of a certified `exact`
+  /// The caller re-checks every row at the answer's q̇ against tolerance() (SafetyCycle does):
+  /// a backend may then skip its own check of the rows (not of its other conditions).
+  bool rows_rechecked = false;
 };
 
 /// What a certified `exact` answer proves (conventions.md, Certified exact): δ ≤ δ* ≤ upper.

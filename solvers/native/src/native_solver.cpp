@@ -313,20 +313,28 @@ int NativeSolver::Impl::add_safety_rows(const ConstraintSet& rows, int d, int m)
   auto& V = lp.V;
   const int cols = d + 1;
   lp.has_cones = false;
-  Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, kMaxDim + 1> value(cols);
+  const Eigen::Index stride = V.rows();
   for (int k = 0; k < rows.size(); ++k) {
     const ConstraintRow& row = rows[k];
     const int a = row.link - 1, b = row.link;
-    // t_b (g_aᵀ V_a + g_bᵀ V_b) for every column at once; a zero g (the s = 0 row's g_b, a
-    // corner row's other end) contributes nothing and is skipped.
+    // t_b (g_aᵀ V_a + g_bᵀ V_b) for each column of V (column-major: a point's 3 entries are
+    // contiguous); a zero g (the s = 0 row's g_b, a corner row's other end) is skipped.
     const bool with_a = (row.g_a.array() != 0.0).any(), with_b = (row.g_b.array() != 0.0).any();
-    if (with_a) value.noalias() = row.g_a.transpose().lazyProduct(V.block(3 * a, 0, 3, cols));
-    else value.setZero();
-    if (with_b) value.noalias() += row.g_b.transpose().lazyProduct(V.block(3 * b, 0, 3, cols));
-    value *= row.braking_time;
-    G.row(m).head(d) = value.head(d);
-    lp.h[m] = row.f - value[d];
-    double scale = value.head(d).norm();
+    const double* column = V.data();
+    double* g_row = &G(m, 0);
+    double value = 0.0, scale2 = 0.0;
+    for (int c = 0; c <= d; ++c, column += stride) {
+      const double* va = column + 3 * a;
+      const double* vb = column + 3 * b;
+      double sum = with_a ? row.g_a.x() * va[0] + row.g_a.y() * va[1] + row.g_a.z() * va[2] : 0.0;
+      if (with_b) sum += row.g_b.x() * vb[0] + row.g_b.y() * vb[1] + row.g_b.z() * vb[2];
+      value = row.braking_time * sum;
+      if (c == d) break;
+      g_row[c] = value;
+      scale2 += value * value;
+    }
+    lp.h[m] = row.f - value;
+    double scale = std::sqrt(scale2);
     if (row.has_cone()) {
       int e = row.cone_s == 0.0 ? a : b;
       if (row.cone_s != 0.0 && row.cone_s != 1.0) e = link_point(row.link, row.cone_s, cols);
@@ -555,11 +563,13 @@ bool NativeSolver::Impl::check_answer(const Problem& pb, int d, Solution& out) n
     out.stop(n, Status::Failed, "native: non-finite answer");
     return false;
   }
-  point_velocities(kin, out.qdot, v_check);
-  for (const ConstraintRow& row : *pb.rows) {
-    if (!(row.lhs(v_check) - row.f <= kRowCheckTolerance)) {
-      out.stop(n, Status::Failed, "native: answer violates a safety row beyond 1e-9 m^2 (ill-conditioned)");
-      return false;
+  if (!pb.rows_rechecked) {  // else the caller checks them against the same tolerance()
+    point_velocities(kin, out.qdot, v_check);
+    for (const ConstraintRow& row : *pb.rows) {
+      if (!(row.lhs(v_check) - row.f <= kRowCheckTolerance)) {
+        out.stop(n, Status::Failed, "native: answer violates a safety row beyond 1e-9 m^2 (ill-conditioned)");
+        return false;
+      }
     }
   }
   for (int j = 0; j < n; ++j) {
