@@ -150,7 +150,7 @@ void measure_main_table(const StateSequence& irb140, const StateSequence& iiwa, 
       if (f.robot == r.robot && f.capsules == r.capsules) r.kernel_floor_us = f.time.median;
 }
 
-// The solves alone for the speed-up targets (diagnostic beside the whole-cycle ratios).
+// The solves alone for the speed-up targets.
 void measure_solves(const StateSequence& irb140, const StateSequence& iiwa, const std::vector<std::string>& solvers,
                     Run& run) {
   struct Solo {
@@ -159,8 +159,7 @@ void measure_solves(const StateSequence& irb140, const StateSequence& iiwa, cons
     TaskKind task;
     std::vector<std::string> solvers;
   };
-  for (const Solo& s : {Solo{&irb140, Formulation::Eq14, TaskKind::Joint, {"closed-form", "glpk-simplex"}},
-                        Solo{&irb140, Formulation::Eq11, TaskKind::Pose, {"native", "glpk-simplex"}},
+  for (const Solo& s : {Solo{&irb140, Formulation::Eq11, TaskKind::Pose, {"native", "glpk-simplex"}},
                         Solo{&iiwa, Formulation::Eq11, TaskKind::Pose, {"native", "glpk-simplex"}},
                         Solo{&irb140, Formulation::Eq11, TaskKind::Position, {"native", "glpk-simplex"}}}) {
     for (const std::string& name : s.solvers) {
@@ -232,7 +231,7 @@ int run_benchmark(const Options& opt) {
 
   if (opt.sweeps) measure_sweeps(opt, irb140, iiwa, solvers, progress, run);
 
-  run.targets = evaluate_targets(run.results, run.solves);
+  run.targets = evaluate_targets(run.results, run.solves, run.sweeps);
   run.load_average_end = load_average();
   run.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall).count();
 

@@ -152,7 +152,6 @@ void print_targets(std::ostream& out, const std::vector<Target>& targets) {
     out << "  " << verdict << "  " << t.name << ": " << fixed(t.measured, t.measured < 10 ? 2 : 1) << " "
         << t.comparison << " " << fixed(t.required, t.required < 10 ? 2 : 0);
     if (t.aim) out << " (aim " << fixed(*t.aim, 2) << ")";
-    if (t.solve_only_ratio) out << " (solve only: " << fixed(*t.solve_only_ratio, 1) << ")";
     out << "  [" << t.measured_as << "; " << t.detail << "]\n";
   }
 }
@@ -257,8 +256,7 @@ json target_json(const Target& t) {
               {"required", t.required},
               {"aim", optional_json(t.aim)},
               {"pass", optional_json(t.pass)},
-              {"detail", t.detail},
-              {"solve_only_ratio", optional_json(t.solve_only_ratio)}};
+              {"detail", t.detail}};
 }
 
 }  // namespace

@@ -17,8 +17,7 @@
 //             allocations_per_cycle, optimal_share}], fitted_exponent, fitted_coefficient_us,
 //             first_size_over_budget_median, first_size_over_budget_p99, fitted_size_at_budget,
 //             stopped_after} ],
-//   targets [ {name, measured_as, measured, comparison, required, aim, pass, detail,
-//              solve_only_ratio} ],
+//   targets [ {name, measured_as, measured, comparison, required, aim, pass, detail} ],
 //   elapsed_s
 // Absent values are null.
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "statistics.hpp"
 #include "sweeps.hpp"
 
 namespace pathsafe::bench {
@@ -37,48 +38,70 @@ const SolveResult* find_solve(const std::vector<SolveResult>& solves, const std:
   return nullptr;
 }
 
-Target speedup(const std::vector<CaseResult>& results, const std::vector<SolveResult>& solves, const std::string& name, const std::string& robot, TaskKind task,
-               Formulation f, const std::string& fast, const std::string& slow, double required) {
+/// The speed-up of `fast` over `slow` on the solves alone (the same states; problems.hpp).
+Target solve_speedup(const std::vector<SolveResult>& solves, const std::string& name, const std::string& robot,
+                     TaskKind task, Formulation f, const std::string& fast, const std::string& slow, double required) {
   Target t;
   t.name = name;
-  t.measured_as = "median(" + slow + ") / median(" + fast + ")";
+  t.measured_as = "median(" + slow + " solve) / median(" + fast + " solve)";
   t.comparison = ">=";
   t.required = required;
-  const CaseResult* a = find(results, robot, task, f, fast);
-  const CaseResult* b = find(results, robot, task, f, slow);
+  const SolveResult* a = find_solve(solves, robot, task, f, fast);
+  const SolveResult* b = find_solve(solves, robot, task, f, slow);
   if (a == nullptr || b == nullptr || a->time.median <= 0.0) {
     t.detail = "not measured in this build";
     return t;
   }
   t.measured = b->time.median / a->time.median;
   t.pass = t.measured >= required;
-  t.detail = format("cycle %.2f us vs %.2f us", b->time.median, a->time.median);
-  const SolveResult* sa = find_solve(solves, robot, task, f, fast);
-  const SolveResult* sb = find_solve(solves, robot, task, f, slow);
-  if (sa != nullptr && sb != nullptr && sa->time.median > 0.0) {
-    t.solve_only_ratio = sb->time.median / sa->time.median;
-    t.detail += format("; solve only %.2f us vs %.2f us", sb->time.median, sa->time.median);
-    if (sb->warm_share) t.detail += "; " + slow + format(" warm-started in %.0f%% of solves", 100.0 * *sb->warm_share);
-  }
+  t.detail = format("solve %.2f us vs %.2f us", b->time.median, a->time.median);
+  if (b->warm_share) t.detail += "; " + slow + format(" warm-started in %.0f%% of solves", 100.0 * *b->warm_share);
   return t;
 }
 
-/// The closed-form eq14 cycle against the kernel floor.
-Target floor_target(const std::vector<CaseResult>& results) {
+/// A whole cycle against the kernel floor of the same robot and capsules.
+Target floor_target(const std::vector<CaseResult>& results, const std::string& robot, TaskKind task, Formulation f,
+                    const std::string& solver, double required) {
   Target t;
-  t.name = "closed-form eq14 cycle vs kernel floor, IRB 140, 15 capsules";
-  t.measured_as = "median(closed-form eq14 cycle) / median(kernel floor)";
+  t.name = solver + " " + std::string(to_string(f)) + " cycle vs kernel floor, " + robot + " " + to_string(task) + ", 15 capsules";
+  t.measured_as = "median(" + solver + " " + std::string(to_string(f)) + " cycle) / median(kernel floor)";
   t.comparison = "<=";
-  t.required = 3.0;
-  t.aim = 1.5;
-  const CaseResult* c = find(results, "irb140", TaskKind::Joint, Formulation::Eq14, "closed-form");
+  t.required = required;
+  const CaseResult* c = find(results, robot, task, f, solver);
   if (c != nullptr && c->kernel_floor_us > 0.0) {
     t.measured = c->time.median / c->kernel_floor_us;
     t.pass = t.measured <= t.required;
     t.detail = format("%.2f us vs floor %.2f us", c->time.median, c->kernel_floor_us);
   } else {
-    t.detail = "not measured";
+    t.detail = "not measured in this build";
   }
+  return t;
+}
+
+/// Cost linear in capsules: the power law fitted to the capsule sweep's medians from 16 up.
+Target linearity_target(const std::vector<SweepSeries>& sweeps, const std::string& formulation,
+                        const std::string& solver) {
+  Target t;
+  t.name = solver + " " + formulation + " cost against capsules (IRB 140), fitted exponent from 16 capsules up";
+  t.measured_as = "b of median = c capsules^b over the capsule sweep's points >= 16";
+  t.comparison = "<=";
+  t.required = 1.1;
+  for (const SweepSeries& s : sweeps) {
+    if (s.kind != "capsules" || s.formulation != formulation || s.solver != solver) continue;
+    std::vector<double> x, y;
+    for (const SweepPoint& p : s.points) {
+      if (p.size < 16) continue;
+      x.push_back(p.size);
+      y.push_back(p.time.median);
+    }
+    const std::optional<PowerLaw> fit = x.size() >= 2 ? fit_power_law(x, y) : std::nullopt;
+    if (!fit) break;
+    t.measured = fit->exponent;
+    t.pass = t.measured <= t.required;
+    t.detail = format("%d points, %.1f us at %.0f capsules", static_cast<int>(x.size()), y.back(), x.back());
+    return t;
+  }
+  t.detail = "not measured in this run";
   return t;
 }
 
@@ -155,16 +178,18 @@ Target allocation_target(const std::vector<CaseResult>& results) {
   return t;
 }
 
-/// closed-form's p99 within 1% of the cycle budget.
-Target closed_form_budget_target(const std::vector<CaseResult>& results) {
+/// The real-time backends' p99 within 1% of the cycle budget (the rows' formulations; the exact
+/// criterion's targets are its own).
+Target budget_target(const std::vector<CaseResult>& results) {
   Target t;
-  t.name = "closed-form p99 under 1% of the 4 ms budget (every closed-form case)";
-  t.measured_as = "largest closed-form p99 / 4000 us, in %";
+  t.name = "closed-form and native p99 under 1% of the 4 ms budget (every eq14, eq12, eq11 case)";
+  t.measured_as = "largest p99 / 4000 us, in %";
   t.comparison = "<";
   t.required = 1.0;
   std::string worst;
   for (const CaseResult& r : results) {
-    if (r.spec.solver != "closed-form") continue;
+    if (r.spec.solver != "closed-form" && r.spec.solver != "native") continue;
+    if (r.spec.formulation == Formulation::Exact || r.spec.criterion == Criterion::Exact) continue;
     const double share = 100.0 * r.time.p99 / kBudgetUs;
     if (worst.empty() || share > t.measured) {
       t.measured = share;
@@ -180,22 +205,26 @@ Target closed_form_budget_target(const std::vector<CaseResult>& results) {
 
 }  // namespace
 
-std::vector<Target> evaluate_targets(const std::vector<CaseResult>& results, const std::vector<SolveResult>& solves) {
+std::vector<Target> evaluate_targets(const std::vector<CaseResult>& results, const std::vector<SolveResult>& solves,
+                                     const std::vector<SweepSeries>& sweeps) {
   std::vector<Target> out;
-  out.push_back(speedup(results, solves, "native eq11 vs glpk-simplex, IRB 140 pose task", "irb140", TaskKind::Pose,
-                        Formulation::Eq11, "native", "glpk-simplex", 20.0));
-  out.push_back(speedup(results, solves, "native eq11 vs glpk-simplex, iiwa 7-DOF pose task", "iiwa14", TaskKind::Pose,
-                        Formulation::Eq11, "native", "glpk-simplex", 20.0));
-  out.push_back(speedup(results, solves, "native eq11 vs glpk-simplex, IRB 140 position task", "irb140", TaskKind::Position,
-                        Formulation::Eq11, "native", "glpk-simplex", 20.0));
-  out.push_back(speedup(results, solves, "closed-form eq14 vs glpk-simplex eq14, IRB 140", "irb140", TaskKind::Joint,
-                        Formulation::Eq14, "closed-form", "glpk-simplex", 100.0));
-
-  out.push_back(floor_target(results));
+  out.push_back(floor_target(results, "irb140", TaskKind::Joint, Formulation::Eq14, "closed-form", 1.3));
+  out.push_back(floor_target(results, "irb140", TaskKind::Pose, Formulation::Eq11, "native", 2.0));
+  out.push_back(floor_target(results, "irb140", TaskKind::Position, Formulation::Eq11, "native", 2.0));
+  out.push_back(floor_target(results, "iiwa14", TaskKind::Pose, Formulation::Eq11, "native", 2.0));
+  out.push_back(floor_target(results, "irb140", TaskKind::Pose, Formulation::Eq12, "closed-form", 2.0));
+  out.push_back(solve_speedup(solves, "native eq11 solve vs warm glpk-simplex solve, IRB 140 pose", "irb140",
+                              TaskKind::Pose, Formulation::Eq11, "native", "glpk-simplex", 20.0));
+  out.push_back(solve_speedup(solves, "native eq11 solve vs warm glpk-simplex solve, IRB 140 position", "irb140",
+                              TaskKind::Position, Formulation::Eq11, "native", "glpk-simplex", 20.0));
+  out.push_back(solve_speedup(solves, "native eq11 solve vs warm glpk-simplex solve, iiwa pose", "iiwa14",
+                              TaskKind::Pose, Formulation::Eq11, "native", "glpk-simplex", 20.0));
+  out.push_back(linearity_target(sweeps, "eq14", "closed-form"));
+  out.push_back(linearity_target(sweeps, "eq11", "native"));
+  out.push_back(allocation_target(results));
+  out.push_back(budget_target(results));
   exact_targets(results, out);
   eq11_exact_targets(results, out);
-  out.push_back(allocation_target(results));
-  out.push_back(closed_form_budget_target(results));
   return out;
 }
 

@@ -1,24 +1,22 @@
 #pragma once
 // The targets of the issues, each a ratio (or a count) measured in the same run on the
 // same states, with PASS or MISS. Ratios are of medians. They are printed, never asserted:
-// timing never fails a build or a test.
-//   1. native eq. 11 ≥ 20× faster than warm-started glpk-simplex eq. 11: IRB 140 pose task,
-//      iiwa (7-DOF) pose task, IRB 140 position task;
-//   2. closed-form eq. 14 ≥ 100× faster than warm-started glpk-simplex eq. 14 (IRB 140);
-//   3. closed-form eq. 14 cycle (IRB 140, 15 capsules) ≤ 3× the kernel floor (aim 1.5×);
-//   4. zero heap allocations per cycle for closed-form and native (every case measured);
-//   5. closed-form p99 < 1 % of the 4 ms budget (every closed-form case of the main table);
-//   6. the certified exact law (native): median cycle ≤ 3× and p99 ≤ 20× the kernel floor
-//      (IRB 140 and iiwa); eq. 11 under the exact criterion: median ≤ 5× the kernel floor.
-// A speed-up is decided on the whole cycle (item 1's measure); the same ratio of the solves
-// alone is printed beside it, since the cycle's shared work (kinematics, distances, rows,
-// the re-check) bounds a whole-cycle ratio by median(slow cycle) / that shared work.
+// timing never fails a build or a test. The kernel floor (measure.hpp) is the work every
+// cycle shares, so a cycle is judged against it (docs/benchmarks.md, "Targets"):
+//   1. whole cycles vs the kernel floor (IRB 140, 15 capsules unless named): closed-form eq14
+//      ≤ 1.3×; native eq11 ≤ 2× (IRB 140 pose and position, iiwa pose); closed-form eq12 ≤ 2×;
+//   2. native eq11's solve ≥ 20× faster than warm-started glpk-simplex's, on the same states;
+//   3. cost linear in capsules: the fitted exponent from 16 capsules up ≤ 1.1;
+//   4. zero heap allocations per cycle for closed-form and native; their p99 < 1 % of 4 ms;
+//   5. the certified exact law (native): median ≤ 3× and p99 ≤ 20× the kernel floor (IRB 140,
+//      iiwa); eq11 under the exact criterion: median ≤ 5× the kernel floor.
 
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "measure.hpp"
+#include "sweeps.hpp"
 
 namespace pathsafe::bench {
 
@@ -31,12 +29,10 @@ struct Target {
   std::optional<double> aim;  ///< a stricter goal, where the issue names one
   std::optional<bool> pass;   ///< nullopt: not measurable in this build (a backend missing)
   std::string detail;
-  /// Speed-ups only: the same ratio for the backends' `solve` alone (diagnostic; PASS / MISS
-  /// is decided on the whole cycle, docs/benchmarks.md).
-  std::optional<double> solve_only_ratio;
 };
 
-/// `solves` may be empty (no solve-only diagnostics then).
-std::vector<Target> evaluate_targets(const std::vector<CaseResult>& results, const std::vector<SolveResult>& solves);
+/// `solves` and `sweeps` may be empty (their targets are then "not measured").
+std::vector<Target> evaluate_targets(const std::vector<CaseResult>& results, const std::vector<SolveResult>& solves,
+                                     const std::vector<SweepSeries>& sweeps);
 
 }  // namespace pathsafe::bench
