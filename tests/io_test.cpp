@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "pathsafe/io.hpp"
+#include "pathsafe/pc/skeleton.hpp"
 #include "support/process.hpp"
 #include "support/robots.hpp"
 
@@ -434,6 +435,23 @@ TEST(IoBadInput, RobotFileErrorsNameTheRobotFile) {
   expect_input_error([&] { load_scenario(data("tests/data/bad/missing_robot_file.json")); }, "robot",
                      "missing_robot_file.json");
   expect_bad_scenario(inline_scenario("\"\""), "robot");
+}
+
+// Found by the fuzz targets (fuzz/robot_json, fuzz/path_json, fuzz/skeleton_csv): an empty JSON
+// key was reported with an empty field, and a control byte in a key or a CSV cell split the
+// message over two lines.
+TEST(IoBadInput, EmptyKeysAndControlBytesStayOneLineNamingTheField) {
+  expect_bad_scenario(scenario_text(R"([])", R"(, "": 1)"), "\"\"");
+  expect_bad_scenario(scenario_text(R"([])", R"(, "a\rb\nc": 1)"), "a\rb\nc");
+  expect_input_error([&] { parse_robot(inline_robot(R"({"": 0})"), "mem.json"); }, "joints[0].\"\"");
+  try {
+    pc::parse_skeleton_csv("t,head\r_x\n", "mem.csv");
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "line 1");
+    EXPECT_EQ(std::string(e.what()).find_first_of("\r\n"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("head\\x0d_x"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -42,7 +42,8 @@ std::string format_number(double x) {
 }
 
 std::string join_path(const std::string& path, std::string_view key) {
-  return path.empty() ? std::string(key) : path + "." + std::string(key);
+  const std::string name = key.empty() ? std::string("\"\"") : std::string(key);
+  return path.empty() ? name : path + "." + name;
 }
 
 std::string index_path(const std::string& path, size_t i) { return path + "[" + std::to_string(i) + "]"; }
@@ -291,11 +292,12 @@ Robot parse_robot(const Fields& in, const Json& j, const std::string& path) {
   return robot;
 }
 
-Robot load_robot_file(const std::string& path) {
-  const std::string text = read_file(path);
-  const Json j = JsonReader(path).parse(text);
-  return parse_robot(Fields(path), j, "");
+Robot parse_robot_text(const std::string& text, const std::string& source) {
+  const Json j = JsonReader(source).parse(text);
+  return parse_robot(Fields(source), j, "");
 }
+
+Robot load_robot_file(const std::string& path) { return parse_robot_text(read_file(path), path); }
 
 Obstacle parse_obstacle(const Fields& in, const Json& j, const std::string& at) {
   in.require_object(j, at);
@@ -464,11 +466,29 @@ nlohmann::ordered_json array_of(const Vec& v, double scale = 1.0) {
 
 Robot load_robot(const std::string& path) { return load_robot_file(path); }
 
+Robot parse_robot(const std::string& text, const std::string& source) { return parse_robot_text(text, source); }
+
 Scenario load_scenario(const std::string& path) { return parse_scenario(read_file(path), path); }
 
 std::string read_text_file(const std::string& path) { return read_file(path); }
 
 void check_json(const std::string& text, const std::string& source) { (void)JsonReader(source).parse(text); }
+
+std::string one_line(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte < 0x20 || byte == 0x7f) {
+      char escaped[5];
+      std::snprintf(escaped, sizeof escaped, "\\x%02x", byte);
+      out += escaped;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
 
 bool is_documentary_key(std::string_view key) noexcept {
   return key == "source" || key == "notes" || key == "assumptions" || key == "description" ||

@@ -93,8 +93,16 @@ bool SkeletonTrajectory::interpolate(double t, SkeletonFrame& out) const noexcep
 }
 
 SkeletonTrajectory load_skeleton_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "file", "cannot open skeleton CSV");
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw InputError(path, "file", "cannot open skeleton CSV");
+  std::ostringstream text;
+  text << file.rdbuf();
+  if (file.bad()) throw InputError(path, "file", "read failed");
+  return parse_skeleton_csv(text.str(), path);
+}
+
+SkeletonTrajectory parse_skeleton_csv(const std::string& text, const std::string& path) {
+  std::istringstream in(text);
   const auto& names = skeleton_joint_names();
   std::vector<std::string> expected{"t"};
   for (const char* name : names)

@@ -82,16 +82,17 @@ class Reader {
 };
 
 // The library's strict JSON check (repeated keys at any depth, overflowing numbers), then parse.
-Json parse_file(const std::string& file) {
-  const std::string text = read_text_file(file);
+Json parse_json(const std::string& text, const std::string& file) {
   check_json(text, file);
   return Json::parse(text);
 }
 
 }  // namespace
 
-CaseStudyPath load_case_study_path(const std::string& file) {
-  const Json j = parse_file(file);
+CaseStudyPath load_case_study_path(const std::string& file) { return parse_case_study_path(read_text_file(file), file); }
+
+CaseStudyPath parse_case_study_path(const std::string& text, const std::string& file) {
+  const Json j = parse_json(text, file);
   if (!j.is_object()) throw InputError(file, "JSON", "the top level must be an object");
   static const std::set<std::string> known = {"robot", "p0", "p1", "quaternion_wxyz", "speed", "acceleration",
                                               "iterations", "step", "direction", "repetitions", "q_seed_deg",

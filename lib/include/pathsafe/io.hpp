@@ -19,20 +19,34 @@
 
 namespace pathsafe {
 
+/// `text` as one line of a message: each control byte (a newline or CR inside a file name, a
+/// JSON key or a CSV cell) as \xNN, so that bad input is always reported on one line.
+std::string one_line(std::string_view text);
+
 class InputError : public std::runtime_error {
  public:
+  /// An empty `field` (an empty JSON key) is named "".
   InputError(std::string file, std::string field, const std::string& what)
-      : std::runtime_error(file + ": " + field + ": " + what), file_(std::move(file)), field_(std::move(field)) {}
+      : InputError(Named{std::move(file), field.empty() ? std::string("\"\"") : std::move(field)}, what) {}
   const std::string& file() const noexcept { return file_; }
   const std::string& field() const noexcept { return field_; }
 
  private:
+  struct Named {
+    std::string file, field;
+  };
+  InputError(Named n, const std::string& what)
+      : std::runtime_error(one_line(n.file + ": " + n.field + ": " + what)), file_(std::move(n.file)), field_(std::move(n.field)) {}
+
   std::string file_;
   std::string field_;
 };
 
 /// Reads a robot file (docs/conventions.md). Angles in the file are degrees; the Robot holds radians.
 Robot load_robot(const std::string& path);
+
+/// Parses robot JSON text; `source` names it in messages (load_robot without the file).
+Robot parse_robot(const std::string& text, const std::string& source);
 
 /// Reads a scenario file; its "robot" is a path relative to the scenario file, or inline.
 Scenario load_scenario(const std::string& path);

@@ -92,6 +92,8 @@ class SkeletonTrajectory {
 /// Reads a skeleton CSV; a bad file throws pathsafe::InputError naming the file, the line and
 /// the field (missing joints, non-numeric or non-finite values, non-increasing time).
 SkeletonTrajectory load_skeleton_csv(const std::string& path);
+/// The same for CSV text; `source` names it in messages.
+SkeletonTrajectory parse_skeleton_csv(const std::string& text, const std::string& source);
 void write_skeleton_csv(const SkeletonTrajectory& trajectory, const std::string& path);
 
 }  // namespace pathsafe::pc

@@ -47,6 +47,8 @@ struct CaseStudyPath {
 
 /// Reads and validates a case-study path file. Throws pathsafe::InputError.
 CaseStudyPath load_case_study_path(const std::string& file);
+/// The same for JSON text; `file` names it in messages and anchors the robot path.
+CaseStudyPath parse_case_study_path(const std::string& text, const std::string& file);
 
 /// rapid_zigzag_path() with the file's values.
 CartesianPath make_cartesian_path(const CaseStudyPath& cs);
