@@ -36,6 +36,7 @@ option(PATHSAFE_WARNINGS_AS_ERRORS "Treat compiler warnings in pathsafe's own ta
 option(PATHSAFE_BUILD_TESTS "Build the tests (GoogleTest) and the consumer-project test" ${PATHSAFE_IS_TOP_LEVEL})
 option(PATHSAFE_BUILD_BENCHMARKS "Build the benchmarks (Google Benchmark)" ${PATHSAFE_IS_TOP_LEVEL})
 option(PATHSAFE_BUILD_TOOLS "Build the pathsafe command-line tool (CLI11)" ON)
+option(PATHSAFE_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang; the `fuzz` preset)" OFF)
 
 # --- dependencies --------------------------------------------------------------------
 # Every dependency comes from find_package(); nothing is downloaded at configure time.
@@ -118,6 +119,10 @@ endif()
 if(PATHSAFE_BUILD_TESTS)
   pathsafe_add_subdirectory_if_present(tests)
   pathsafe_add_subdirectory_if_present(notebooks)  # each notebook executed headless
+endif()
+if(PATHSAFE_BUILD_FUZZERS)
+  enable_testing()  # each target's bounded run is a test (label fuzz)
+  pathsafe_add_subdirectory_if_present(fuzz)
 endif()
 
 # Warning flags (and -Werror with PATHSAFE_WARNINGS_AS_ERRORS) on every target of ours.

@@ -18,6 +18,7 @@ packages=(
   libgtest-dev libgmock-dev           # tests
   libbenchmark-dev                    # benchmarks
   jq                                  # scripts/regenerate-references.sh (and its test)
+  clang libclang-rt-14-dev            # scripts/fuzz.sh: libFuzzer and clang's sanitizer runtimes
 )
 notebook_packages=(python3-numpy python3-matplotlib python3-pandas jupyter-nbconvert python3-ipykernel)
 
