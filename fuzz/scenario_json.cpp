@@ -1,7 +1,7 @@
 // libFuzzer target: the scenario reader (pathsafe::parse_scenario), inline robots and robot
 // paths relative to data/scenarios/ alike. Bad input must be one InputError naming a file and
 // a field on one line; a scenario it accepts must print (scenario_to_json) to text that reads
-// back to the same state.
+// back to the same state, to the rounding of the degree conversion.
 
 #include <cstddef>
 #include <cstdint>
@@ -23,8 +23,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   try {
     const pathsafe::Scenario again = pathsafe::parse_scenario(pathsafe::scenario_to_json(scenario), source);
-    if (again.q != scenario.q || again.qdot != scenario.qdot || again.obstacles.size() != scenario.obstacles.size() ||
-        again.robot.dof() != scenario.robot.dof()) {
+    // Degrees in the file: radians → degrees → radians rounds in the last bits.
+    const auto same = [](const pathsafe::JointVector& a, const pathsafe::JointVector& b) {
+      return a.size() == b.size() && ((a - b).cwiseAbs().array() <= 1e-12 * a.cwiseAbs().array().max(1.0)).all();
+    };
+    if (!same(again.q, scenario.q) || !same(again.qdot, scenario.qdot) ||
+        again.obstacles.size() != scenario.obstacles.size() || again.robot.dof() != scenario.robot.dof()) {
       pathsafe::fuzz::fail("scenario_to_json does not read back to the same state");
     }
   } catch (const pathsafe::InputError& e) {
