@@ -1,7 +1,9 @@
 // The external-PC bridge (docs/bridge.md) over loopback sockets on a virtual clock
 // (support/bridge_rig.hpp): the wire formats and their rejections, the fail-safe rules (no
 // input, stale input, solver failure), controller reconnects, the robot-side watchdog, a
-// seeded fuzz of every input, a flood of inputs, and the case study through real sockets,
+// seeded fuzz of every input, a flood of inputs, the faults of docs/bridge.md ("Faults": late and
+// stale frames, a slow solver, 10⁵ garbage datagrams, a flood of connections), and the case study
+// through real sockets,
 // which gives the in-process simulation's δ sequence exactly. Ports are ephemeral; the only
 // real-time bound is on loopback delivery.
 
@@ -741,6 +743,265 @@ TEST(BridgeServer, InputsFarFasterThanTheCycleUseTheNewest) {
   for (const auto& r : b.received()) at.push_back(r.t);
   for (size_t k = 1; k < at.size(); ++k) EXPECT_NEAR(at[k] - at[k - 1], 0.1, 1e-9) << "one message per period";
   EXPECT_GT(b.stats().joint_accepted, 40 * b.stats().cycles / 2);
+}
+
+// ---------------------------------------------------------------- faults
+// Each fault on the virtual clock, with the same two demands (docs/bridge.md, "Faults"): δ is
+// never above what a fresh, valid input gives (the person's `mid` value here), and a stop
+// arrives within the configured age of the last valid input (plus the solver's overrun when the
+// loop falls behind). Each prints its figures as one "[ bridge   ] fault" line.
+
+/// The percent the bridge holds now (after the hysteresis).
+int held_percent(const SteppedBridge& b) { return pc::speed_percent(b.stats().last_delta); }
+
+// Late, duplicated and replayed skeleton frames: a datagram not newer than the frame in force is
+// dropped (`reordered`), and stays dropped once that frame is stale, so a tracker stuck resending
+// its last frame, with delayed frames from before in between, stops δ at the configured age and
+// never restarts it; a restarted tracker (seq 1 again) does.
+TEST(BridgeFaults, StaleOrReorderedFramesNeverRaiseDeltaAndStopAtTheAge) {
+  ServerOptions options;
+  options.max_skeleton_age_s = 0.15;
+  SteppedBridge b(irb140(), cycle_options(), closed_form(), options);
+  b.connect_client();
+  int mid = 0;
+  const SkeletonMessage person = mid_person(&mid);
+  ASSERT_LT(mid, full_percent()) << "a frame showing nobody would raise δ";
+  b.run_until(0.3, feed(b, person));
+  ASSERT_EQ(held_percent(b), mid);
+
+  // Every cycle a fresh frame, then a late one from before showing nobody.
+  const std::uint64_t early = b.last_skeleton_seq() / 2;
+  ASSERT_GT(early, 1u);
+  long late = 0;
+  b.received().clear();
+  b.run_until(0.8, [&] {
+    feed(b, person)();
+    b.send_skeleton(nobody(), early + static_cast<std::uint64_t>(late++ % 5));
+  });
+  for (const auto& r : b.received()) EXPECT_EQ(r.message.percent, mid) << "a late frame changed δ, t = " << r.t;
+  EXPECT_EQ(b.stats().skeleton_rejected[static_cast<size_t>(Rejection::Reordered)], late);
+
+  // The tracker sticks: its last datagram again and again, and the late ones keep coming.
+  const std::uint64_t stuck = b.last_skeleton_seq();
+  const double last_fresh = b.t() - b.cycle_s();
+  double zero_at = -1.0;
+  b.received().clear();
+  while (b.t() < last_fresh + 0.8) {
+    b.send_joints(test_joints());
+    b.send_skeleton(person, stuck);
+    b.send_skeleton(nobody(), early);
+    const double t = b.t();
+    b.cycle();
+    if (zero_at < 0.0 && b.stats().last_delta == 0.0) zero_at = t;
+    if (zero_at >= 0.0) {
+      EXPECT_EQ(b.stats().last_delta, 0.0) << "a stale or late frame restarted δ at t = " << t;
+    }
+    EXPECT_LE(held_percent(b), mid) << "t = " << t;
+  }
+  ASSERT_GT(zero_at, 0.0) << "a stuck tracker never stopped δ";
+  EXPECT_GT(zero_at - last_fresh, options.max_skeleton_age_s - 1e-9);
+  EXPECT_LE(zero_at - last_fresh, options.max_skeleton_age_s + b.cycle_s() + 1e-9);
+  const auto zero = std::find_if(b.received().begin(), b.received().end(), [](const auto& r) { return r.message.percent == 0; });
+  ASSERT_NE(zero, b.received().end());
+  EXPECT_LE(zero->t - zero_at, 1.0 / options.message_rate_hz + 1e-9);
+  for (const auto& r : b.received()) EXPECT_LE(r.message.percent, mid) << "t = " << r.t;
+
+  // A restarted tracker counts from 1 again: accepted, δ back to the person's value.
+  std::uint64_t seq = 1;
+  b.run_until(b.t() + 0.3, [&] {
+    b.send_joints(test_joints());
+    b.send_skeleton(person, seq++);
+  });
+  EXPECT_EQ(b.received().back().message.percent, mid) << "a restarted tracker is taken";
+  std::printf("[ bridge   ] fault reordered/stale: %ld late or repeated frames dropped, stuck tracker stopped %.3f s after its "
+              "last fresh frame (max age %.3f s), zero sent %.3f s later, restarted tracker taken\n",
+              b.stats().skeleton_rejected[static_cast<size_t>(Rejection::Reordered)], zero_at - last_fresh,
+              options.max_skeleton_age_s, zero->t - zero_at);
+}
+
+/// closed-form, taking `cost` s of the test's clock per solve: a backend over the cycle budget.
+class SlowSolver final : public Solver {
+ public:
+  SlowSolver(double cost, double* clock) : cost_(cost), clock_(clock) {}
+  std::string_view name() const noexcept override { return "slow"; }
+  bool supports(Formulation f, CapsuleRule rule) const noexcept override { return inner_.supports(f, rule); }
+  double tolerance() const noexcept override { return inner_.tolerance(); }
+  void prepare(const Robot& robot, int max_rows) override { inner_.prepare(robot, max_rows); }
+  void solve(const Problem& problem, Solution& out) noexcept override {
+    inner_.solve(problem, out);
+    *clock_ += cost_;
+  }
+
+ private:
+  ClosedFormSolver inner_;
+  double cost_;
+  double* clock_;
+};
+
+// A solver that takes 2.5 cycles: the loop of Server::run falls behind (late cycles, then the
+// missed slots skipped), δ stays the person's, and a cut skeleton feed still stops δ at the
+// first cycle after the max age, at most one overrun later.
+TEST(BridgeFaults, SlowSolverOverTheCycleBudgetStillStopsAtTheAge) {
+  const double cost = 0.010;
+  double clock = 0.0;  // the bridge's time, which the solver advances [s]
+  ServerOptions options;
+  options.max_skeleton_age_s = 0.15;
+  SteppedBridge b(irb140(), cycle_options(), std::make_unique<SlowSolver>(cost, &clock), options);
+  b.connect_client();
+  int mid = 0;
+  const SkeletonMessage person = mid_person(&mid);
+  const double dt = b.cycle_s();
+  double next = b.t();
+  long cycles = 0;
+  // Server::run: a cycle when its slot has come, late by however long the last solve took.
+  const auto run_until = [&](double t_end, bool skeleton, const std::function<void(double)>& after) {
+    while (clock < t_end) {
+      if (clock < next) {
+        clock = next;  // idle until the slot
+        continue;
+      }
+      const double start = clock;
+      b.send_joints(test_joints());
+      if (skeleton) b.send_skeleton(person);
+      b.skip_to(next);
+      b.cycle_late(start - b.t());
+      ++cycles;
+      next += dt;
+      if (next + dt < start) next = start + dt;  // fell behind: skip, do not burst
+      if (after) after(start);
+    }
+  };
+  double last_fresh = 0.0;  // the start of the last cycle that took a frame: its arrival
+  run_until(0.5, true, [&](double start) {
+    EXPECT_LE(held_percent(b), mid) << "t = " << start;
+    last_fresh = start;
+  });
+  ASSERT_EQ(held_percent(b), mid);
+  EXPECT_GT(b.stats().late_cycles, 0);
+  EXPECT_GT(b.stats().max_lateness_us, 1e6 * (cost - dt));
+
+  double zero_at = -1.0;
+  b.received().clear();
+  run_until(last_fresh + 0.6, false, [&](double start) {
+    if (zero_at < 0.0 && b.stats().last_delta == 0.0) zero_at = start;
+    EXPECT_LE(held_percent(b), mid) << "t = " << start;
+  });
+  ASSERT_GT(zero_at, 0.0);
+  EXPECT_GT(zero_at - last_fresh, options.max_skeleton_age_s - 1e-9);
+  EXPECT_LE(zero_at - last_fresh, options.max_skeleton_age_s + cost + dt + 1e-9);
+  const auto zero = std::find_if(b.received().begin(), b.received().end(), [](const auto& r) { return r.message.percent == 0; });
+  ASSERT_NE(zero, b.received().end());
+  EXPECT_LE(zero->t - zero_at, 1.0 / options.message_rate_hz + cost + 1e-9);
+  EXPECT_EQ(b.stats().cycles, cycles);
+  std::printf("[ bridge   ] fault slow solver (%.1f ms per solve, cycle %.1f ms): %ld of %ld cycles late, worst %.1f ms; "
+              "skeleton cut stopped %.3f s after the last frame (max age %.3f s), zero sent %.3f s later\n",
+              cost * 1e3, dt * 1e3, b.stats().late_cycles, cycles, b.stats().max_lateness_us / 1e3, zero_at - last_fresh,
+              options.max_skeleton_age_s, zero->t - zero_at);
+}
+
+// 10⁵ garbage datagrams (the seeded kinds of fuzzed_datagram, on both feeds) between valid
+// ones: every one dropped and counted, δ the person's in every message.
+TEST(BridgeFaults, HundredThousandGarbageDatagramsNeverChangeDelta) {
+  constexpr long kGarbage = 100000;
+  constexpr int kPerCycle = 20;  // within the socket buffers between two reads
+  SteppedBridge b(irb140(), cycle_options(), closed_form());
+  b.connect_client();
+  int mid = 0;
+  const SkeletonMessage person = mid_person(&mid);
+  b.run_until(0.1, feed(b, person));
+  b.received().clear();
+  long joints = 0, skeletons = 0;
+  for (long k = 0; k < kGarbage; ++k) {
+    test::Randomizer rng("BridgeFaults.Garbage", static_cast<std::uint64_t>(k));
+    const bool to_joints = rng.chance(0.5);
+    int kind = 0;
+    const std::string bytes = fuzzed_datagram(rng, to_joints, kind);
+    if (to_joints) {
+      b.send_joint_bytes(bytes);
+      ++joints;
+    } else {
+      b.send_skeleton_bytes(bytes);
+      ++skeletons;
+    }
+    if (k % kPerCycle == kPerCycle - 1) {
+      feed(b, person)();
+      b.cycle();
+      ASSERT_EQ(held_percent(b), mid) << "garbage changed δ at datagram " << k;
+    }
+  }
+  b.run_until(b.t() + 0.2, feed(b, person));
+  const ServerStats s = b.stats();
+  EXPECT_EQ(s.joint_rejected_total(), joints);
+  EXPECT_EQ(s.skeleton_rejected_total(), skeletons);
+  ASSERT_GT(b.received().size(), 10u);
+  for (const auto& r : b.received()) EXPECT_EQ(r.message.percent, mid) << "t = " << r.t;
+  std::printf("[ bridge   ] fault garbage: %ld datagrams (%ld joint, %ld skeleton) over %ld cycles, all dropped, "
+              "%zu messages all %d %%\n", kGarbage, joints, skeletons, s.cycles, b.received().size(), mid);
+}
+
+long open_descriptors() {
+  long n = 0;
+  for (const auto& entry : fs::directory_iterator("/proc/self/fd")) n += entry.is_symlink() ? 1 : 0;
+  return n;
+}
+
+// 200 connections in waves of the listen backlog, some sending garbage, some reset at once:
+// each new one replaces the last and is sent the current value, which is never above the
+// person's; the loop never misses a cycle, no descriptor leaks, and the real controller,
+// reconnecting, gets the person's value at once.
+TEST(BridgeFaults, AFloodOfConnectionsNeverRaisesDeltaOrLeaks) {
+  constexpr int kWaves = 50, kPerWave = 4;
+  SteppedBridge b(irb140(), cycle_options(), closed_form());
+  b.connect_client();
+  int mid = 0;
+  const SkeletonMessage person = mid_person(&mid);
+  b.run_until(0.2, feed(b, person));
+  b.kill_client();
+  const long descriptors = open_descriptors();
+  const long connections = b.stats().connections;
+  const long cycles_before = b.stats().cycles;
+  long cycles = 0, lines = 0;
+  for (int wave = 0; wave < kWaves; ++wave) {
+    std::vector<Socket> flood;
+    for (int i = 0; i < kPerWave; ++i) flood.push_back(start_connect("127.0.0.1", b.server().controller_port()));
+    const long expected = connections + static_cast<long>(wave + 1) * kPerWave;
+    for (int k = 0; k < 2000 && b.stats().connections < expected; ++k) {
+      feed(b, person)();
+      b.cycle();
+      ++cycles;
+      std::this_thread::sleep_for(std::chrono::microseconds(100));
+    }
+    ASSERT_EQ(b.stats().connections, expected) << "wave " << wave;
+    for (size_t i = 0; i < flood.size(); ++i) {
+      if (i % 4 == 1) {
+        const char junk[] = "SPEED 100 0\n\x01\xff garbage";
+        (void)::send(flood[i].fd(), junk, sizeof junk - 1, MSG_NOSIGNAL);
+      }
+      if (i % 4 == 2) set_abortive_close(flood[i]);
+      char buffer[512];
+      const ssize_t n = ::recv(flood[i].fd(), buffer, sizeof buffer, MSG_DONTWAIT);
+      LineFramer framer;
+      if (n > 0) {
+        framer.feed(buffer, static_cast<size_t>(n), [&](std::string_view line) {
+          SpeedMessage m;
+          ASSERT_EQ(parse_speed(line, m), Rejection::None) << line;
+          EXPECT_LE(m.percent, mid) << "wave " << wave;
+          ++lines;
+        }, [] { ADD_FAILURE() << "an over-long line"; });
+      }
+    }
+  }
+  feed(b, person)();
+  b.cycle();
+  ++cycles;
+  EXPECT_EQ(b.stats().cycles - cycles_before, cycles) << "a cycle was missed";
+  EXPECT_LE(open_descriptors(), descriptors + 1) << "descriptors leak (the last connection may stay open)";
+  b.connect_client();
+  ASSERT_FALSE(b.received().empty());
+  EXPECT_EQ(b.received().front().message.percent, mid) << "the controller gets the current value at once";
+  EXPECT_GT(lines, 0);
+  std::printf("[ bridge   ] fault connection flood: %d connections over %ld cycles, %ld SPEED lines read by them, all "
+              "<= %d %%, descriptors %ld -> %ld\n", kWaves * kPerWave, cycles, lines, mid, descriptors, open_descriptors());
 }
 
 // ---------------------------------------------------------------- the case study over sockets

@@ -26,6 +26,16 @@ constexpr int kMaxDatagramsPerWake = 64;
 // first cycle of motion of the case-study path (≈ 1e-5 rad at 1 m/s² from rest).
 constexpr double kMotionThreshold = 1e-6;
 
+// The only seq a sender may go back to: its first datagram after a restart (counting from 0 or 1).
+constexpr std::uint64_t kRestartSeq = 1;
+
+// A datagram not newer than the one in force is late or duplicated, and is dropped — also once
+// that one is stale, unless it is a restarted sender's first: the datagrams carry no time, so a
+// frame delayed past the max age must not pass for a fresh one.
+bool out_of_order(std::uint64_t seq, std::uint64_t last, bool have_last, bool last_stale) noexcept {
+  return have_last && seq <= last && !(last_stale && seq <= kRestartSeq);
+}
+
 void require_positive(double value, const char* field) {
   if (!(value > 0.0) || !std::isfinite(value)) {
     throw std::invalid_argument(std::string(field) + ": must be a positive number (got " + std::to_string(value) + ")");
@@ -297,9 +307,8 @@ void Server::receive_joints(Clock::time_point now) {
     const std::size_t size = static_cast<std::size_t>(n);
     const std::string_view text(datagram_.data(), std::min(size, datagram_.size()));
     Rejection r = parse_joint_state(text, size, range_, joints_scratch_);
-    // A restarted sender begins again at 0: a lower seq is accepted once the previous input is stale.
-    if (r == Rejection::None && have_joints_ && joints_scratch_.seq <= joints_.seq &&
-        seconds(now) - seconds(joints_time_) <= options_.max_joint_age_s) {
+    if (r == Rejection::None && out_of_order(joints_scratch_.seq, joints_.seq, have_joints_,
+                                             seconds(now) - seconds(joints_time_) > options_.max_joint_age_s)) {
       r = Rejection::Reordered;
     }
     if (r != Rejection::None) {
@@ -326,8 +335,8 @@ void Server::receive_skeleton(Clock::time_point now) {
     const std::size_t size = static_cast<std::size_t>(n);
     const std::string_view text(datagram_.data(), std::min(size, datagram_.size()));
     Rejection r = parse_skeleton(text, size, options_.workspace_radius, skeleton_scratch_);
-    if (r == Rejection::None && have_skeleton_ && skeleton_scratch_.seq <= skeleton_.seq &&
-        seconds(now) - seconds(skeleton_time_) <= options_.max_skeleton_age_s) {
+    if (r == Rejection::None && out_of_order(skeleton_scratch_.seq, skeleton_.seq, have_skeleton_,
+                                             seconds(now) - seconds(skeleton_time_) > options_.max_skeleton_age_s)) {
       r = Rejection::Reordered;
     }
     if (r != Rejection::None) {

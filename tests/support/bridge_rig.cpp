@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 #include <sys/socket.h>
 
+#include <algorithm>
+#include <cmath>
 #include <thread>
 
 namespace pathsafe::test {
@@ -48,7 +50,7 @@ void SteppedBridge::wait(const std::function<bool()>& done, const char* what) {
       return;
     }
     std::this_thread::sleep_for(std::chrono::microseconds(50));
-    server_->receive(at(t()));
+    server_->receive(at(now()));
     read_client();
   }
 }
@@ -63,6 +65,16 @@ void SteppedBridge::send_skeleton(bridge::SkeletonMessage frame) {
   send_skeleton_bytes(bridge::format_skeleton(frame));
 }
 
+void SteppedBridge::send_joints(bridge::JointState state, std::uint64_t seq) {
+  state.seq = seq;
+  send_joint_bytes(bridge::format_joint_state(state));
+}
+
+void SteppedBridge::send_skeleton(bridge::SkeletonMessage frame, std::uint64_t seq) {
+  frame.seq = seq;
+  send_skeleton_bytes(bridge::format_skeleton(frame));
+}
+
 void SteppedBridge::send_joint_bytes(const std::string& bytes) {
   ASSERT_TRUE(bridge::send_datagram(udp_, "127.0.0.1", server_->joint_port(), bytes));
   ++joints_sent_;
@@ -74,7 +86,7 @@ void SteppedBridge::send_skeleton_bytes(const std::string& bytes) {
 }
 
 void SteppedBridge::take_inputs(long tcp_bytes) {
-  server_->receive(at(t()));
+  server_->receive(at(now()));
   wait([&] {
     const bridge::ServerStats s = server_->stats();
     return s.joint_accepted + s.joint_rejected_total() >= joints_sent_ &&
@@ -94,22 +106,30 @@ void SteppedBridge::read_client() {
           bridge::SpeedMessage m;
           const bridge::Rejection r = bridge::parse_speed(line, m);
           EXPECT_EQ(r, bridge::Rejection::None) << "the bridge sent '" << line << "'";
-          received_.push_back(SpeedReceived{m, t()});
+          received_.push_back(SpeedReceived{m, now()});
           ++client_read_;
         },
         [] { ADD_FAILURE() << "the bridge sent an over-long line"; });
   }
 }
 
-void SteppedBridge::cycle() {
+void SteppedBridge::cycle() { cycle_late(0.0); }
+
+void SteppedBridge::cycle_late(double lateness) {
+  lateness_ = lateness;
   take_inputs();
-  const auto now = at(t());
-  server_->cycle(now, now);
-  server_->receive(now);  // flushes what the cycle queued
+  const auto start = at(now());
+  server_->cycle(start, at(t()));
+  server_->receive(start);  // flushes what the cycle queued
   if (client_) {
     wait([&] { return client_read_ >= server_->stats().messages_sent - client_base_; }, "its SPEED line across");
   }
+  lateness_ = 0.0;
   ++k_;
+}
+
+void SteppedBridge::skip_to(double t_next) {
+  k_ = std::max(k_, static_cast<long>(std::ceil(t_next / options_.cycle_s - 1e-9)));
 }
 
 void SteppedBridge::run_until(double t_end, const std::function<void()>& before_each) {

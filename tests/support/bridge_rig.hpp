@@ -24,7 +24,7 @@ namespace pathsafe::test {
 /// A SPEED line as the controller side read it, stamped with the bridge's virtual time.
 struct SpeedReceived {
   bridge::SpeedMessage message;
-  double t = 0.0;  ///< [s]
+  double t = 0.0;  ///< when the client read it, on the bridge's clock [s]
 };
 
 class SteppedBridge {
@@ -43,6 +43,10 @@ class SteppedBridge {
 
   void send_joints(bridge::JointState state);       ///< seq is set by the rig
   void send_skeleton(bridge::SkeletonMessage frame);  ///< seq is set by the rig
+  /// With the sender's own seq: a late, duplicated or restarted sender (the rig's count stays).
+  void send_joints(bridge::JointState state, std::uint64_t seq);
+  void send_skeleton(bridge::SkeletonMessage frame, std::uint64_t seq);
+  std::uint64_t last_skeleton_seq() const noexcept { return skeleton_seq_; }
   void send_joint_bytes(const std::string& bytes);    ///< counted as one joint datagram
   void send_skeleton_bytes(const std::string& bytes); ///< counted as one skeleton datagram
 
@@ -51,6 +55,11 @@ class SteppedBridge {
   void take_inputs(long tcp_bytes = 0);
   /// Takes the inputs, runs one cycle at t(), reads what it sent, and advances t by a cycle.
   void cycle();
+  /// cycle(), but started `lateness` s after its slot t() (a loop that fell behind, e.g. after
+  /// a slow solve): the inputs are taken and the cycle runs at t() + lateness.
+  void cycle_late(double lateness);
+  /// Moves the next slot to the first k · cycle_s ≥ t (the loop skipping the slots it missed).
+  void skip_to(double t);
   /// `before_each` (may be empty) then cycle(), until t() ≥ t_end.
   void run_until(double t_end, const std::function<void()>& before_each = {});
 
@@ -67,6 +76,7 @@ class SteppedBridge {
 
  private:
   void wait(const std::function<bool()>& done, const char* what);
+  double now() const noexcept { return t() + lateness_; }  ///< the server's clock [s]
   void read_client();
 
   bridge::ServerOptions options_;
@@ -75,6 +85,7 @@ class SteppedBridge {
   std::unique_ptr<bridge::Server> server_;
   bridge::Server::Clock::time_point origin_;
   long k_;
+  double lateness_ = 0.0;  ///< of the cycle being run [s]
   bridge::Socket udp_, client_;
   bridge::LineFramer framer_{bridge::kMaxSpeedLine};
   std::uint64_t joint_seq_ = 0, skeleton_seq_ = 0;
