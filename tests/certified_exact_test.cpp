@@ -130,7 +130,7 @@ TEST(CertifiedExact, NeverAboveBruteForceAndWithinTolerance) {
   const int count = test::test_count(1000);
   const CertifiedExactOptions options;
   CertifiedExact solver(64 * kMaxLinks);
-  int binding = 0, budget = 0, gained = 0;
+  int binding = 0, budget = 0, gained = 0, unsafe = 0;
   double worst_gap = 0.0;
   for (int k = 0; k < count; ++k) {
     const Case c = random_case("CertifiedExact.NeverAboveBruteForce", k);
@@ -142,7 +142,9 @@ TEST(CertifiedExact, NeverAboveBruteForceAndWithinTolerance) {
     ASSERT_EQ(r.status, Status::Optimal) << c.describe;
     const double brute = brute_force(c);
     // Sufficient: never above an attained N/D (1e-12: the rounding of the ratio itself).
-    EXPECT_LE(r.delta, brute + 1e-12 * (1.0 + brute)) << c.describe;
+    const bool above = r.delta > brute + 1e-12 * (1.0 + brute);
+    unsafe += above ? 1 : 0;
+    EXPECT_FALSE(above) << "δ = " << r.delta << " above the brute force's " << brute << "\n" << c.describe;
     EXPECT_LE(r.delta, r.upper) << c.describe;
     // Tight: δ* ≤ min(brute, U), and δ within the tolerance of it; U, an attained value, within
     // the tolerance of the brute force's minimum (which may miss δ* between its grid points).
@@ -161,8 +163,8 @@ TEST(CertifiedExact, NeverAboveBruteForceAndWithinTolerance) {
     worst_gap = std::max(worst_gap, brute > 0.0 ? (brute - r.delta) / brute : 0.0);
   }
   std::printf("[ info ] certified exact: %d states, %d binding, %d above the sound rows, %d budget-limited, "
-              "worst relative gap to brute force %.2e\n",
-              count, binding, gained, budget, worst_gap);
+              "%d above the brute force (unsafe), worst relative gap to brute force %.2e\n",
+              count, binding, gained, budget, unsafe, worst_gap);
   EXPECT_GT(binding, count / 4);
   EXPECT_GT(gained, count / 10);
 }

@@ -32,6 +32,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <string_view>
@@ -893,6 +894,80 @@ TEST(CrossVal, InstanceMixCoversEveryCase) {
                            "eq11 infeasible", "eq12 optimal", "eq12 infeasible", "eq12 singular", "eq11 delta = 1",
                            "eq11 0 < delta < 1", "eq14 delta = 1", "eq14 0 < delta < 1", "eq14 delta = 0"})
     EXPECT_GT(seen[what], count / 100) << what;
+}
+
+// --- the soak: one pair at a time, 10⁶ states (long mode, not in CI) --------------------------
+
+// One backend against glpk-simplex on one formulation, both capsule rules, over the instances
+// of AgreesWithGlpkSimplexOnStatusAndDelta (same stream: state k is that test's instance k).
+// Counts the disagreements and the unsafe answers — any answer the independent check rejects
+// (answer_defect: rows recomputed here violated, i.e. δ above the safe value, or a stop with
+// δ ≠ 0); either fails. Disabled, so CI only lists it: scripts/soak.sh runs it with
+// PATHSAFE_TEST_COUNT=1000000 and --gtest_also_run_disabled_tests.
+void soak_against_glpk(const char* test_name, std::string_view backend, Formulation f) {
+  const Backend* b = test::find_backend(backend);
+  const Backend* glpk = test::find_backend("glpk-simplex");
+  if (b == nullptr || glpk == nullptr) GTEST_SKIP() << backend << " or glpk-simplex is not in this build";
+  const int count = test::test_count(kDefaultInstances);
+  const auto start = std::chrono::steady_clock::now();
+  Ledger ledger;
+  long programs = 0, disagreements = 0, unsafe = 0, not_compared = 0;
+  for (int k = 0; k < count; ++k) {
+    test::Randomizer rnd("CrossVal.instances", static_cast<std::uint64_t>(k));
+    Instance in = make_instance(rnd);
+    std::unique_ptr<Solver> solver = prepared(*b, in), reference = prepared(*glpk, in);
+    for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
+      if (!solver->supports(f, rule) || !reference->supports(f, rule)) continue;
+      in.assemble(rule);
+      const std::string program = program_name(f, rule);
+      const Solution s = solve_with(*solver, in, f);
+      const Solution g = solve_with(*reference, in, f);
+      ++programs;
+      ledger.status(program, s.status);
+      const std::string defect = answer_defect(in, f, s, solver->tolerance());
+      if (!defect.empty()) {
+        ++unsafe;
+        ledger.fail(in, std::string(backend) + " " + program + ": unsafe: " + defect);
+      }
+      const bool true_norm_vs_l1 = rule == CapsuleRule::Sound && in.has_capsule() && f != Formulation::Eq14 &&
+                                   b->sound_model(f) != glpk->sound_model(f);
+      if (true_norm_vs_l1 || g.status == Status::Failed || !answer_defect(in, f, g, reference->tolerance()).empty()) {
+        ++not_compared;
+        ledger.reference_defect(program);
+        continue;
+      }
+      const Verdict v = compare(s, g, *reference, in, f, b->delta_tolerance);
+      const bool policy = f == Formulation::Eq11 && b->eq11_drops_singular_directions && in.singular_J();
+      if (v == Verdict::Agree && s.status == Status::Optimal) ledger.agree(program, std::abs(s.delta - g.delta));
+      if (v == Verdict::WithinShift) ledger.within_shift(program);
+      if (v == Verdict::Disagree && policy) ledger.singular_policy(program);
+      if (v == Verdict::Disagree && !policy) {
+        ++disagreements;
+        std::ostringstream got;
+        got << backend << " " << program << ": " << to_string(s.status) << " δ = " << s.delta << ", glpk-simplex "
+            << to_string(g.status) << " δ = " << g.delta;
+        ledger.fail(in, got.str());
+      }
+    }
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  char line[320];
+  std::snprintf(line, sizeof line,
+                "%s %s vs glpk-simplex: %d states, %ld programs, %ld disagreements, %ld unsafe answers, %ld not "
+                "compared (reference failed or another norm model), %.1f s",
+                std::string(to_string(f)).c_str(), std::string(backend).c_str(), count, programs, disagreements, unsafe,
+                not_compared, seconds);
+  std::printf("[ soak     ] %s\n%s", line, ledger.summary().c_str());
+  ::testing::Test::RecordProperty("summary", line);
+  ledger.verdict(test_name, backend, count);
+}
+
+TEST(CrossValSoak, DISABLED_Eq14ClosedFormAgreesWithGlpkSimplex) {
+  soak_against_glpk("Eq14ClosedFormAgreesWithGlpkSimplex", "closed-form", Formulation::Eq14);
+}
+
+TEST(CrossValSoak, DISABLED_Eq11NativeAgreesWithGlpkSimplex) {
+  soak_against_glpk("Eq11NativeAgreesWithGlpkSimplex", "native", Formulation::Eq11);
 }
 
 }  // namespace
