@@ -18,6 +18,7 @@ packages=(
   libgtest-dev libgmock-dev           # tests
   libbenchmark-dev                    # benchmarks
   jq                                  # scripts/regenerate-references.sh (and its test)
+  pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module (python/) and its tests
 )
 notebook_packages=(python3-numpy python3-matplotlib python3-pandas jupyter-nbconvert python3-ipykernel)
 
