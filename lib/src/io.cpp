@@ -291,10 +291,9 @@ Robot parse_robot(const Fields& in, const Json& j, const std::string& path) {
   return robot;
 }
 
-Robot load_robot_file(const std::string& path) {
-  const std::string text = read_file(path);
-  const Json j = JsonReader(path).parse(text);
-  return parse_robot(Fields(path), j, "");
+Robot parse_robot_text(const std::string& text, const std::string& source) {
+  const Json j = JsonReader(source).parse(text);
+  return parse_robot(Fields(source), j, "");
 }
 
 Obstacle parse_obstacle(const Fields& in, const Json& j, const std::string& at) {
@@ -408,7 +407,7 @@ Scenario parse_scenario_json(const Fields& in, const Json& j, const fs::path& ba
     const std::string resolved = p.lexically_normal().string();
     std::error_code ec;
     if (!fs::exists(resolved, ec)) in.fail("robot", "robot file '" + resolved + "' does not exist");
-    sc.robot = load_robot_file(resolved);  // its errors name the robot file
+    sc.robot = parse_robot_text(read_file(resolved), resolved);  // its errors name the robot file
   } else if (robot.is_object()) {
     sc.robot = parse_robot(in, robot, "robot");
   } else {
@@ -462,7 +461,9 @@ nlohmann::ordered_json array_of(const Vec& v, double scale = 1.0) {
 
 }  // namespace
 
-Robot load_robot(const std::string& path) { return load_robot_file(path); }
+Robot load_robot(const std::string& path) { return parse_robot_text(read_file(path), path); }
+
+Robot parse_robot(const std::string& text, const std::string& source) { return parse_robot_text(text, source); }
 
 Scenario load_scenario(const std::string& path) { return parse_scenario(read_file(path), path); }
 

@@ -34,6 +34,9 @@ class InputError : public std::runtime_error {
 /// Reads a robot file (docs/conventions.md). Angles in the file are degrees; the Robot holds radians.
 Robot load_robot(const std::string& path);
 
+/// Parses robot JSON text; `source` names it in messages (the Python module's dicts).
+Robot parse_robot(const std::string& text, const std::string& source);
+
 /// Reads a scenario file; its "robot" is a path relative to the scenario file, or inline.
 Scenario load_scenario(const std::string& path);
 
