@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cycle_args.hpp"
 #include "human_motion_options.hpp"
 #include "pathsafe/certified_exact.hpp"
 
@@ -18,12 +19,7 @@ namespace pathsafe::cli {
 
 struct EvalOptions {
   std::string scenario;
-  std::string formulation;
-  std::string solver;
-  std::string capsule_rule = "nearest";
-  double exact_tolerance = CertifiedExactOptions{}.tolerance;
-  std::string criterion = "rows";
-  HumanMotionArgs human_motion;
+  CycleArgs cycle;  ///< --formulation, --solver, --capsule-rule, --criterion, --exact-tol, --human-*
   bool json = false;
 };
 CLI::App* add_eval_command(CLI::App& app, EvalOptions& options);

@@ -28,17 +28,17 @@ constexpr int kWarmupCycles = 10;
 CLI::App* add_eval_command(CLI::App& app, EvalOptions& o) {
   CLI::App* cmd = app.add_subcommand("eval", "Evaluate one formulation × solver at a scenario's state (one cycle).");
   cmd->add_option("SCENARIO", o.scenario, "scenario file (JSON)")->required();
-  cmd->add_option("--formulation", o.formulation, "eq11 | eq12 | eq14 | exact")->required();
-  cmd->add_option("--solver", o.solver, "closed-form | glpk-simplex | glpk-interior | ipopt | nlopt | native")
+  cmd->add_option("--formulation", o.cycle.formulation, "eq11 | eq12 | eq14 | exact")->required();
+  cmd->add_option("--solver", o.cycle.solver, "closed-form | glpk-simplex | glpk-interior | ipopt | nlopt | native")
       ->required();
-  cmd->add_option("--capsule-rule", o.capsule_rule, "nearest | sound")->capture_default_str();
-  cmd->add_option("--exact-tol", o.exact_tolerance,
+  cmd->add_option("--capsule-rule", o.cycle.capsule_rule, "nearest | sound")->capture_default_str();
+  cmd->add_option("--exact-tol", o.cycle.exact_tolerance,
                   "certified exact (native): relative gap (upper - delta) / upper at which it stops, in (0, 1)")
       ->capture_default_str();
-  cmd->add_option("--criterion", o.criterion,
+  cmd->add_option("--criterion", o.cycle.criterion,
                   "eq11, eq12: rows (eqs. 8-9 under the capsule rule) | exact (eq. 2 itself, refined pieces, within --exact-tol)")
       ->capture_default_str();
-  add_human_motion_options(cmd, o.human_motion);
+  add_human_motion_options(cmd, o.cycle.human_motion);
   cmd->add_flag("--json", o.json, "print one JSON object instead of a summary");
   cmd->footer(
       "JSON output (one line): scenario, robot, formulation, solver, capsule_rule,\n"
@@ -57,25 +57,18 @@ CLI::App* add_eval_command(CLI::App& app, EvalOptions& o) {
 }
 
 int run_eval(const EvalOptions& o) {
-  Selection sel = select(o.formulation, o.solver, o.capsule_rule);
-  if (!(o.exact_tolerance > 0.0 && o.exact_tolerance < 1.0)) {
-    throw UsageError("--exact-tol: must be in (0, 1), got " + std::to_string(o.exact_tolerance));
-  }
-  const std::optional<Criterion> criterion = parse_criterion(o.criterion);
-  if (!criterion) throw UsageError("--criterion: unknown criterion '" + o.criterion + "'; valid: rows, exact");
-  if (*criterion == Criterion::Exact && !needs_task(sel.formulation)) {
-    throw UsageError("--criterion: exact applies to eq11 and eq12 (for eq14 use --formulation exact)");
-  }
+  CycleChoice choice = choose_cycle(o.cycle);
+  const Selection& sel = choice.selection;
   const Scenario sc = load_scenario(o.scenario);
   if (needs_task(sel.formulation) && !sc.task) {
-    throw InputError(o.scenario, "task", "missing (required by formulation '" + o.formulation + "')");
+    throw InputError(o.scenario, "task", "missing (required by formulation '" + o.cycle.formulation + "')");
   }
 
   RunPlan plan;
   plan.warmup = kWarmupCycles;
-  plan.exact.tolerance = o.exact_tolerance;
-  plan.criterion = *criterion;
-  plan.human_motion = human_motion_options(o.human_motion);
+  plan.exact = choice.options.exact;
+  plan.criterion = choice.options.criterion;
+  plan.human_motion = choice.options.human_motion;
   const PairRun run = run_pair(o.scenario, sc, sel.formulation, sel.capsule_rule, *sel.solver, plan);
   const CycleOutput& out = run.out;
   const bool solved = out.status == Status::Optimal;

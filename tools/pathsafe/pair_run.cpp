@@ -94,11 +94,14 @@ PairRun run_pair(const std::string& scenario_file, const Scenario& sc, Formulati
       std::count_if(answers.begin(), answers.end(), [&](const CycleOutput& a) { return !same_answer(a, out); }));
   for (const CycleOutput& a : answers) run.delta_spread = std::max(run.delta_spread, std::abs(a.delta - out.delta));
 
-  if (out.binding_row >= 0 && out.binding_row < cycle->rows().size()) {
-    const ConstraintRow& row = cycle->rows()[out.binding_row];
-    run.binding = Binding{row.link, row.obstacle, out.binding_row, row_kind_name(row.kind)};
-  }
+  run.binding = binding_of(*cycle, out);
   return run;
+}
+
+std::optional<Binding> binding_of(const SafetyCycle& cycle, const CycleOutput& out) {
+  if (out.binding_row < 0 || out.binding_row >= cycle.rows().size()) return std::nullopt;
+  const ConstraintRow& row = cycle.rows()[out.binding_row];
+  return Binding{row.link, row.obstacle, out.binding_row, row_kind_name(row.kind)};
 }
 
 nlohmann::ordered_json result_json(const PairRun& run) {

@@ -62,6 +62,9 @@ struct PairRun {
 PairRun run_pair(const std::string& scenario_file, const Scenario& scenario, Formulation formulation,
                  CapsuleRule capsule_rule, Solver& solver, const RunPlan& plan);
 
+/// The row of cycle.rows() that set δ in `out` (the cycle's last update), or nullopt.
+std::optional<Binding> binding_of(const SafetyCycle& cycle, const CycleOutput& out);
+
 /// The result fields (conventions.md, Files and results) of a run, in eval's order: formulation, solver, capsule_rule,
 /// status, delta, qdot, min_distance, binding, and for a certified `exact` answer exact_upper,
 /// gap, bound_evaluations and budget_spent (the caller adds time and `reason`).
