@@ -9,3 +9,4 @@ pathsafe_add_library(NAME pathsafe_ipopt EXPORT_NAME ipopt
     src/dense_tnlp.cpp
   PUBLIC_DEPS pathsafe::core
   PRIVATE_DEPS Ipopt::Ipopt)
+set_target_properties(pathsafe_ipopt PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module
