@@ -36,6 +36,8 @@ option(PATHSAFE_WARNINGS_AS_ERRORS "Treat compiler warnings in pathsafe's own ta
 option(PATHSAFE_BUILD_TESTS "Build the tests (GoogleTest) and the consumer-project test" ${PATHSAFE_IS_TOP_LEVEL})
 option(PATHSAFE_BUILD_BENCHMARKS "Build the benchmarks (Google Benchmark)" ${PATHSAFE_IS_TOP_LEVEL})
 option(PATHSAFE_BUILD_TOOLS "Build the pathsafe command-line tool (CLI11)" ON)
+option(PATHSAFE_BUILD_PYTHON "Build the Python module (python/) when pybind11 is found" ON)
+set(PATHSAFE_PYTHON "/usr/bin/python3" CACHE FILEPATH "The Python the module is built for and tested with")
 
 # --- dependencies --------------------------------------------------------------------
 # Every dependency comes from find_package(); nothing is downloaded at configure time.
@@ -114,6 +116,9 @@ if(PATHSAFE_BUILD_TESTS)
 endif()
 if(PATHSAFE_BUILD_BENCHMARKS)
   pathsafe_add_subdirectory_if_present(benchmarks)
+endif()
+if(PATHSAFE_BUILD_PYTHON AND PATHSAFE_BUILD_TOOLS)
+  pathsafe_add_subdirectory_if_present(python)  # its pytest files are tests too
 endif()
 if(PATHSAFE_BUILD_TESTS)
   pathsafe_add_subdirectory_if_present(tests)
