@@ -1,9 +1,10 @@
 """Plumbing shared by the notebooks: where the repository, the built tools and the output
-folder are, how to run a tool, and where figures go. Nothing here computes a result; every
-number a notebook shows comes from a pathsafe tool it runs.
+folder are, how to run a tool or import the Python module, and where figures go. Nothing here
+computes a result; every number a notebook shows comes from a pathsafe tool it runs or from the
+pathsafe module (python/) it calls.
 
 Environment:
-  PATHSAFE_BUILD_DIR     build folder with tools/pathsafe and benchmarks/ (default: build)
+  PATHSAFE_BUILD_DIR     build folder with tools/pathsafe, python/ and benchmarks/ (default: build)
   PATHSAFE_BIN           the pathsafe executable (default: $PATHSAFE_BUILD_DIR/tools/pathsafe)
   PATHSAFE_NOTEBOOK_OUT  folder for the data the notebooks write (default: $PATHSAFE_BUILD_DIR/notebooks)
   PATHSAFE_FIGURES_DIR   when set, key figures are also written there as PNG (docs/figures)
@@ -41,6 +42,17 @@ def tool_path(name: str = "pathsafe") -> pathlib.Path:
     if not path.is_file():
         raise FileNotFoundError(f"{path} is not built: run scripts/build.sh first (or set PATHSAFE_BUILD_DIR)")
     return path
+
+
+def import_pathsafe():
+    """The `pathsafe` Python module of this build ($PATHSAFE_BUILD_DIR/python), imported."""
+    path = BUILD / "python"
+    if not any(path.glob("pathsafe*.so")):
+        raise FileNotFoundError(f"{path} has no pathsafe module: run scripts/build.sh first (needs pybind11-dev)")
+    if str(path) not in sys.path:
+        sys.path.insert(0, str(path))
+    import pathsafe
+    return pathsafe
 
 
 def out_dir(notebook: str) -> pathlib.Path:
