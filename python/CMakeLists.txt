@@ -79,5 +79,11 @@ if(PATHSAFE_BUILD_TESTS)
         TIMEOUT 900
         ENVIRONMENT "PYTHONPATH=${PATHSAFE_PYTHON_OUTPUT_DIR};PYTHONDONTWRITEBYTECODE=1;PATHSAFE_CLI=$<TARGET_FILE:pathsafe>;PATHSAFE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
     endforeach()
+    add_test(NAME python_installed
+      COMMAND "${CMAKE_COMMAND}" "-DBUILD_DIR=${PROJECT_BINARY_DIR}"
+              "-DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/installed" "-DSITE=${PATHSAFE_PYTHON_INSTALL_DIR}"
+              "-DPYTHON=${Python_EXECUTABLE}" "-DSCENARIO=${PROJECT_SOURCE_DIR}/data/scenarios/fig3.json"
+              -P "${CMAKE_CURRENT_SOURCE_DIR}/run_installed_test.cmake")
+    set_tests_properties(python_installed PROPERTIES LABELS python TIMEOUT 600)
   endif()
 endif()

@@ -65,8 +65,8 @@ def test_dataframes_when_pandas_is_there():
     assert {"t", "delta_applied", "min_clearance", "criterion_margin", "q1"} <= set(history.columns)
 
 
-def test_unknown_law_is_the_clis_error():
-    code, _, err = run_cli("case-study", "--out", "/tmp/unused", "--law", "eq99", check=False)
+def test_unknown_law_is_the_clis_error(tmp_path):
+    code, _, err = run_cli("case-study", "--out", tmp_path / "unused", "--law", "eq99", check=False)
     assert code == 2
     with pytest.raises(pathsafe.OptionError) as caught:
         pathsafe.run_case_study(laws=["eq99"])
