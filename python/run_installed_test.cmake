@@ -18,6 +18,7 @@ print(pathsafe.__file__, out.delta)
 execute_process(
   COMMAND "${CMAKE_COMMAND}" -E env "PYTHONPATH=${PREFIX}/${SITE}" PYTHONDONTWRITEBYTECODE=1
           "${PYTHON}" -c "${check}" "${PREFIX}/${SITE}" "${SCENARIO}"
+  WORKING_DIRECTORY "${PREFIX}"  # python -c puts the working folder first on sys.path
   RESULT_VARIABLE rc)
 if(rc)
   message(FATAL_ERROR "import pathsafe from ${PREFIX}/${SITE} failed (${rc})")
