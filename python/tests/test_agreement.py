@@ -2,6 +2,7 @@
 formulation x solver pair of this build under both capsule rules (where the backend takes the
 rule), and for the certified exact law, --criterion exact and the human-motion options."""
 
+import concurrent.futures
 import math
 
 import numpy as np
@@ -56,14 +57,26 @@ def has_task(scenario):
     return pathsafe.load_scenario(scenario).task is not None
 
 
-@pytest.mark.parametrize("scenario,formulation,solver,rule", list(cases()))
-def test_every_scenario_and_pair_agrees_with_eval(scenario, formulation, solver, rule):
-    rel = scenario.relative_to(ROOT)
+CASES = list(cases())
+
+
+@pytest.fixture(scope="module")
+def cli_answers():
+    """`pathsafe eval --json` of every case with a task where it needs one, run two at a time
+    (the processes are independent; this only shortens the wall time)."""
+    todo = [c.values for c in CASES if not (c.values[1] in ("eq11", "eq12") and not has_task(c.values[0]))]
+    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
+        answers = pool.map(lambda c: eval_json(c[0].relative_to(ROOT), c[1], c[2], "--capsule-rule", c[3]), todo)
+        return dict(zip(todo, answers))
+
+
+@pytest.mark.parametrize("scenario,formulation,solver,rule", CASES)
+def test_every_scenario_and_pair_agrees_with_eval(cli_answers, scenario, formulation, solver, rule):
     if formulation in ("eq11", "eq12") and not has_task(scenario):
         with pytest.raises(ValueError, match="task"):
             module_eval(scenario, formulation, solver, capsule_rule=rule)
         return
-    cli = eval_json(rel, formulation, solver, "--capsule-rule", rule)
+    cli = cli_answers[(scenario, formulation, solver, rule)]
     sc, out = module_eval(scenario, formulation, solver, capsule_rule=rule)
     assert_same(cli, out, bool(sc.obstacles))
 
