@@ -146,8 +146,8 @@ def supports(formulation: str, solver: str, capsule_rule: str = "nearest") -> bo
 
 def run_case_study(*, laws: Union[None, str, Sequence[str]] = None, path_file: str = ...,
                    operator_file: str = "", t_comm: float = 0.1, t_react: float = 0.1,
-                   resume_distance: float = 0.25, lookahead: float = -1.0, human_motion: str = "none",
-                   human_speed: float = 1.6, intrusion: float = 0.0, sensing_uncertainty: float = 0.05,
+                   resume_distance: float = 0.25, lookahead: float = -1.0, human_speed: float = 1.6,
+                   human_acceleration: float = 2.0, intrusion: float = 0.0, sensing_uncertainty: float = 0.05,
                    robot_uncertainty: float = 0.0, history: bool = True,
                    dataframe: Optional[bool] = None) -> dict[str, Any]: ...
 

@@ -109,9 +109,9 @@ CaseStudyRun run(const CaseStudyArgs& a) {
 }
 
 py::dict run_case_study(const py::object& laws, const std::string& path_file, const std::string& operator_file,
-                        double t_comm, double t_react, double resume_distance, double lookahead,
-                        const std::string& human_motion, double human_speed, double intrusion,
-                        double sensing_uncertainty, double robot_uncertainty, bool history, const py::object& dataframe) {
+                        double t_comm, double t_react, double resume_distance, double lookahead, double human_speed,
+                        double human_acceleration, double intrusion, double sensing_uncertainty,
+                        double robot_uncertainty, bool history, const py::object& dataframe) {
   CaseStudyArgs a;
   if (laws.is_none()) {
     a.laws = cli::standard_law_names();
@@ -126,9 +126,9 @@ py::dict run_case_study(const py::object& laws, const std::string& path_file, co
   a.sim.t_react = t_react;
   a.sim.resume_distance = resume_distance;
   a.sim.lookahead = lookahead;
-  cli::HumanMotionArgs hm;
-  hm.model = human_motion;
+  cli::HumanMotionArgs hm;  // the model is each law's own (the -iso laws); these are its terms
   hm.values.human_speed = human_speed;
+  hm.values.human_acceleration = human_acceleration;
   hm.values.intrusion = intrusion;
   hm.values.sensing_uncertainty = sensing_uncertainty;
   hm.values.robot_uncertainty = robot_uncertainty;
@@ -225,11 +225,12 @@ void bind_case_study(py::module_& m) {
         py::arg("path_file") = std::string(PATHSAFE_PYTHON_DATA_DIR) + "/case_study/path.json",
         py::arg("operator_file") = "", py::arg("t_comm") = o.t_comm, py::arg("t_react") = o.t_react,
         py::arg("resume_distance") = o.resume_distance, py::arg("lookahead") = o.lookahead,
-        py::arg("human_motion") = "none", py::arg("human_speed") = hm.human_speed, py::arg("intrusion") = hm.intrusion,
+        py::arg("human_speed") = hm.human_speed, py::arg("human_acceleration") = hm.human_acceleration,
+        py::arg("intrusion") = hm.intrusion,
         py::arg("sensing_uncertainty") = hm.sensing_uncertainty, py::arg("robot_uncertainty") = hm.robot_uncertainty,
         py::arg("history") = true, py::arg("dataframe") = py::none(),
         "The case study of section IV for the given laws (names of `pathsafe case-study --law`; default all), "
-        "with the scripted operator (or a skeleton CSV). Returns {'summary': rows as in summary.json (a DataFrame "
+        "with the scripted operator (or a skeleton CSV); human_speed .. robot_uncertainty are the -iso laws' terms and C + Z_d + Z_r of the ISO check (--human-speed, ...). Returns {'summary': rows as in summary.json (a DataFrame "
         "with pandas), 'histories': {law: columns t, tau, delta_computed, delta_applied, min_clearance, "
         "criterion_margin, iso_margin, tcp_x..z, q1..qn}, 'nominal_time_s'}. Releases the GIL; takes seconds to "
         "minutes (inverse kinematics of the path, then every law).");

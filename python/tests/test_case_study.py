@@ -13,20 +13,21 @@ from conftest import ROOT, run_cli
 
 pytestmark = pytest.mark.skipif(not pathsafe.BUILD["ceres"], reason="the case study needs pathsafe::sim (Ceres)")
 
-LAWS = ["nominal", "eq14-nearest", "exact"]
+LAWS = ["nominal", "eq14-nearest", "exact", "eq14-iso"]
+ISO_TERMS = ["--human-speed", "1.2", "--sensing-uncertainty", "0.1"]  # the -iso law's terms, as options
 
 
 @pytest.fixture(scope="module")
 def cli_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("case_study")
-    run_cli("case-study", "--out", out, "--law", ",".join(LAWS), "--quiet")
+    run_cli("case-study", "--out", out, "--law", ",".join(LAWS), *ISO_TERMS, "--quiet")
     return out
 
 
 @pytest.fixture(scope="module")
 def module_run():
     return pathsafe.run_case_study(laws=LAWS, path_file=str(ROOT / "data" / "case_study" / "path.json"),
-                                   dataframe=False)
+                                   human_speed=1.2, sensing_uncertainty=0.1, dataframe=False)
 
 
 def test_summary_rows_are_summary_json(cli_run, module_run):
