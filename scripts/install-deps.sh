@@ -19,6 +19,7 @@ packages=(
   libbenchmark-dev                    # benchmarks
   jq                                  # scripts/regenerate-references.sh (and its test)
   clang libclang-rt-14-dev            # scripts/fuzz.sh: libFuzzer and clang's sanitizer runtimes
+  pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module (python/) and its tests
 )
 notebook_packages=(python3-numpy python3-matplotlib python3-pandas jupyter-nbconvert python3-ipykernel)
 
