@@ -11,15 +11,7 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 build_dir=${PATHSAFE_BUILD_DIR:-build}
-if [[ -n "${PATHSAFE_WERROR:-}" ]]; then
-  werror=$PATHSAFE_WERROR
-elif [[ -n "${CI:-}" && "${CI}" != "false" ]]; then
-  werror=ON
-else
-  werror=OFF
-fi
-
-read -r -a extra_args <<< "${PATHSAFE_CMAKE_ARGS:-}"
+source scripts/build-settings.sh  # $werror, ${extra_args[@]}
 cmake -S . -B "$build_dir" \
   -DCMAKE_BUILD_TYPE=Release \
   -DPATHSAFE_WARNINGS_AS_ERRORS="$werror" \

@@ -13,14 +13,7 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 build_dir=${PATHSAFE_FUZZ_BUILD_DIR:-build-fuzz}
-if [[ -n "${PATHSAFE_WERROR:-}" ]]; then
-  werror=$PATHSAFE_WERROR
-elif [[ -n "${CI:-}" && "${CI}" != "false" ]]; then
-  werror=ON
-else
-  werror=OFF
-fi
-read -r -a extra_args <<< "${PATHSAFE_CMAKE_ARGS:-}"
+source scripts/build-settings.sh  # $werror, ${extra_args[@]}
 
 cmake --preset fuzz -B "$build_dir" -DPATHSAFE_WARNINGS_AS_ERRORS="$werror" \
   -DPATHSAFE_FUZZ_SECONDS="${PATHSAFE_FUZZ_SECONDS:-60}" "${extra_args[@]}"

@@ -12,14 +12,7 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 build_dir=${PATHSAFE_SANITIZE_BUILD_DIR:-build-sanitize}
-if [[ -n "${PATHSAFE_WERROR:-}" ]]; then
-  werror=$PATHSAFE_WERROR
-elif [[ -n "${CI:-}" && "${CI}" != "false" ]]; then
-  werror=ON
-else
-  werror=OFF
-fi
-read -r -a extra_args <<< "${PATHSAFE_CMAKE_ARGS:-}"
+source scripts/build-settings.sh  # $werror, ${extra_args[@]}
 
 cmake --preset sanitize -B "$build_dir" -DPATHSAFE_WARNINGS_AS_ERRORS="$werror" "${extra_args[@]}"
 cmake --build "$build_dir" --parallel "${PATHSAFE_JOBS:-2}" --target pathsafe_tests pathsafe
