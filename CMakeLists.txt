@@ -47,6 +47,7 @@ set(PATHSAFE_EIGEN_MIN_VERSION 3.4)
 set(PATHSAFE_JSON_MIN_VERSION 3.2)
 find_package(Eigen3 ${PATHSAFE_EIGEN_MIN_VERSION} CONFIG REQUIRED)
 find_package(nlohmann_json ${PATHSAFE_JSON_MIN_VERSION} CONFIG REQUIRED)
+find_package(urdfdom CONFIG REQUIRED)  # Debian liburdfdom-dev: robots in the URDF form
 
 # Optional backends: each is ON by default when its dependency is found, and asking for
 # one whose dependency is missing is an error rather than a silent skip.

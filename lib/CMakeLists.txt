@@ -8,7 +8,7 @@ target_compile_features(pathsafe_core PUBLIC cxx_std_17)
 target_include_directories(pathsafe_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(pathsafe_core PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(pathsafe_core PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json urdfdom::urdfdom_model)
 if(TARGET pathsafe_warnings)
   target_link_libraries(pathsafe_core PRIVATE $<BUILD_INTERFACE:pathsafe_warnings>)
 endif()

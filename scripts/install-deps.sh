@@ -10,6 +10,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config    # toolchain; pkg-config finds Ipopt
   libeigen3-dev nlohmann-json3-dev    # core library
+  liburdfdom-dev                      # core library: robots in the URDF form
   libglpk-dev                         # GLPK backend (the reference LP solver)
   coinor-libipopt-dev                 # Ipopt backend
   libnlopt-dev libnlopt-cxx-dev       # NLopt backend (C library, nlopt.hpp)

@@ -91,6 +91,21 @@ bool nominal_equality_holds(const JointVector& qdot_nom, const Solution& sol) no
   return (sol.qdot - sol.delta * qdot_nom).norm() <= kCycleEqualityTolerance * (1.0 + qdot_nom.norm());
 }
 
+// The URDF form: n + 1 finite rigid transforms (rotations orthonormal, det +1).
+void validate_chain(const Robot& robot) {
+  const std::vector<RigidTransform>& origin = robot.chain->origin;
+  require(origin.size() == static_cast<size_t>(robot.dof()) + 1, "chain.origin",
+          "must hold one transform per joint and one for the tip (" + std::to_string(robot.dof() + 1) + ")");
+  for (size_t i = 0; i < origin.size(); ++i) {
+    const std::string at = "chain.origin[" + std::to_string(i) + "]";
+    require(origin[i].translation.allFinite(), at + ".translation", "must be finite");
+    const Matrix3& R = origin[i].rotation;
+    require(R.allFinite() && (R.transpose() * R - Matrix3::Identity()).norm() <= kRotationTolerance &&
+                R.determinant() > 0.0,
+            at + ".rotation", "must be a rotation matrix");
+  }
+}
+
 }  // namespace
 
 void validate(const Robot& robot) {
@@ -110,6 +125,14 @@ void validate(const Robot& robot) {
     if (j.q_min && j.q_max) require(*j.q_min <= *j.q_max, at + "q_min_deg", "must not exceed q_max_deg");
   }
   if (robot.tool) require(robot.tool->allFinite(), "tool.translation", "must be finite");
+  if (robot.chain) {
+    validate_chain(robot);
+  } else {
+    for (int i = 0; i < robot.dof(); ++i) {
+      require(!robot.joints[static_cast<size_t>(i)].prismatic, "joints[" + std::to_string(i) + "]",
+              "a prismatic joint needs the URDF form");
+    }
+  }
 }
 
 void validate(const CycleOptions& options) {

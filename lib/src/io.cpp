@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pathsafe/cycle.hpp"
+#include "urdf_chain.hpp"
 
 namespace pathsafe {
 
@@ -243,8 +244,71 @@ void wrap_validation(const Fields& fields, const std::string& prefix, Fn&& fn) {
   }
 }
 
-Robot parse_robot(const Fields& in, const Json& j, const std::string& path) {
+std::optional<Vector3> parse_tool(const Fields& in, const Json& j, const std::string& path) {
+  const Json* tool = in.find(j, "tool");
+  if (tool == nullptr) return std::nullopt;
+  const std::string tpath = join_path(path, "tool");
+  in.require_object(*tool, tpath);
+  in.check_keys(*tool, tpath, {"translation"});
+  return in.vector3(in.required(*tool, tpath, "translation", "array of 3 numbers"), join_path(tpath, "translation"));
+}
+
+/// A path in a file, relative to the file's folder `base_dir`; `what` names it in messages.
+std::string resolve_path(const Fields& in, const Json& j, const std::string& field, const fs::path& base_dir,
+                         const std::string& what) {
+  const std::string rel = in.string(j, field);
+  if (rel.empty()) in.fail(field, "must not be an empty path");
+  fs::path p(rel);
+  if (p.is_relative()) p = base_dir / p;
+  const std::string resolved = p.lexically_normal().string();
+  std::error_code ec;
+  if (!fs::exists(resolved, ec)) in.fail(field, what + " '" + resolved + "' does not exist");
+  return resolved;
+}
+
+/// The URDF form (docs/conventions.md, "URDF robots"): a sidecar naming the URDF, the chain's
+/// links, and the braking times the URDF does not hold.
+Robot parse_urdf_robot(const Fields& in, const Json& j, const std::string& path, const fs::path& base_dir) {
+  in.check_keys(j, path, {"name", "urdf", "base", "tip", "braking_time", "tool"});
+  const std::string upath = join_path(path, "urdf");
+  const std::string urdf = resolve_path(in, j["urdf"], upath, base_dir, "URDF file");
+  std::optional<std::string> link[2];
+  const char* const link_key[2] = {"base", "tip"};
+  for (int k = 0; k < 2; ++k) {
+    if (const Json* v = in.find(j, link_key[k])) {
+      link[k] = in.string(*v, join_path(path, link_key[k]));
+      if (link[k]->empty()) in.fail(join_path(path, link_key[k]), "must not be empty");
+    }
+  }
+  UrdfChain urdf_chain = read_urdf_chain(urdf, in.file(), path, link[0], link[1]);
+  Robot robot;
+  robot.name = urdf_chain.robot_name;
+  if (const Json* name = in.find(j, "name")) {
+    robot.name = in.string(*name, join_path(path, "name"));
+    if (robot.name.empty()) in.fail(join_path(path, "name"), "must not be empty");
+  }
+  if (robot.name.empty()) robot.name = fs::path(urdf).stem().string();
+  const size_t n = urdf_chain.joints.size();
+  std::string names;
+  for (const std::string& name : urdf_chain.joint_names) names += (names.empty() ? "" : ", ") + name;
+  const std::string bpath = join_path(path, "braking_time");
+  const std::vector<double> t_b =
+      in.numbers(in.required(j, path, "braking_time", "array of numbers"), bpath, n,
+                 (", one per moving joint of the chain (" + names + ")").c_str());
+  for (size_t i = 0; i < n; ++i) {
+    urdf_chain.joints[i].braking_time = in.non_negative(j["braking_time"][i], index_path(bpath, i));
+  }
+  robot.joints = std::move(urdf_chain.joints);
+  robot.chain = std::move(urdf_chain.chain);
+  robot.chain->urdf = fs::absolute(urdf).lexically_normal().string();
+  robot.tool = parse_tool(in, j, path);
+  wrap_validation(in, path, [&] { validate(robot); });
+  return robot;
+}
+
+Robot parse_robot(const Fields& in, const Json& j, const std::string& path, const fs::path& base_dir) {
   in.require_object(j, path);
+  if (in.find(j, "urdf") != nullptr) return parse_urdf_robot(in, j, path, base_dir);
   in.check_keys(j, path, {"name", "joints", "tool"});
   Robot robot;
   robot.name = in.string(in.required(j, path, "name", "string"), join_path(path, "name"));
@@ -281,20 +345,14 @@ Robot parse_robot(const Fields& in, const Json& j, const std::string& path) {
     robot.joints.push_back(joint);
   }
 
-  if (const Json* tool = in.find(j, "tool")) {
-    const std::string tpath = join_path(path, "tool");
-    in.require_object(*tool, tpath);
-    in.check_keys(*tool, tpath, {"translation"});
-    robot.tool = in.vector3(in.required(*tool, tpath, "translation", "array of 3 numbers"),
-                            join_path(tpath, "translation"));
-  }
+  robot.tool = parse_tool(in, j, path);
   wrap_validation(in, path, [&] { validate(robot); });
   return robot;
 }
 
 Robot parse_robot_text(const std::string& text, const std::string& source) {
   const Json j = JsonReader(source).parse(text);
-  return parse_robot(Fields(source), j, "");
+  return parse_robot(Fields(source), j, "", fs::path(source).parent_path());
 }
 
 Obstacle parse_obstacle(const Fields& in, const Json& j, const std::string& at) {
@@ -383,14 +441,24 @@ Task parse_task(const Fields& in, const Json& j, const std::string& path) {
   return task;
 }
 
-JointVector joint_vector_deg(const Fields& in, const Json& obj, std::string_view key, int dof) {
+/// Degrees per file unit of joint i: 1 for a prismatic joint, whose entries are metres.
+double joint_unit(const Robot& robot, int i) { return robot.joints[static_cast<size_t>(i)].prismatic ? 1.0 : kDegToRad; }
+
+JointVector joint_vector_deg(const Fields& in, const Json& obj, std::string_view key, const Robot& robot) {
   const std::string path(key);
+  const int dof = robot.dof();
   const Json& j = in.required(obj, "", key, "array of numbers");
   const std::vector<double> deg =
       in.numbers(j, path, static_cast<size_t>(dof), (", one per joint of the " + std::to_string(dof) + "-joint robot").c_str());
   JointVector out(dof);
-  for (int i = 0; i < dof; ++i) out[i] = deg[static_cast<size_t>(i)] * kDegToRad;
+  for (int i = 0; i < dof; ++i) out[i] = deg[static_cast<size_t>(i)] * joint_unit(robot, i);
   return out;
+}
+
+nlohmann::ordered_json joint_vector_json(const JointVector& v, const Robot& robot) {
+  nlohmann::ordered_json a = nlohmann::ordered_json::array();
+  for (int i = 0; i < v.size(); ++i) a.push_back(v[i] / joint_unit(robot, i));
+  return a;
 }
 
 Scenario parse_scenario_json(const Fields& in, const Json& j, const fs::path& base_dir) {
@@ -401,24 +469,17 @@ Scenario parse_scenario_json(const Fields& in, const Json& j, const fs::path& ba
   Scenario sc;
   const Json& robot = in.required(j, "", "robot", "robot file path or inline robot object");
   if (robot.is_string()) {
-    const std::string rel = robot.get<std::string>();
-    if (rel.empty()) in.fail("robot", "must not be an empty path");
-    fs::path p(rel);
-    if (p.is_relative()) p = base_dir / p;
-    const std::string resolved = p.lexically_normal().string();
-    std::error_code ec;
-    if (!fs::exists(resolved, ec)) in.fail("robot", "robot file '" + resolved + "' does not exist");
+    const std::string resolved = resolve_path(in, robot, "robot", base_dir, "robot file");
     sc.robot = parse_robot_text(read_file(resolved), resolved);  // its errors name the robot file
   } else if (robot.is_object()) {
-    sc.robot = parse_robot(in, robot, "robot");
+    sc.robot = parse_robot(in, robot, "robot", base_dir);
   } else {
     in.fail("robot", std::string("must be a robot file path (string) or an inline robot object (got ") +
                          robot.type_name() + ")");
   }
 
-  const int dof = sc.robot.dof();
-  sc.q = joint_vector_deg(in, j, "q_deg", dof);
-  sc.qdot = joint_vector_deg(in, j, "qdot_deg_s", dof);
+  sc.q = joint_vector_deg(in, j, "q_deg", sc.robot);
+  sc.qdot = joint_vector_deg(in, j, "qdot_deg_s", sc.robot);
 
   const Json& obstacles = in.required(j, "", "obstacles", "array");
   if (!obstacles.is_array()) in.fail("obstacles", std::string("must be an array (got ") + obstacles.type_name() + ")");
@@ -435,6 +496,16 @@ Scenario parse_scenario_json(const Fields& in, const Json& j, const fs::path& ba
 nlohmann::ordered_json robot_to_json(const Robot& robot) {
   nlohmann::ordered_json r;
   r["name"] = robot.name;
+  if (robot.chain) {
+    r["urdf"] = robot.chain->urdf;
+    r["base"] = robot.chain->base;
+    r["tip"] = robot.chain->tip;
+    nlohmann::ordered_json t_b = nlohmann::ordered_json::array();
+    for (const DhJoint& jt : robot.joints) t_b.push_back(jt.braking_time);
+    r["braking_time"] = t_b;
+    if (robot.tool) r["tool"] = {{"translation", {robot.tool->x(), robot.tool->y(), robot.tool->z()}}};
+    return r;
+  }
   nlohmann::ordered_json joints = nlohmann::ordered_json::array();
   for (const DhJoint& jt : robot.joints) {
     nlohmann::ordered_json o;
@@ -501,8 +572,8 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
 std::string scenario_to_json(const Scenario& sc) {
   nlohmann::ordered_json j;
   j["robot"] = robot_to_json(sc.robot);
-  j["q_deg"] = array_of(sc.q, kRadToDeg);
-  j["qdot_deg_s"] = array_of(sc.qdot, kRadToDeg);
+  j["q_deg"] = joint_vector_json(sc.q, sc.robot);
+  j["qdot_deg_s"] = joint_vector_json(sc.qdot, sc.robot);
   nlohmann::ordered_json obstacles = nlohmann::ordered_json::array();
   for (const Obstacle& o : sc.obstacles) {
     if (o.is_point()) {

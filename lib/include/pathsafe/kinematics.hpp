@@ -1,12 +1,15 @@
 #pragma once
-// Forward kinematics and Jacobians of a DH chain (Table I; conventions.md).
+// Forward kinematics and Jacobians of a serial chain, DH (Table I) or URDF (robot.hpp).
 //
-// Chain points are numbered P_0 = o_0, …, P_n = o_n and, with a tool, P_{n+1} = TCP.
-// Link i runs from P_{i−1} to P_i. A point p carried by link i has the point Jacobian
-//   J_p = [ z_0 × (p − o_0)  …  z_{i−1} × (p − o_{i−1})  0 … 0 ]   (columns j ≤ min(i, n)),
-// and the task Jacobian is the TCP's geometric Jacobian [v; ω] = [J_p; z_0 … z_{n−1}] q̇.
+// Chain points are numbered P_0, …, P_n and, with a tool, P_{n+1} = TCP; joint j+1's axis
+// z_j passes through P_j. Link i runs from P_{i−1} to P_i. A point p carried by link i has
+// the point Jacobian
+//   J_p = [ c_0  …  c_{i−1}  0 … 0 ],  c_j = z_j × (p − P_j) (revolute) or z_j (prismatic),
+// and the task Jacobian is the TCP's geometric Jacobian [v; ω] = [J_p; w_0 … w_{n−1}] q̇
+// with w_j = z_j (revolute) or 0 (prismatic).
 
 #include <array>
+#include <cstdint>
 
 #include "pathsafe/robot.hpp"
 #include "pathsafe/types.hpp"
@@ -18,9 +21,11 @@ struct Kinematics {
   int dof = 0;
   bool has_tool = false;
   std::array<Vector3, kMaxPoints> point{};  ///< P_k in the base frame [m]
-  std::array<Vector3, kMaxJoints> z{};      ///< z[j] = z axis of frame j, j = 0..n−1
+  std::array<Vector3, kMaxJoints> z{};      ///< z[j] = axis of joint j+1 (through P_j), j = 0..n−1
   Matrix3 tcp_rotation = Matrix3::Identity();  ///< orientation of the TCP (flange) frame
+  std::uint64_t prismatic = 0;               ///< bit j: joint j+1 is prismatic
 
+  bool is_prismatic(int j) const noexcept { return ((prismatic >> j) & 1U) != 0; }
   int link_count() const noexcept { return dof + (has_tool ? 1 : 0); }
   int point_count() const noexcept { return dof + 1 + (has_tool ? 1 : 0); }
   const Vector3& tcp() const noexcept { return point[link_count()]; }
@@ -36,7 +41,8 @@ void forward_kinematics(const Robot& robot, const JointVector& q, Kinematics& ki
 void point_jacobian(const Kinematics& kin, int link, const Vector3& p, PointJacobian& J) noexcept;
 
 /// Velocity of every chain point for the joint velocity q̇, by the O(n) recursion
-/// v(o_k) = v(o_{k−1}) + ω_k × (o_k − o_{k−1}), ω_k = Σ_{j ≤ k} q̇_j z_{j−1}.
+/// v(P_k) = v(P_{k−1}) + [q̇_k z_{k−1} if prismatic] + ω_k × (P_k − P_{k−1}),
+/// ω_k = Σ_{revolute j ≤ k} q̇_j z_{j−1}.
 void point_velocities(const Kinematics& kin, const JointVector& qdot, PointVelocities& v) noexcept;
 
 /// Geometric Jacobian of the TCP: 6×n with rows [v; ω], or its first 3 rows when

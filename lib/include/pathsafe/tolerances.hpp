@@ -55,6 +55,10 @@ inline constexpr double kCoefficientRoundoff = 1e-13;
 /// A link point slower than this [m/s] imposes nothing (its norm term is not formed).
 inline constexpr double kMinPointSpeed = 1e-12;
 
+/// ‖RᵀR − I‖_F above which a robot's fixed rotation is not a rotation: a URDF's rpy and the
+/// axis alignment give orthonormal matrices to ~1e-15; anything past 1e-9 is bad data.
+inline constexpr double kRotationTolerance = 1e-9;
+
 /// Largest violation of a row [m²] that an answer may show and still pass the re-check
 /// (closed form and native solvers; iterative backends state their own).
 inline constexpr double kRowCheckTolerance = 1e-9;

@@ -286,7 +286,8 @@ int NativeSolver::Impl::build_rows(const Problem& pb, int d, double lo, double h
 }
 
 // Point velocities of every column of Mq by the recursion of point_velocities(), for all
-// columns at once: V_k = V_{k−1} + Ω_k × (P_k − P_{k−1}), Ω_k = Σ_{j ≤ k} z_{j−1} Mq_{j−1,:}.
+// columns at once: V_k = V_{k−1} [+ z_{k−1} Mq_{k−1,:} if prismatic] + Ω_k × (P_k − P_{k−1}),
+// Ω_k = Σ_{revolute j ≤ k} z_{j−1} Mq_{j−1,:}.
 void NativeSolver::Impl::column_velocities(const Kinematics& kin, int cols) noexcept {
   const int n = kin.dof;
   auto& V = lp.V;
@@ -298,8 +299,10 @@ void NativeSolver::Impl::column_velocities(const Kinematics& kin, int cols) noex
     V.row(3 * k + 2).head(cols) = V.row(3 * k - 1).head(cols) + dp.y() * omega.row(0) - dp.x() * omega.row(1);
   };
   for (int k = 1; k <= n; ++k) {
-    omega.noalias() += kin.z[static_cast<size_t>(k - 1)] * Mq.row(k - 1).head(cols);
+    const Vector3& z = kin.z[static_cast<size_t>(k - 1)];
+    if (!kin.is_prismatic(k - 1)) omega.noalias() += z * Mq.row(k - 1).head(cols);
     advance(k, kin.point[static_cast<size_t>(k)] - kin.point[static_cast<size_t>(k - 1)]);
+    if (kin.is_prismatic(k - 1)) V.block(3 * k, 0, 3, cols).noalias() += z * Mq.row(k - 1).head(cols);
   }
   if (kin.has_tool) advance(n + 1, kin.point[static_cast<size_t>(n + 1)] - kin.point[static_cast<size_t>(n)]);
   lp.points = kin.point_count();
