@@ -34,9 +34,12 @@ class DhJoint:
     qdot_max: Optional[float]
     q_min: Optional[float]
     q_max: Optional[float]
+    prismatic: bool
 
 class Robot:
     name: str
+    form: str
+    urdf: Optional[dict[str, str]]
     joints: list[DhJoint]
     dof: int
     link_count: int
@@ -88,8 +91,10 @@ class Scenario:
     task: Optional[Task]
     def to_json(self) -> str: ...
 
-def load_robot(source: Union[str, PathLike[str], dict[str, Any]], base_dir: Optional[str] = None) -> Robot: ...
-def load_scenario(source: Union[str, PathLike[str], dict[str, Any]], base_dir: Optional[str] = None) -> Scenario: ...
+def load_robot(source: Union[str, PathLike[str], dict[str, Any]],
+               base_dir: Optional[Union[str, PathLike[str]]] = None) -> Robot: ...
+def load_scenario(source: Union[str, PathLike[str], dict[str, Any]],
+                  base_dir: Optional[Union[str, PathLike[str]]] = None) -> Scenario: ...
 
 class Status(enum.Enum):
     Optimal = 0

@@ -31,6 +31,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pathsafe/cycle.hpp"
+#include "pathsafe/io.hpp"
 #include "pathsafe/sim/case_study.hpp"
 #include "pathsafe/sim/case_study_path.hpp"
 #include "pathsafe/sim/operator.hpp"
@@ -41,6 +42,7 @@
 #include "support/case_study_paths.hpp"
 #include "support/randomizer.hpp"
 #include "support/process.hpp"
+#include "support/urdf_writer.hpp"
 #if PATHSAFE_HAS_GLPK
 #include "pathsafe/solvers/glpk.hpp"
 #endif
@@ -588,6 +590,41 @@ TEST(CaseStudyCli, MonteCarloWritesMeanAndSpreadPerLaw) {
     }
   }
   EXPECT_NEAR(mc["laws"][0]["productivity"]["mean"].get<double>(), 1.0, 1e-12);  // nominal
+}
+
+// --robot with the Table I robot written as a URDF: the same case study as with its DH file.
+TEST(CaseStudyCli, RobotOptionTakesTheUrdfForm) {
+  REQUIRE_CASE_STUDY_CLI();
+  const fs::path dir = scratch_dir() / "urdf";
+  fs::create_directories(dir);
+  const Robot dh = load_robot(source_dir() + "/data/robots/abb_irb140.json");
+  std::ofstream(dir / "irb140.urdf") << test::urdf_of(dh);
+  std::ofstream(dir / "irb140.json") << test::sidecar_of(dh, "irb140.urdf");
+  nlohmann::json p = nlohmann::json::parse(slurp(path_file()));
+  p["robot"] = source_dir() + "/data/robots/abb_irb140.json";
+  p["iterations"] = 1;
+  std::ofstream(dir / "path.json") << p.dump();
+  nlohmann::json summary[2];
+  for (int form = 0; form < 2; ++form) {
+    const fs::path out = dir / (form == 0 ? "dh" : "urdf");
+    std::vector<std::string> args = {"--out", out.string(), "--path", (dir / "path.json").string(), "--law",
+                                     "eq14-sound,eq11", "--quiet"};
+    if (form == 1) args.insert(args.end(), {"--robot", (dir / "irb140.json").string()});
+    const CliRun r = run_cli(args);
+    ASSERT_EQ(r.code, 0) << r.err;
+    summary[form] = nlohmann::json::parse(slurp(out / "summary.json"));
+  }
+  ASSERT_EQ(summary[0].size(), summary[1].size());
+  for (size_t k = 0; k < summary[0].size(); ++k) {
+    for (const char* key : {"completion_time_s", "stops", "min_clearance_m", "criterion_violations", "iso_violations"}) {
+      EXPECT_NEAR(summary[1][k][key].get<double>(), summary[0][k][key].get<double>(), 1e-9)
+          << summary[0][k]["law"] << " " << key;
+    }
+  }
+  const CliRun bad = run_cli({"--out", (dir / "bad").string(), "--robot", (dir / "nowhere.json").string()});
+  EXPECT_EQ(bad.code, 2) << bad.err;
+  EXPECT_EQ(lines_of(bad.err), 1) << bad.err;
+  EXPECT_NE(bad.err.find("nowhere.json"), std::string::npos) << bad.err;
 }
 
 }  // namespace

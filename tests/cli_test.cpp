@@ -2,6 +2,7 @@
 // `eval`, one-line error messages naming file and field, and the CSV of `region`.
 
 #include <gtest/gtest.h>
+#include "support/backends.hpp"
 #include "support/process.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
@@ -213,6 +214,22 @@ TEST(CliVersion, PrintsTheVersion) {
   EXPECT_NE(r.out.find("eq14/closed-form"), std::string::npos) << r.out;
 }
 
+TEST(CliEval, UrdfRobotGivesTheManufacturerDhDelta) {
+  PATHSAFE_REQUIRE_CLI();
+  const std::vector<std::pair<std::string, std::string>> pairs = {
+      {"eq14", "closed-form"}, {"eq14", "native"}, {"eq12", "closed-form"}, {"eq11", "native"},
+      {"eq11", "glpk-simplex"}, {"exact", "native"}};
+  for (const auto& [formulation, solver] : pairs) {
+    if (pathsafe::test::find_backend(solver) == nullptr) continue;
+    SCOPED_TRACE(formulation + "/" + solver);
+    const Json dh = eval_json("data/scenarios/irb140_manufacturer_pose.json", formulation, solver);
+    const Json urdf = eval_json("data/scenarios/irb140_urdf_pose.json", formulation, solver);
+    EXPECT_EQ(urdf.value("status", "?"), dh.value("status", "!"));
+    EXPECT_NEAR(urdf.value("delta", -1.0), dh.value("delta", -2.0), 1e-9);
+    EXPECT_GT(dh.value("delta", 0.0), 0.0);
+  }
+}
+
 // ---------------------------------------------------------------- bad input: exit 2, one line
 
 struct BadCase {
@@ -290,6 +307,10 @@ TEST(CliBadInput, EveryKindExitsTwoWithOneLineNamingFileAndField) {
        {"--intrusion", "finite"}},
       {"non-numeric sensing uncertainty",
        {"compare", "data/scenarios/fig3.json", "--sensing-uncertainty", "abc"}, {"--sensing-uncertainty", "abc"}},
+      {"floating joint in a URDF", eval_bad("uses_floating_joint_urdf.json"),
+       {"floating_joint.urdf", "joint \"j2\".type", "floating"}},
+      {"URDF sidecar without braking times", eval_bad("urdf_missing_braking_time.json"),
+       {"urdf_missing_braking_time.json", "robot.braking_time", "missing"}},
       {"missing argument", {"eval", "--formulation", "eq14", "--solver", "closed-form"}, {"SCENARIO"}},
       {"missing subcommand", {}, {"subcommand"}},
       {"unknown option", {"eval", "data/scenarios/fig3.json", "--formulation", "eq14", "--solver", "closed-form",

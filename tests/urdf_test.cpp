@@ -19,6 +19,7 @@
 #include "support/backends.hpp"
 #include "support/process.hpp"
 #include "support/randomizer.hpp"
+#include "support/urdf_writer.hpp"
 
 namespace pathsafe {
 namespace {
@@ -197,6 +198,47 @@ TEST(UrdfRobot, IiwaFlangeAndTaskJacobianEqualItsDhFile) {
   }
 }
 
+fs::path scratch() { return test::scratch_dir("urdf_test"); }
+
+void write(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
+
+TEST(UrdfRobot, RandomDhChainsWrittenAsUrdfGiveTheSameKinematics) {
+  for (int c = 0; c < test::test_count(100); ++c) {
+    Randomizer rnd("UrdfRobot.RandomDh", static_cast<std::uint64_t>(c));
+    SCOPED_TRACE(rnd.context());
+    Robot dh = rnd.robot(1, 12, 0.3);
+    for (DhJoint& j : dh.joints) {
+      if (rnd.chance(0.5)) j.qdot_max = rnd.uniform(0.5, 3.0);
+      if (rnd.chance(0.5)) {
+        j.q_min = rnd.uniform(-3.0, -0.5);
+        j.q_max = rnd.uniform(0.5, 3.0);
+      }
+    }
+    write(scratch() / "random.urdf", test::urdf_of(dh));
+    write(scratch() / "random.json", test::sidecar_of(dh, "random.urdf"));
+    const Robot urdf = load_robot((scratch() / "random.json").string());
+    ASSERT_EQ(urdf.dof(), dh.dof());
+    ASSERT_EQ(urdf.link_count(), dh.link_count());
+    for (int i = 0; i < dh.dof(); ++i) {
+      const DhJoint& u = urdf.joints[static_cast<size_t>(i)];
+      const DhJoint& d = dh.joints[static_cast<size_t>(i)];
+      EXPECT_EQ(u.qdot_max.has_value(), d.qdot_max.has_value());
+      EXPECT_EQ(u.q_min.has_value(), d.q_min.has_value());
+      EXPECT_EQ(u.braking_time, d.braking_time);
+    }
+    const JointVector q = rnd.joint_vector(dh.dof(), -3.0, 3.0);
+    Kinematics ku, kd;
+    forward_kinematics(urdf, q, ku);
+    forward_kinematics(dh, q, kd);
+    for (int k = 0; k < kd.point_count(); ++k) expect_near(ku.point[k], kd.point[k], kSame, "P_" + std::to_string(k));
+    EXPECT_LE((ku.tcp_rotation - kd.tcp_rotation).norm(), kSame);
+    TaskJacobian Ju, Jd;
+    task_jacobian(ku, false, Ju);
+    task_jacobian(kd, false, Jd);
+    EXPECT_LE((Ju - Jd).norm(), kSame);
+  }
+}
+
 // ------------------------------------------------------------------ a general chain
 
 struct UrdfJointSpec {
@@ -238,10 +280,6 @@ std::string general_urdf() {
   }
   return "<?xml version=\"1.0\"?><robot name=\"general\">" + links + joints + "</robot>";
 }
-
-fs::path scratch() { return test::scratch_dir("urdf_test"); }
-
-void write(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
 
 Robot general_robot() {
   write(scratch() / "general.urdf", general_urdf());

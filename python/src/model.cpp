@@ -23,19 +23,21 @@ namespace {
 // whose folder anchors a relative robot path.
 std::string json_text(const py::dict& d) { return py::module_::import("json").attr("dumps")(d).cast<std::string>(); }
 
-std::string dict_source(const char* what, const std::optional<std::string>& base_dir) {
-  const std::filesystem::path dir = base_dir ? std::filesystem::path(*base_dir) : std::filesystem::current_path();
+// base_dir: None (the working folder), a str or an os.PathLike.
+std::string dict_source(const char* what, const py::object& base_dir) {
+  const std::filesystem::path dir =
+      base_dir.is_none() ? std::filesystem::current_path() : std::filesystem::path(py::str(base_dir).cast<std::string>());
   return (dir / (std::string("<") + what + " dict>")).string();
 }
 
-Robot robot_from(const py::object& source, const std::optional<std::string>& base_dir) {
+Robot robot_from(const py::object& source, const py::object& base_dir) {
   if (py::isinstance<py::dict>(source)) return parse_robot(json_text(source), dict_source("robot", base_dir));
   const std::string path = py::str(source);  // str or os.PathLike
   py::gil_scoped_release release;
   return load_robot(path);
 }
 
-Scenario scenario_from(const py::object& source, const std::optional<std::string>& base_dir) {
+Scenario scenario_from(const py::object& source, const py::object& base_dir) {
   if (py::isinstance<py::dict>(source)) return parse_scenario(json_text(source), dict_source("scenario", base_dir));
   const std::string path = py::str(source);
   py::gil_scoped_release release;
@@ -45,7 +47,9 @@ Scenario scenario_from(const py::object& source, const std::optional<std::string
 py::object optional_number(const std::optional<double>& x) { return x ? py::cast(*x) : py::none(); }
 
 void bind_robot(py::module_& m) {
-  py::class_<DhJoint>(m, "DhJoint", "One revolute joint in standard DH form (Table I); SI units, radians.")
+  py::class_<DhJoint>(m, "DhJoint",
+                      "One joint: standard DH geometry (Table I; zero for a URDF robot), braking time and limits; SI "
+                      "units, radians (metres for a prismatic joint).")
       .def_readonly("a", &DhJoint::a, "a [m]")
       .def_readonly("d", &DhJoint::d, "d [m]")
       .def_readonly("alpha", &DhJoint::alpha, "alpha [rad]")
@@ -54,10 +58,18 @@ void bind_robot(py::module_& m) {
       .def_property_readonly("qdot_max", [](const DhJoint& j) { return optional_number(j.qdot_max); },
                              "speed limit [rad/s] or None")
       .def_property_readonly("q_min", [](const DhJoint& j) { return optional_number(j.q_min); }, "[rad] or None")
-      .def_property_readonly("q_max", [](const DhJoint& j) { return optional_number(j.q_max); }, "[rad] or None");
+      .def_property_readonly("q_max", [](const DhJoint& j) { return optional_number(j.q_max); }, "[rad] or None")
+      .def_readonly("prismatic", &DhJoint::prismatic, "moves along its axis (URDF robots only)");
 
-  py::class_<Robot> robot(m, "Robot", "A serial arm (standard DH, Table I); load it with load_robot().");
+  py::class_<Robot> robot(m, "Robot",
+                          "A serial arm, DH (Table I) or a URDF chain; load it with load_robot().");
   robot.def_readonly("name", &Robot::name)
+      .def_property_readonly("form", [](const Robot& r) { return r.chain ? "urdf" : "dh"; }, "'dh' or 'urdf'")
+      .def_property_readonly("urdf", [](const Robot& r) -> py::object {
+            if (!r.chain) return py::none();
+            return py::dict(py::arg("file") = r.chain->urdf, py::arg("base") = r.chain->base,
+                            py::arg("tip") = r.chain->tip);
+          }, "{'file', 'base', 'tip'} of a URDF robot (the file as an absolute path), or None")
       .def_readonly("joints", &Robot::joints, "list of DhJoint")
       .def_property_readonly("dof", &Robot::dof)
       .def_property_readonly("link_count", &Robot::link_count, "n links, plus one for the tool")

@@ -89,9 +89,11 @@ Json parse_json(const std::string& text, const std::string& file) {
 
 }  // namespace
 
-CaseStudyPath load_case_study_path(const std::string& file) { return parse_case_study_path(read_text_file(file), file); }
+CaseStudyPath load_case_study_path(const std::string& file, const std::string& robot_file) {
+  return parse_case_study_path(read_text_file(file), file, robot_file);
+}
 
-CaseStudyPath parse_case_study_path(const std::string& text, const std::string& file) {
+CaseStudyPath parse_case_study_path(const std::string& text, const std::string& file, const std::string& robot_file) {
   const Json j = parse_json(text, file);
   if (!j.is_object()) throw InputError(file, "JSON", "the top level must be an object");
   static const std::set<std::string> known = {"robot", "p0", "p1", "quaternion_wxyz", "speed", "acceleration",
@@ -108,7 +110,7 @@ CaseStudyPath parse_case_study_path(const std::string& text, const std::string& 
   if (!robot.is_string() || robot.get<std::string>().empty()) in.fail("robot", "must be a path to a robot file");
   fs::path robot_path(robot.get<std::string>());
   if (robot_path.is_relative()) robot_path = fs::path(file).parent_path() / robot_path;
-  cs.robot_file = robot_path.lexically_normal().string();
+  cs.robot_file = robot_file.empty() ? robot_path.lexically_normal().string() : robot_file;
   cs.robot = load_robot(cs.robot_file);  // its InputError names the robot file
 
   cs.p0 = in.vector3("p0");

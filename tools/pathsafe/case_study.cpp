@@ -148,6 +148,8 @@ CLI::App* add_case_study_command(CLI::App& app, CaseStudyOptions& o) {
       "case-study", "Run the case study of section IV for every scaling law and compare them (docs/case-study.md).");
   cmd->add_option("--out", o.out, "output folder (created): summary.json, <law>.csv, operator.csv")->required();
   cmd->add_option("--path", o.path_file, "case-study path file")->capture_default_str();
+  cmd->add_option("--robot", o.robot,
+                  "robot file (DH or URDF form) instead of the path file's; the path's targets are solved for it");
   cmd->add_option("--law", o.laws,
                   "law(s), repeatable or comma-separated: nominal, zone, iso-ssm, eq14-nearest, eq14-sound, exact, eq12, "
                   "eq12-exact, eq11, eq11-exact, all (default: all)");
@@ -346,7 +348,7 @@ int run_case_study(const CaseStudyOptions& o) {
   const auto t_start = Clock::now();
 
   // The files, read and checked before the IK runs.
-  const sim::CaseStudyPath cs = sim::load_case_study_path(o.path_file);
+  const sim::CaseStudyPath cs = sim::load_case_study_path(o.path_file, o.robot);
   const sim::CellLayout cell;
   const pc::BodyModel body = pc::default_body();
   const pc::SkeletonTrajectory person = load_operator(o, cell, log);

@@ -42,6 +42,7 @@ int run_region(const RegionOptions& options);
 struct CaseStudyOptions {
   std::string out;                                   ///< output folder
   std::string path_file = "data/case_study/path.json";
+  std::string robot;  ///< --robot: replaces the path file's robot when non-empty
   std::vector<std::string> laws;                     ///< empty: all standard laws
   std::string formulation, solver;                   ///< optional custom paper law
   std::string capsule_rule = "nearest";

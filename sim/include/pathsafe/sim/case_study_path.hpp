@@ -45,10 +45,12 @@ struct CaseStudyPath {
   JointPathOptions joint_path;                ///< grid_step and sigma_min_threshold from the file
 };
 
-/// Reads and validates a case-study path file. Throws pathsafe::InputError.
-CaseStudyPath load_case_study_path(const std::string& file);
+/// Reads and validates a case-study path file; a non-empty `robot_file` replaces the file's
+/// robot (its Cartesian targets are then solved for that robot). Throws pathsafe::InputError.
+CaseStudyPath load_case_study_path(const std::string& file, const std::string& robot_file = "");
 /// The same for JSON text; `file` names it in messages and anchors the robot path.
-CaseStudyPath parse_case_study_path(const std::string& text, const std::string& file);
+CaseStudyPath parse_case_study_path(const std::string& text, const std::string& file,
+                                    const std::string& robot_file = "");
 
 /// rapid_zigzag_path() with the file's values.
 CartesianPath make_cartesian_path(const CaseStudyPath& cs);
