@@ -1234,6 +1234,10 @@ TEST(BridgeCli, ServeRunsForItsDurationAndLogsEveryMessage) {
   EXPECT_NE(r.out.find("listening: controller tcp 127.0.0.1:"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("unsent (no controller) SPEED 0 0 (period, no_input)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("summary: cycles"), std::string::npos) << r.out;
+  const CliRun urdf = run_serve({"--port", "0", "--joint-port", "0", "--skeleton-port", "0", "--duration", "0.1",
+                                 "--robot", "data/robots/abb_irb140_urdf.json"});
+  EXPECT_EQ(urdf.code, 0) << urdf.err;
+  EXPECT_EQ(urdf.err, "");
 }
 
 TEST(BridgeCli, HumanMotionOptionsAreAccepted) {
@@ -1259,6 +1263,7 @@ TEST(BridgeCli, BadInputIsOneLineAndExitTwo) {
   };
   const std::vector<Case> cases = {
       {{"--robot", "missing.json"}, "missing.json"},
+      {{"--robot", "tests/data/bad/robot_floating_joint.json"}, "floating_joint.urdf: joint \"j2\".type"},
       {{"--formulation", "eq99"}, "eq99"},
       {{"--solver", "nope"}, "nope"},
       {{"--capsule-rule", "round"}, "round"},

@@ -272,6 +272,8 @@ Robot parse_urdf_robot(const Fields& in, const Json& j, const std::string& path,
   in.check_keys(j, path, {"name", "urdf", "base", "tip", "braking_time", "tool"});
   const std::string upath = join_path(path, "urdf");
   const std::string urdf = resolve_path(in, j["urdf"], upath, base_dir, "URDF file");
+  std::error_code ec;
+  if (!fs::is_regular_file(urdf, ec)) in.fail(upath, "'" + urdf + "' is not a regular file");
   std::optional<std::string> link[2];
   const char* const link_key[2] = {"base", "tip"};
   for (int k = 0; k < 2; ++k) {
