@@ -11,6 +11,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <new>
 #include <random>
 #include <thread>
@@ -23,13 +25,16 @@
 #include "pathsafe/cycle.hpp"
 #include "pathsafe/exact_criterion.hpp"
 #include "pathsafe/human_motion.hpp"
+#include "pathsafe/io.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/solvers/closed_form.hpp"
 #include "pathsafe/solvers/native.hpp"
 #include "pathsafe/task.hpp"
 #include "support/print.hpp"
+#include "support/process.hpp"
 #include "support/randomizer.hpp"
 #include "support/robots.hpp"
+#include "support/urdf_writer.hpp"
 
 namespace pathsafe {
 namespace {
@@ -177,13 +182,24 @@ struct CycleCase {
   CapsuleRule rule;
   TaskSpace space = TaskSpace::Pose;  ///< position: eq. 11 keeps n − m = 3 free directions
   HumanMotion motion = HumanMotion::None;  ///< with growth: one grown list per link, every cycle
+  bool urdf = false;  ///< the same robot in the URDF form (JointChain kinematics)
 };
 
 std::string case_name(const CycleCase& c) {
   return std::string(c.solver) + " " + std::string(to_string(c.formulation)) +
          (c.rule == CapsuleRule::Sound ? " sound" : " nearest") +
          (c.space == TaskSpace::Position ? " position" : "") +
-         (c.motion != HumanMotion::None ? " " + std::string(to_string(c.motion)) : "");
+         (c.motion != HumanMotion::None ? " " + std::string(to_string(c.motion)) : "") + (c.urdf ? " urdf" : "");
+}
+
+// Table I with a 0.1 m tool, as a DH robot or written as a URDF and read back.
+Robot cycle_robot(bool urdf) {
+  Robot robot = test::irb140_table1_with_tool(Vector3(0, 0, 0.1));
+  if (!urdf) return robot;
+  const std::filesystem::path dir = test::scratch_dir("allocation_test");
+  std::ofstream(dir / "irb140.urdf") << test::urdf_of(robot);
+  std::ofstream(dir / "irb140.json") << test::sidecar_of(robot, "irb140.urdf");
+  return load_robot((dir / "irb140.json").string());
 }
 
 // `steps` updates (1000 by default) with changing q, q̇_nom (or task) and obstacles after a
@@ -197,7 +213,7 @@ void expect_no_allocation_in_cycle(Solver& solver, const CycleCase& cc, int step
   options.t_comm = 0.1;
   options.human_motion.model = cc.motion;
   // Wrist bent (q5 = 30°): J is regular, so eq12 is solvable.
-  SafetyCycle cycle(test::irb140_table1_with_tool(Vector3(0, 0, 0.1)), options, solver);
+  SafetyCycle cycle(cycle_robot(cc.urdf), options, solver);
   const JointVector q0 = test::joints_deg({20, -20, 40, 10, 30, 0}), qdot0 = test::fig3_qdot();
   CycleInput in;
   in.q = q0;
@@ -293,6 +309,17 @@ TEST(Allocation, HumanMotionCycleUpdateAllocatesNothing) {
       NativeSolver native;
       expect_no_allocation_in_cycle(native, {"native", f, CapsuleRule::Sound, TaskSpace::Position, motion}, 200);
     }
+  }
+}
+
+TEST(Allocation, UrdfRobotCycleUpdateAllocatesNothing) {
+  ClosedFormSolver closed_form;
+  expect_no_allocation_in_cycle(closed_form, {"closed-form", Formulation::Eq14, CapsuleRule::Sound, TaskSpace::Pose,
+                                              HumanMotion::None, true});
+  for (Formulation f : {Formulation::Eq11, Formulation::Exact}) {
+    NativeSolver native;
+    expect_no_allocation_in_cycle(native, {"native", f, CapsuleRule::Nearest, TaskSpace::Pose, HumanMotion::None, true},
+                                  200);
   }
 }
 
