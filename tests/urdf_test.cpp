@@ -9,6 +9,7 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -47,6 +48,20 @@ void expect_near(const Vector3& a, const Vector3& b, double tol, const std::stri
   EXPECT_LE((a - b).norm(), tol) << what << ": " << a.transpose() << " vs " << b.transpose();
 }
 
+/// Both robots at q: the same flange (TCP) frame and task Jacobian; returns both kinematics.
+std::pair<Kinematics, Kinematics> expect_same_flange_and_jacobian(const Robot& urdf, const Robot& dh, const JointVector& q) {
+  Kinematics ku, kd;
+  forward_kinematics(urdf, q, ku);
+  forward_kinematics(dh, q, kd);
+  expect_near(ku.tcp(), kd.tcp(), kSame, "flange");
+  EXPECT_LE((ku.tcp_rotation - kd.tcp_rotation).norm(), kSame);
+  TaskJacobian Ju, Jd;
+  task_jacobian(ku, false, Ju);
+  task_jacobian(kd, false, Jd);
+  EXPECT_LE((Ju - Jd).norm(), kSame);
+  return {ku, kd};
+}
+
 // ------------------------------------------------------------------ the shipped robots
 
 TEST(UrdfRobot, Irb140HasTheManufacturerJointData) {
@@ -76,18 +91,10 @@ TEST(UrdfRobot, Irb140ChainAndJacobiansEqualTheManufacturerDh) {
   for (int c = 0; c < test::test_count(200); ++c) {
     Randomizer rnd("UrdfRobot.Irb140Chain", static_cast<std::uint64_t>(c));
     SCOPED_TRACE(rnd.context());
-    const JointVector q = random_q(rnd, dh);
-    Kinematics ku, kd;
-    forward_kinematics(urdf, q, ku);
-    forward_kinematics(dh, q, kd);
+    const auto [ku, kd] = expect_same_flange_and_jacobian(urdf, dh, random_q(rnd, dh));
     ASSERT_EQ(ku.point_count(), kd.point_count());
     for (int k = 0; k < kd.point_count(); ++k) expect_near(ku.point[k], kd.point[k], kSame, "P_" + std::to_string(k));
     for (int j = 0; j < kd.dof; ++j) expect_near(ku.z[j], kd.z[j], kSame, "z_" + std::to_string(j));
-    EXPECT_LE((ku.tcp_rotation - kd.tcp_rotation).norm(), kSame);
-    TaskJacobian Ju, Jd;
-    task_jacobian(ku, false, Ju);
-    task_jacobian(kd, false, Jd);
-    EXPECT_LE((Ju - Jd).norm(), kSame);
     const int link = rnd.integer(1, kd.link_count());
     const Vector3 p = kd.point[link - 1] + rnd.uniform(0.0, 1.0) * (kd.point[link] - kd.point[link - 1]);
     PointJacobian Pu, Pd;
@@ -180,16 +187,7 @@ TEST(UrdfRobot, IiwaFlangeAndTaskJacobianEqualItsDhFile) {
   for (int c = 0; c < test::test_count(200); ++c) {
     Randomizer rnd("UrdfRobot.Iiwa", static_cast<std::uint64_t>(c));
     SCOPED_TRACE(rnd.context());
-    const JointVector q = random_q(rnd, dh);
-    Kinematics ku, kd;
-    forward_kinematics(urdf, q, ku);
-    forward_kinematics(dh, q, kd);
-    expect_near(ku.tcp(), kd.tcp(), kSame, "flange");
-    EXPECT_LE((ku.tcp_rotation - kd.tcp_rotation).norm(), kSame);
-    TaskJacobian Ju, Jd;
-    task_jacobian(ku, false, Ju);
-    task_jacobian(kd, false, Jd);
-    EXPECT_LE((Ju - Jd).norm(), kSame);
+    const auto [ku, kd] = expect_same_flange_and_jacobian(urdf, dh, random_q(rnd, dh));
     // Each joint origin of the URDF lies on the DH chain's joint axis.
     for (int j = 0; j < 7; ++j) {
       const Vector3 off = ku.point[j] - kd.point[j];
@@ -226,16 +224,8 @@ TEST(UrdfRobot, RandomDhChainsWrittenAsUrdfGiveTheSameKinematics) {
       EXPECT_EQ(u.q_min.has_value(), d.q_min.has_value());
       EXPECT_EQ(u.braking_time, d.braking_time);
     }
-    const JointVector q = rnd.joint_vector(dh.dof(), -3.0, 3.0);
-    Kinematics ku, kd;
-    forward_kinematics(urdf, q, ku);
-    forward_kinematics(dh, q, kd);
+    const auto [ku, kd] = expect_same_flange_and_jacobian(urdf, dh, rnd.joint_vector(dh.dof(), -3.0, 3.0));
     for (int k = 0; k < kd.point_count(); ++k) expect_near(ku.point[k], kd.point[k], kSame, "P_" + std::to_string(k));
-    EXPECT_LE((ku.tcp_rotation - kd.tcp_rotation).norm(), kSame);
-    TaskJacobian Ju, Jd;
-    task_jacobian(ku, false, Ju);
-    task_jacobian(kd, false, Jd);
-    EXPECT_LE((Ju - Jd).norm(), kSame);
   }
 }
 

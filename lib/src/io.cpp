@@ -271,7 +271,7 @@ std::string resolve_path(const Fields& in, const Json& j, const std::string& fie
 Robot parse_urdf_robot(const Fields& in, const Json& j, const std::string& path, const fs::path& base_dir) {
   in.check_keys(j, path, {"name", "urdf", "base", "tip", "braking_time", "tool"});
   const std::string upath = join_path(path, "urdf");
-  const std::string urdf = resolve_path(in, j["urdf"], upath, base_dir, "URDF file");
+  const std::string urdf = resolve_path(in, *in.find(j, "urdf"), upath, base_dir, "URDF file");
   std::error_code ec;
   if (!fs::is_regular_file(urdf, ec)) in.fail(upath, "'" + urdf + "' is not a regular file");
   std::optional<std::string> link[2];
@@ -294,12 +294,9 @@ Robot parse_urdf_robot(const Fields& in, const Json& j, const std::string& path,
   std::string names;
   for (const std::string& name : urdf_chain.joint_names) names += (names.empty() ? "" : ", ") + name;
   const std::string bpath = join_path(path, "braking_time");
-  const std::vector<double> t_b =
-      in.numbers(in.required(j, path, "braking_time", "array of numbers"), bpath, n,
-                 (", one per moving joint of the chain (" + names + ")").c_str());
-  for (size_t i = 0; i < n; ++i) {
-    urdf_chain.joints[i].braking_time = in.non_negative(j["braking_time"][i], index_path(bpath, i));
-  }
+  const Json& t_b = in.required(j, path, "braking_time", "array of numbers");
+  (void)in.numbers(t_b, bpath, n, (", one per moving joint of the chain (" + names + ")").c_str());
+  for (size_t i = 0; i < n; ++i) urdf_chain.joints[i].braking_time = in.non_negative(t_b[i], index_path(bpath, i));
   robot.joints = std::move(urdf_chain.joints);
   robot.chain = std::move(urdf_chain.chain);
   robot.chain->urdf = fs::absolute(urdf).lexically_normal().string();
