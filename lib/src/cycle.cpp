@@ -7,6 +7,7 @@
 #include <string>
 
 #include "pathsafe/exact_criterion.hpp"
+#include "pathsafe/link_obstacles.hpp"
 #include "pathsafe/tolerances.hpp"
 
 namespace pathsafe {
@@ -110,6 +111,14 @@ void validate(const Robot& robot) {
     if (j.q_min && j.q_max) require(*j.q_min <= *j.q_max, at + "q_min_deg", "must not exceed q_max_deg");
   }
   if (robot.tool) require(robot.tool->allFinite(), "tool.translation", "must be finite");
+  if (!robot.link_radius.empty()) {
+    require(robot.link_radius.size() == static_cast<size_t>(robot.link_count()), "link_radius",
+            "must have " + std::to_string(robot.link_count()) + " values, one per link (tool included), or none");
+    for (size_t k = 0; k < robot.link_radius.size(); ++k) {
+      const double r = robot.link_radius[k];
+      require(finite(r) && r >= 0.0, "link_radius[" + std::to_string(k) + "]", "must be finite and ≥ 0 [m]");
+    }
+  }
 }
 
 void validate(const CycleOptions& options) {
@@ -142,7 +151,9 @@ SafetyCycle::SafetyCycle(Robot robot, CycleOptions options, Solver& solver)
   }
   rows_.reserve(capacity);
   if (options_.formulation == Formulation::Eq14) row_nominal_.resize(static_cast<size_t>(capacity));
-  if (options_.human_motion.grows()) grown_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));
+  if (options_.human_motion.grows() || !robot_.link_radius.empty()) {
+    seen_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));
+  }
   solver_->prepare(robot_, capacity);
   solution_.qdot = JointVector::Zero(robot_.dof());
 }
@@ -183,15 +194,16 @@ double SafetyCycle::check_answer(const Problem& problem, const Solution& sol, do
 }
 
 ObstacleView SafetyCycle::obstacles_seen(const CycleInput& in) noexcept {
-  if (!options_.human_motion.grows()) return ObstacleView(in.obstacles, in.obstacle_count);
+  if (!options_.human_motion.grows()) return link_obstacles(robot_, in.obstacles, in.obstacle_count, seen_.data());
   for (int i = 1; i <= robot_.link_count(); ++i) {
-    // The person moves while the data ages and while link i stops (human_motion.hpp).
+    // Link i's capsule (link_obstacles.hpp) against the person, who moves while the data ages
+    // and while link i stops (human_motion.hpp).
     const double time = braking_times_.link[i] + in.obstacle_age;
-    Obstacle* seen = grown_.data() + static_cast<long>(i - 1) * in.obstacle_count;
+    Obstacle* seen = seen_.data() + static_cast<long>(i - 1) * in.obstacle_count;
     for (int o = 0; o < in.obstacle_count; ++o)
-      seen[o] = grown(in.obstacles[o], time, options_.human_motion, in.velocity_lag);
+      seen[o] = grown(inflated(in.obstacles[o], robot_.radius_of_link(i)), time, options_.human_motion, in.velocity_lag);
   }
-  return ObstacleView(grown_.data(), in.obstacle_count, in.obstacle_count);
+  return ObstacleView(seen_.data(), in.obstacle_count, in.obstacle_count);
 }
 
 // The re-check (tolerances.hpp, kCycle*) of solution_: anything outside it is a stop, never a δ.
@@ -260,8 +272,9 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
   }
   // The clearance to the person as sensed; the rows' own is to the grown obstacles.
   out.row_clearance = rows_.clearance.min_clearance;
-  out.min_clearance = seen.per_link() ? min_clearance(kin_, ObstacleView(in.obstacles, in.obstacle_count)).min_clearance
-                                      : out.row_clearance;
+  out.min_clearance = options_.human_motion.grows()
+                          ? min_clearance(robot_, kin_, in.obstacles, in.obstacle_count).min_clearance
+                          : out.row_clearance;
   if (rows_.overflowed()) {  // cannot happen within max_obstacles; a stop if it ever does
     stop(out, Status::Failed, "constraint workspace overflowed");
     finish();

@@ -62,7 +62,8 @@ struct CycleOutput {
   int binding_row = -1;              ///< index into rows(); −1 when δ = 1 by its bound
   int binding_link = 0;              ///< link of the binding row (0: none)
   int binding_obstacle = -1;         ///< obstacle of the binding row (−1: none)
-  double min_clearance = std::numeric_limits<double>::infinity();  ///< [m]; +inf: no obstacles
+  /// From the links (their capsules, Robot::link_radius) to the person as sensed [m]; +inf: no obstacles.
+  double min_clearance = std::numeric_limits<double>::infinity();
   /// The clearance to the obstacles as the rows see them (grown with human motion; else
   /// min_clearance): the distance of √(min f), on which the hysteresis resumes [m].
   double row_clearance = std::numeric_limits<double>::infinity();
@@ -112,7 +113,7 @@ class SafetyCycle {
   TaskVector feedback_;
   Solution solution_;
   std::unique_ptr<ExactRefinement> refinement_;  ///< with Criterion::Exact
-  std::vector<Obstacle> grown_;                  ///< per link, with human motion (link-major)
+  std::vector<Obstacle> seen_;                   ///< per link, with human motion or link radii (link-major)
   std::vector<double> row_nominal_;              ///< eq14: each row at q̇_nom
 };
 

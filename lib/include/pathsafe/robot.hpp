@@ -5,6 +5,9 @@
 // Links: link i (1 ≤ i ≤ n) is the segment o_{i−1}–o_i; an optional tool adds link n+1,
 // the segment o_n–TCP. Braking time of link i (section II, eq. 8 and section III, end):
 //   t_b,i = max_{j ≤ i} t_b,j + t_react + t_comm;  the tool segment uses t_b,n.
+// A link may carry a capsule radius r_i: the link is then the segment swept by a ball of radius
+// r_i, and every check treats it as the bare segment against each obstacle grown by r_i (the
+// Minkowski sum, link_obstacles.hpp).
 
 #include <array>
 #include <optional>
@@ -30,6 +33,9 @@ struct Robot {
   std::string name;
   std::vector<DhJoint> joints;
   std::optional<Vector3> tool;  ///< TCP offset in the flange frame [m]
+  /// Capsule radius r_i of link i at [i − 1], tool segment included [m]: empty (every r_i = 0)
+  /// or link_count() values, each finite and ≥ 0.
+  std::vector<double> link_radius;
 
   int dof() const noexcept { return static_cast<int>(joints.size()); }
   bool has_tool() const noexcept { return tool.has_value(); }
@@ -39,6 +45,10 @@ struct Robot {
   int point_count() const noexcept { return dof() + 1 + (has_tool() ? 1 : 0); }
   /// True when every joint declares a speed limit.
   bool has_speed_limits() const noexcept;
+  /// r_i of link i (1 ≤ i ≤ link_count) [m]; 0 when the robot declares no radii.
+  double radius_of_link(int link) const noexcept {
+    return link_radius.empty() ? 0.0 : link_radius[static_cast<size_t>(link - 1)];
+  }
 };
 
 /// Braking time per link, 1-based as in the paper: times[i] for link i, 1 ≤ i ≤ link_count.

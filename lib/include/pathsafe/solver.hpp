@@ -28,7 +28,7 @@ struct Problem {
   const Kinematics* kin = nullptr;
   const BrakingTimes* braking_times = nullptr;
   const ConstraintSet* rows = nullptr;
-  ObstacleView obstacles;                ///< as each link sees them (grown by human motion); for `exact`
+  ObstacleView obstacles;                ///< as each link sees them (grown by human motion and by its radius); for `exact`
   // eq14 / exact
   const JointVector* qdot_nom = nullptr;      ///< q̇_nom [rad/s]
   const PointVelocities* v_nom = nullptr;     ///< J_P q̇_nom at every chain point [m/s]
