@@ -299,6 +299,22 @@ TEST(CliBadInput, EveryKindExitsTwoWithOneLineNamingFileAndField) {
   for (const BadCase& c : cases) expect_bad(c);
 }
 
+// Robot::link_radius: a wrong count or a negative radius stops every command that reads the robot.
+TEST(CliBadInput, BadLinkRadiusExitsTwoNamingTheField) {
+  PATHSAFE_REQUIRE_CLI();
+  const std::string negative = "tests/data/bad/negative_link_radius.json";
+  const std::string wrong_size = "tests/data/bad/link_radius_wrong_size.json";
+  const std::vector<BadCase> cases = {
+      {"negative link radius", eval_args(negative), {"negative_link_radius.json", "robot.link_radius[1]", "≥ 0"}},
+      {"negative link radius, exact on native", eval_args(negative, "exact", "native"),
+       {"negative_link_radius.json", "robot.link_radius[1]"}},
+      {"link radius count", eval_args(wrong_size), {"link_radius_wrong_size.json", "robot.link_radius", "3 values"}},
+      {"compare", {"compare", negative}, {"negative_link_radius.json", "robot.link_radius[1]"}},
+      {"region", {"region", wrong_size}, {"link_radius_wrong_size.json", "robot.link_radius"}},
+  };
+  for (const BadCase& c : cases) expect_bad(c);
+}
+
 TEST(CliBadInput, FormulationThatNeedsATaskWithoutOne) {
   PATHSAFE_REQUIRE_CLI();
   const fs::path file = scratch_dir() / "no_task.json";

@@ -110,6 +110,19 @@ TEST(IoRobot, ToolAndOptionalLimits) {
   EXPECT_FALSE(sc.robot.has_speed_limits());
 }
 
+TEST(IoRobot, LinkRadiusIsOnePerLinkToolIncluded) {
+  const Scenario bare = parse_scenario(inline_scenario(inline_robot()), "mem.json");
+  EXPECT_TRUE(bare.robot.link_radius.empty());
+  EXPECT_EQ(bare.robot.radius_of_link(2), 0.0);
+  const Scenario sc = parse_scenario(inline_scenario(inline_robot(R"({"a": 0.07, "d": 0, "alpha_deg": 90,
+      "theta_offset_deg": 0, "braking_time": 0.3})", R"(, "tool": {"translation": [0, 0, 0.1]}, "link_radius": [0.08, 0, 0.025])")),
+                                     "mem.json");
+  EXPECT_EQ(sc.robot.link_radius, (std::vector<double>{0.08, 0.0, 0.025}));
+  EXPECT_EQ(sc.robot.radius_of_link(1), 0.08);
+  EXPECT_EQ(sc.robot.radius_of_link(3), 0.025);  // the tool segment
+  EXPECT_EQ(parse_scenario(scenario_to_json(sc), "roundtrip.json").robot.link_radius, sc.robot.link_radius);
+}
+
 // ---------------------------------------------------------------- scenario files
 
 TEST(IoScenario, DegreesBecomeRadiansAndDefaultsApply) {
@@ -199,6 +212,7 @@ void expect_same(const Scenario& a, const Scenario& b) {
   }
   ASSERT_EQ(a.robot.tool.has_value(), b.robot.tool.has_value());
   if (a.robot.tool) { EXPECT_EQ(*a.robot.tool, *b.robot.tool); }
+  EXPECT_EQ(a.robot.link_radius, b.robot.link_radius);
   ASSERT_EQ(a.q.size(), b.q.size());
   for (Eigen::Index i = 0; i < a.q.size(); ++i) {
     EXPECT_NEAR(a.q[i], b.q[i], kRoundTripTol);
@@ -233,6 +247,7 @@ TEST(IoRoundTrip, BuiltScenarioWithEveryFieldSurvives) {
   sc.robot.joints[2].q_min = deg(-230);
   sc.robot.joints[2].q_max = deg(50);
   sc.robot.joints[3].theta_offset = 0.123456789;
+  sc.robot.link_radius = {0.08, 0.07, 0.06, 0.05, 0.04, 1.0 / 30.0, 0.0};  // six links and the tool
   sc.q = test::joints_deg({20, -20, 40, 0, 30, 0});
   sc.qdot = test::joints_deg({100, 20, 50, 0, 10, 10});
   sc.obstacles = {Obstacle::point(Vector3(0.1, 0.2, 0.3)),
@@ -424,6 +439,31 @@ TEST(IoBadInput, InlineRobotFieldsArePrefixedWithRobot) {
   expect_bad_scenario(inline_scenario(R"({"name": "long", "joints": [)" + many + "]}"), "robot.joints");
   expect_input_error([&] { load_scenario(data("tests/data/bad/negative_braking_time.json")); },
                      "robot.joints[2].braking_time", "negative_braking_time.json");
+}
+
+TEST(IoBadInput, LinkRadius) {
+  const std::string joint0 = R"({"a": 0.07, "d": 0, "alpha_deg": 90, "theta_offset_deg": 0, "braking_time": 0.3})";
+  const auto with = [&](const std::string& value, const std::string& tool = "") {
+    return inline_scenario(inline_robot(joint0, tool + R"(, "link_radius": )" + value));
+  };
+  expect_bad_scenario(with("[0.05]"), "robot.link_radius");                 // two links
+  expect_bad_scenario(with("[0.05, 0.04, 0.03]"), "robot.link_radius");
+  expect_bad_scenario(with("[0.05, 0.04]", R"(, "tool": {"translation": [0, 0, 0.1]})"), "robot.link_radius");
+  expect_bad_scenario(with("[]"), "robot.link_radius");
+  expect_bad_scenario(with("0.05"), "robot.link_radius");
+  expect_bad_scenario(with(R"({"1": 0.05})"), "robot.link_radius");
+  expect_bad_scenario(with("[0.05, -0.01]"), "robot.link_radius[1]");
+  expect_bad_scenario(with(R"(["0.05", 0.04])"), "robot.link_radius[0]");
+  expect_bad_scenario(with("[0.05, null]"), "robot.link_radius[1]");
+  expect_bad_scenario(with("[0.05, 1e999]"), "robot.link_radius[1]");
+  // A robot on its own names the field without the prefix.
+  expect_input_error([&] { parse_robot(inline_robot(joint0, R"(, "link_radius": [0.1, -0.2])"), "mem.json"); },
+                     "link_radius[1]");
+  try {
+    parse_robot(inline_robot(joint0, R"(, "link_radius": [0.1, -0.2])"), "mem.json");
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("≥ 0"), std::string::npos) << e.what();
+  }
 }
 
 TEST(IoBadInput, RobotFileErrorsNameTheRobotFile) {

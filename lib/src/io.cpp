@@ -243,9 +243,21 @@ void wrap_validation(const Fields& fields, const std::string& prefix, Fn&& fn) {
   }
 }
 
+/// `link_radius`: one capsule radius per link, the tool segment included [m].
+std::vector<double> parse_link_radius(const Fields& in, const Json& j, const std::string& path, int links) {
+  if (!j.is_array()) in.fail(path, std::string("must be an array of numbers (got ") + j.type_name() + ")");
+  if (j.size() != static_cast<size_t>(links)) {
+    in.fail(path, "must have " + std::to_string(links) + " values, one per link (tool included) (got " +
+                      std::to_string(j.size()) + ")");
+  }
+  std::vector<double> radii;
+  for (size_t i = 0; i < j.size(); ++i) radii.push_back(in.non_negative(j[i], index_path(path, i)));
+  return radii;
+}
+
 Robot parse_robot(const Fields& in, const Json& j, const std::string& path) {
   in.require_object(j, path);
-  in.check_keys(j, path, {"name", "joints", "tool"});
+  in.check_keys(j, path, {"name", "joints", "tool", "link_radius"});
   Robot robot;
   robot.name = in.string(in.required(j, path, "name", "string"), join_path(path, "name"));
   if (robot.name.empty()) in.fail(join_path(path, "name"), "must not be empty");
@@ -287,6 +299,9 @@ Robot parse_robot(const Fields& in, const Json& j, const std::string& path) {
     in.check_keys(*tool, tpath, {"translation"});
     robot.tool = in.vector3(in.required(*tool, tpath, "translation", "array of 3 numbers"),
                             join_path(tpath, "translation"));
+  }
+  if (const Json* radii = in.find(j, "link_radius")) {
+    robot.link_radius = parse_link_radius(in, *radii, join_path(path, "link_radius"), robot.link_count());
   }
   wrap_validation(in, path, [&] { validate(robot); });
   return robot;
@@ -450,6 +465,7 @@ nlohmann::ordered_json robot_to_json(const Robot& robot) {
   }
   r["joints"] = joints;
   if (robot.tool) r["tool"] = {{"translation", {robot.tool->x(), robot.tool->y(), robot.tool->z()}}};
+  if (!robot.link_radius.empty()) r["link_radius"] = robot.link_radius;
   return r;
 }
 
