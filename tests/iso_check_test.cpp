@@ -59,7 +59,7 @@ TEST(IsoCheck, StaticPersonIsTheCriterionWithGrownCapsules) {
     const int count = pc::body_obstacles(body, frame, grown.data());
     for (Obstacle& o : grown) o.radius += iso.margin();
     const double expected = exact_criterion_margin(s.kin, s.v, windows, grown.data(), count, kSamples).margin;
-    const sim::IsoMargin m = sim::iso_protective_margin(s.kin, s.v, windows, person, body, t, iso, kSamples);
+    const sim::IsoMargin m = sim::iso_protective_margin(path.robot(), s.kin, s.v, windows, person, body, t, iso, kSamples);
     SCOPED_TRACE("tau " + std::to_string(tau));
     if (expected < 0.0) {
       ++negative;
@@ -81,7 +81,7 @@ TEST(IsoCheck, NobodyBeforeTheFirstFrame) {
   const sim::JointPath& path = test::short_case_study_path();
   const PathState s(path, 1.0);
   const pc::SkeletonTrajectory person = test::static_operator({0.92, 0.0}, 1.0, {0.57, 0.0, -0.05}, 10.0);
-  const sim::IsoMargin m = sim::iso_protective_margin(s.kin, s.v, braking_times(path.robot(), 0.1, 0.1), person,
+  const sim::IsoMargin m = sim::iso_protective_margin(path.robot(), s.kin, s.v, braking_times(path.robot(), 0.1, 0.1), person,
                                                       pc::default_body(), person.start_time() - 0.01, {}, kSamples);
   EXPECT_FALSE(std::isfinite(m.margin));
 }
@@ -90,6 +90,8 @@ TEST(IsoCheck, NobodyBeforeTheFirstFrame) {
 // 30 Hz frames: the margin is d − v T − m, d the clearance at t, whatever the phase of t between
 // frames; flagged exactly when d < v T + m.
 TEST(IsoCheck, WalkingTowardALinkAtRestIsFlaggedBelowItsTravelPlusTheMargin) {
+  Robot bare;  // one link without a radius
+  bare.joints.resize(1);
   Kinematics kin;
   kin.dof = 1;
   kin.point[0] = Vector3(0.0, 0.0, 0.0);
@@ -115,7 +117,7 @@ TEST(IsoCheck, WalkingTowardALinkAtRestIsFlaggedBelowItsTravelPlusTheMargin) {
     const pc::SkeletonTrajectory person(frames);
     for (double t : {1.0, 1.0 + 0.4 / 30.0, 1.0 + 0.9 / 30.0}) {
       const double d = x0 - speed * t - rho;
-      const sim::IsoMargin m = sim::iso_protective_margin(kin, v, windows, person, body, t, iso, kSamples);
+      const sim::IsoMargin m = sim::iso_protective_margin(bare, kin, v, windows, person, body, t, iso, kSamples);
       SCOPED_TRACE("x0 " + std::to_string(x0) + ", t " + std::to_string(t) + ", d " + std::to_string(d));
       if (std::abs(d - threshold) < 1e-9) continue;
       EXPECT_EQ(m.margin < 0.0, d < threshold);
@@ -158,7 +160,8 @@ TEST(IsoCheck, RobotAtRestNeverCounts) {
   o.horizon = 4.0;
   PointVelocities at_rest;
   at_rest.fill(Vector3::Zero());
-  const double at_rest_margin = sim::iso_protective_margin(start.kin, at_rest, braking_times(path.robot(), o.t_react, o.t_comm),
+  const double at_rest_margin = sim::iso_protective_margin(path.robot(), start.kin, at_rest,
+                                                           braking_times(path.robot(), o.t_react, o.t_comm),
                                                            person, pc::default_body(), 1.0, o.human_motion, kSamples)
                                     .margin;
   EXPECT_LT(at_rest_margin, 0.0) << "the operator should come within reach of the standing robot";

@@ -6,6 +6,7 @@
 
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/geometry.hpp"
+#include "pathsafe/link_obstacles.hpp"
 
 namespace pathsafe::pc {
 
@@ -16,10 +17,6 @@ double micros_since(Clock::time_point start) {
   return std::chrono::duration<double, std::micro>(Clock::now() - start).count();
 }
 
-double min_clearance(const Kinematics& kin, const Obstacle* obstacles, int count) noexcept {
-  return pathsafe::min_clearance(kin, ObstacleView(obstacles, count)).min_clearance;
-}
-
 }  // namespace
 
 void NominalLaw::compute(const LawInput& in, LawOutput& out) noexcept {
@@ -27,14 +24,14 @@ void NominalLaw::compute(const LawInput& in, LawOutput& out) noexcept {
   forward_kinematics(robot_, *in.q, kin_);
   out.status = Status::Optimal;
   out.delta = 1.0;
-  out.min_clearance = min_clearance(kin_, in.obstacles, in.obstacle_count);
+  out.min_clearance = pathsafe::min_clearance(robot_, kin_, in.obstacles, in.obstacle_count).min_clearance;
   out.compute_us = micros_since(start);
 }
 
 void ZoneLaw::compute(const LawInput& in, LawOutput& out) noexcept {
   const auto start = Clock::now();
   forward_kinematics(robot_, *in.q, kin_);
-  const double d = min_clearance(kin_, in.obstacles, in.obstacle_count);
+  const double d = pathsafe::min_clearance(robot_, kin_, in.obstacles, in.obstacle_count).min_clearance;
   out.status = Status::Optimal;
   out.min_clearance = d;
   out.delta = d < p_.protective_m ? 0.0 : d < p_.warning_m ? p_.reduced_delta : 1.0;
@@ -64,7 +61,7 @@ void SsmLaw::compute(const LawInput& in, LawOutput& out) noexcept {
     const Vector3 &r_a = kin_.point[i - 1], &r_b = kin_.point[i];
     const Vector3 &v_a = v_[i - 1], &v_b = v_[i];
     for (int o = 0; o < in.obstacle_count; ++o) {
-      const Obstacle& ob = in.obstacles[o];
+      const Obstacle ob = inflated(in.obstacles[o], robot_.radius_of_link(i));  // link_obstacles.hpp
       const SegmentSegment ss = closest_points_segments(r_a, r_b, ob.c0, ob.c1);
       const double d = ss.distance - ob.radius;
       dmin = std::min(dmin, d);

@@ -7,6 +7,7 @@
 #include "pathsafe/exact_criterion.hpp"
 #include "pathsafe/geometry.hpp"
 #include "pathsafe/hysteresis.hpp"
+#include "pathsafe/link_obstacles.hpp"
 #include "pathsafe/pc/pc_step.hpp"
 #include "pathsafe/pc/speed_link.hpp"
 
@@ -31,23 +32,28 @@ struct TruthCheck {
 };
 
 // The safety checks at the actual state: eq. (2) against the true obstacles at t, the ISO
-// distance against the person's true trajectory from t on.
-TruthCheck check_truth(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb, const Obstacle* obstacles,
-                       int count, const pc::SkeletonTrajectory* person, const pc::BodyModel& body, double t,
-                       const CaseStudyOptions& options) {
+// distance against the person's true trajectory from t on; each link sees them grown by its radius
+// (`seen`: room for robot.link_count() × count).
+TruthCheck check_truth(const Robot& robot, const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
+                       const Obstacle* obstacles, int count, Obstacle* seen, const pc::SkeletonTrajectory* person,
+                       const pc::BodyModel& body, double t, const CaseStudyOptions& options) {
   TruthCheck out;
   for (int k = 0; k < kin.point_count(); ++k) out.moving = out.moving || v[k].norm() > kMovingSpeed;
   if (count == 0) return out;
   for (int i = 1; i <= kin.link_count(); ++i) {
     for (int o = 0; o < count; ++o) {
-      const Obstacle& ob = obstacles[o];
+      const Obstacle ob = inflated(obstacles[o], robot.radius_of_link(i));
       const double d = closest_points_segments(kin.point[i - 1], kin.point[i], ob.c0, ob.c1).distance - ob.radius;
       out.min_clearance = std::min(out.min_clearance, d);
     }
   }
   if (out.moving) {
-    out.criterion_margin = exact_criterion_margin(kin, v, tb, obstacles, count, options.check_samples).margin;
-    if (person) out.iso_margin = iso_protective_margin(kin, v, tb, *person, body, t, options.human_motion, options.check_samples).margin;
+    const ObstacleView per_link = link_obstacles(robot, obstacles, count, seen);
+    out.criterion_margin = exact_criterion_margin(kin, v, tb, per_link, options.check_samples).margin;
+    if (person) {
+      out.iso_margin =
+          iso_protective_margin(robot, kin, v, tb, *person, body, t, options.human_motion, options.check_samples).margin;
+    }
   }
   return out;
 }
@@ -84,6 +90,7 @@ class Run {
   long streamed_ = 0;
 
   std::vector<Obstacle> seen_, truth_;
+  std::vector<Obstacle> truth_per_link_;  // truth_ as each link sees it (link radii)
   pc::SkeletonVelocity velocity_;  // of the frames the PC has seen
   double last_seen_t_ = -std::numeric_limits<double>::infinity();
   pc::SkeletonFrame held_;         // the tracker's frames after the recording's last one
@@ -131,6 +138,7 @@ Run::Run(const JointPath& path, const pc::SkeletonTrajectory* person, const pc::
       delay_cycles_(fig4_ ? std::lround(std::max(options.t_comm, 0.0) / options.dt) : 0),
       seen_(static_cast<size_t>(body.size())),
       truth_(static_cast<size_t>(body.size())),
+      truth_per_link_(static_cast<size_t>(robot_.link_count() * body.size())),
       velocity_(options.skeleton_velocity),
       q_(n_), qdot_nom_(n_), qdot_(n_), q_cmd_(n_) {
   path.evaluate(0.0, q_, qdot_nom_);
@@ -218,7 +226,8 @@ void Run::check(double t, double applied) {
   point_velocities(kin_, *qdot_robot_, v_);
   if (t < 0.0) return;
   const TruthCheck tc =
-      check_truth(kin_, v_, in_force_, truth_.data(), truth_count, person_, body_, t, options_);
+      check_truth(robot_, kin_, v_, in_force_, truth_.data(), truth_count, truth_per_link_.data(), person_, body_, t,
+                  options_);
   sum_.min_clearance_m = std::min(sum_.min_clearance_m, tc.min_clearance);
   if (tc.moving && tc.criterion_margin < 0.0) {
     ++sum_.criterion_violations;

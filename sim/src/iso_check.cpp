@@ -6,6 +6,7 @@
 
 #include "pathsafe/exact_criterion.hpp"
 #include "pathsafe/geometry.hpp"
+#include "pathsafe/link_obstacles.hpp"
 
 namespace pathsafe::sim {
 
@@ -62,13 +63,16 @@ Window sample_window(const pc::SkeletonTrajectory& person, double t, const Braki
   return w;
 }
 
-// Link i of the chain as a chain of its own, so that exact_criterion_margin takes one pair at a time.
+// Link i of the chain as a chain of its own, so that exact_criterion_margin takes one pair at a time;
+// it sees every capsule grown by its own radius.
 struct OneLink {
   Kinematics kin;
   PointVelocities v{};
   BrakingTimes window;
   double reach = 0.0;  // T_i max ‖v‖ over the ends [m]: how far the stopping ball extends past the link
-  OneLink(const Kinematics& chain, const PointVelocities& pv, const BrakingTimes& windows, int i) {
+  double radius = 0.0;  // r_i [m]
+  OneLink(const Robot& robot, const Kinematics& chain, const PointVelocities& pv, const BrakingTimes& windows, int i)
+      : radius(robot.radius_of_link(i)) {
     kin.dof = 1;
     kin.point[0] = chain.point[i - 1];
     kin.point[1] = chain.point[i];
@@ -78,8 +82,12 @@ struct OneLink {
     reach = windows.link[i] * std::max(v[0].norm(), v[1].norm());
   }
   // μ of eq. (2) against one capsule, and a bound below it without sampling s.
-  double margin(const Obstacle& o, int samples) const { return exact_criterion_margin(kin, v, window, &o, 1, samples).margin; }
-  double lower_bound(const Obstacle& o) const {
+  double margin(const Obstacle& capsule, int samples) const {
+    const Obstacle o = inflated(capsule, radius);
+    return exact_criterion_margin(kin, v, window, &o, 1, samples).margin;
+  }
+  double lower_bound(const Obstacle& capsule) const {
+    const Obstacle o = inflated(capsule, radius);
     return closest_points_segments(kin.point[0], kin.point[1], o.c0, o.c1).distance - o.radius - reach;
   }
 };
@@ -115,7 +123,7 @@ void check_pair(const OneLink& link, const Window& w, int last, const pc::BodyCa
 
 }  // namespace
 
-IsoMargin iso_protective_margin(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& windows,
+IsoMargin iso_protective_margin(const Robot& robot, const Kinematics& kin, const PointVelocities& v, const BrakingTimes& windows,
                                 const pc::SkeletonTrajectory& person, const pc::BodyModel& body, double t,
                                 const HumanMotionOptions& terms, int samples) {
   IsoMargin out;
@@ -123,7 +131,7 @@ IsoMargin iso_protective_margin(const Kinematics& kin, const PointVelocities& v,
   if (frames.empty() || t < frames.front().t || body.size() == 0) return out;
   const Window w = sample_window(person, t, windows, kin.link_count());
   for (int i = 1; i <= kin.link_count(); ++i) {
-    const OneLink link(kin, v, windows, i);
+    const OneLink link(robot, kin, v, windows, i);
     const int last = w.last(windows.link[i]);
     for (int c = 0; c < body.size(); ++c) {
       const double before = out.margin;

@@ -3,7 +3,8 @@
 // at p violates eq. (2) at some s of some link, i.e. p lies in the union of the balls
 //   B(s) = { x : ‖x − m(s)‖ < R(s) },  m = r_s + t_b v_s / 2,  R = t_b ‖v_s‖ / 2   (eq. 2; conventions.md)
 // with v = scale · J q̇_nom, and `rows_unsafe` when the paper's sufficient rows (eqs. 8–9)
-// flag it. The rows are sufficient, so exact_unsafe implies rows_unsafe.
+// flag it. The rows are sufficient, so exact_unsafe implies rows_unsafe. A link with a capsule
+// radius sees the point as a sphere of that radius (link_obstacles.hpp).
 
 #include <algorithm>
 #include <cerrno>
@@ -26,6 +27,7 @@
 #include "pathsafe/geometry.hpp"
 #include "pathsafe/io.hpp"
 #include "pathsafe/kinematics.hpp"
+#include "pathsafe/link_obstacles.hpp"
 
 namespace pathsafe::cli {
 
@@ -104,10 +106,11 @@ Extent auto_extent(const Kinematics& kin, double padding, double step) {
 /// (exact_criterion_margin on a one-link chain), skipping a link when a lower bound already
 /// exceeds the best margin found: μ_i(s) ≥ ‖p − r_s‖ − t_b ‖v_s‖ ≥ d_i − t_b,i max(‖v_a‖, ‖v_b‖),
 /// as ‖v_s‖ ≤ max(‖v_a‖, ‖v_b‖) along the link. The result equals exact_criterion_margin over
-/// the whole chain; only links that cannot lower it are not searched.
+/// the whole chain; only links that cannot lower it are not searched. Link i sees the point grown
+/// by its radius r_i, which lowers the bound by r_i.
 class PointMargin {
  public:
-  PointMargin(const Kinematics& kin, const BrakingTimes& tb) : kin_(kin), tb_(tb) {
+  PointMargin(const Robot& robot, const Kinematics& kin, const BrakingTimes& tb) : robot_(robot), kin_(kin), tb_(tb) {
     one_link_.dof = 1;
     one_link_.has_tool = false;
   }
@@ -116,7 +119,8 @@ class PointMargin {
     const int links = kin_.link_count();
     order_.clear();
     for (int i = 1; i <= links; ++i) {
-      const double d = closest_point_on_segment(kin_.point[i - 1], kin_.point[i], point.c0).distance;
+      const double d =
+          closest_point_on_segment(kin_.point[i - 1], kin_.point[i], point.c0).distance - robot_.radius_of_link(i);
       const double reach = tb_.link[i] * std::max(v[i - 1].norm(), v[i].norm());
       order_.push_back({d - reach, i});
     }
@@ -129,12 +133,14 @@ class PointMargin {
       one_v_[0] = v[i - 1];
       one_v_[1] = v[i];
       one_tb_.link[1] = tb_.link[i];
-      best = std::min(best, exact_criterion_margin(one_link_, one_v_, one_tb_, &point, 1).margin);
+      const Obstacle seen = inflated(point, robot_.radius_of_link(i));
+      best = std::min(best, exact_criterion_margin(one_link_, one_v_, one_tb_, &seen, 1).margin);
     }
     return best;
   }
 
  private:
+  const Robot& robot_;
   const Kinematics& kin_;
   const BrakingTimes& tb_;
   Kinematics one_link_;
@@ -204,12 +210,13 @@ void check_options(const RegionOptions& o) {
 }
 
 // Every grid point against every scale: the CSV rows, and the unsafe counts per scale.
-void write_grid(const Kinematics& kin, const BrakingTimes& tb, const Grid& grid, double step,
+void write_grid(const Robot& robot, const Kinematics& kin, const BrakingTimes& tb, const Grid& grid, double step,
                 const std::vector<double>& scales, const std::vector<PointVelocities>& v, std::FILE* out,
                 std::vector<long>& exact_unsafe, std::vector<long>& rows_unsafe) {
   const size_t n_scales = scales.size();
   ConstraintSet rows(rows_needed(kin.link_count(), 1, CapsuleRule::Nearest));
-  PointMargin point_margin(kin, tb);
+  PointMargin point_margin(robot, kin, tb);
+  std::vector<Obstacle> seen(static_cast<size_t>(kin.link_count()));  // the point as each link sees it
   std::fputs("x,y,z,scale,exact_margin_m,exact_unsafe,rows_unsafe\n", out);
   char line[160];
   for (long iz = 0; iz < grid.n[2]; ++iz) {
@@ -217,7 +224,8 @@ void write_grid(const Kinematics& kin, const BrakingTimes& tb, const Grid& grid,
       for (long ix = 0; ix < grid.n[0]; ++ix) {
         const Vector3 p(grid.extent.lo[0] + ix * step, grid.extent.lo[1] + iy * step, grid.extent.lo[2] + iz * step);
         const Obstacle obstacle = Obstacle::point(p);
-        assemble_rows(kin, tb, &obstacle, 1, CapsuleRule::Nearest, rows);  // f and g do not depend on the speed
+        // f and g do not depend on the speed
+        assemble_rows(kin, tb, link_obstacles(robot, &obstacle, 1, seen.data()), CapsuleRule::Nearest, rows);
         for (size_t s = 0; s < n_scales; ++s) {
           const double margin = point_margin(v[s], obstacle);
           const bool exact_violated = margin < 0.0;  // ExactMargin::holds() is margin ≥ 0
@@ -280,7 +288,7 @@ int run_region(const RegionOptions& o) {
     out = out_file.get();
   }
   std::vector<long> exact_unsafe(n_scales, 0), rows_unsafe(n_scales, 0);
-  write_grid(kin, tb, grid, step, o.scales, v, out, exact_unsafe, rows_unsafe);
+  write_grid(sc.robot, kin, tb, grid, step, o.scales, v, out, exact_unsafe, rows_unsafe);
   if (std::fflush(out) != 0 || std::ferror(out)) throw UsageError("--out: write failed");
 
   const std::string links_path = !o.links.empty() ? o.links : (o.out.empty() ? "" : sidecar_links_path(o.out));

@@ -8,7 +8,8 @@
 //                  link point r_s (velocity v_s at t) iff ‖p − (r_s + T_i v_s / 2)‖ ≥ T_i ‖v_s‖ / 2;
 //   S_h            the person's true travel: the capsules at every t + τ, τ ∈ [0, T_i], from the
 //                  skeleton trajectory (linear between frames);
-//   C + Z_d + Z_r  added to every capsule's radius.
+//   C + Z_d + Z_r  added to every capsule's radius, and so is link i's own radius r_i
+//                  (Robot::link_radius, link_obstacles.hpp).
 // The margin [m]
 //   μ_iso = min over i, capsules, τ ∈ [0, T_i] and s ∈ [0, 1] of
 //           dist(r_s + T_i v_s / 2, axis(t + τ)) − ρ − (C + Z_d + Z_r) − T_i ‖v_s‖ / 2
@@ -37,9 +38,9 @@ struct IsoMargin {
   double tau = 0.0;  ///< where in the link's window [s after t] (0 for a pair only bounded)
 };
 
-/// μ_iso at time t for the robot at (kin, v), link windows `windows` (T_i), and the person's true
-/// trajectory with the body's capsules (nobody before its first frame). `samples`: s per link.
-IsoMargin iso_protective_margin(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& windows,
+/// μ_iso at time t for the robot (its link radii) at (kin, v), link windows `windows` (T_i), and the
+/// person's true trajectory with the body's capsules (nobody before its first frame). `samples`: s per link.
+IsoMargin iso_protective_margin(const Robot& robot, const Kinematics& kin, const PointVelocities& v, const BrakingTimes& windows,
                                 const pc::SkeletonTrajectory& person, const pc::BodyModel& body, double t,
                                 const HumanMotionOptions& terms, int samples);
 
