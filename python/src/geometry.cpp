@@ -9,6 +9,7 @@
 #include "bindings.hpp"
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/kinematics.hpp"
+#include "pathsafe/link_obstacles.hpp"
 
 namespace pathsafe::python {
 
@@ -111,14 +112,17 @@ void bind_robot_geometry(py::class_<Robot>& robot) {
             const Kinematics kin = kinematics_at(r, q);
             std::vector<Obstacle> obs;
             obstacles_from(obstacles, obs);
-            ConstraintSet rows(rows_needed(kin.link_count(), static_cast<int>(obs.size()), rule));
-            assemble_rows(kin, braking_times(r, t_react, t_comm), obs.data(), static_cast<int>(obs.size()), rule, rows);
+            const int count = static_cast<int>(obs.size());
+            ConstraintSet rows(rows_needed(kin.link_count(), count, rule));
+            std::vector<Obstacle> seen(static_cast<size_t>(kin.link_count() * count));
+            assemble_rows(kin, braking_times(r, t_react, t_comm), link_obstacles(r, obs.data(), count, seen.data()), rule,
+                          rows);
             return rows_dict(kin, rows);
           }, py::arg("q"), py::arg("obstacles"), py::arg("capsule_rule") = "nearest", py::arg("t_react") = 0.0,
           py::arg("t_comm") = 0.0,
           "The safety rows t_b E q̇ + w ‖v(s)‖ ≤ f at q (eqs. 8-9 and the capsule rule) as a dict: E (m, dof) [m], "
           "f (m,) [m²], t_b (m,) [s], cone_weight (m,) [s·m], cone_s (m,), link, obstacle (m,) int, kind (list of "
-          "'start' | 'end' | 'corner'), min_clearance [m].");
+          "'start' | 'end' | 'corner'), min_clearance [m]. Each link sees the obstacles grown by its link_radius.");
 }
 
 }  // namespace pathsafe::python

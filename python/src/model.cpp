@@ -66,6 +66,11 @@ void bind_robot(py::module_& m) {
       .def_property_readonly("tool", [](const Robot& r) -> py::object {
             return r.tool ? py::object(to_array(*r.tool)) : py::object(py::none());
           }, "TCP offset in the flange frame [m], shape (3,), or None")
+      .def_property_readonly("link_radius", [](const Robot& r) {
+            Eigen::VectorXd out(r.link_count());
+            for (int i = 1; i <= r.link_count(); ++i) out[i - 1] = r.radius_of_link(i);
+            return to_array(out);
+          }, "capsule radius r_i of links 1..link_count [m], shape (link_count,); 0 where the file declares none")
       .def("braking_times", [](const Robot& r, double t_react, double t_comm) {
             const BrakingTimes tb = braking_times(r, t_react, t_comm);
             Eigen::VectorXd out(r.link_count());

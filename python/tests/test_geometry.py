@@ -2,6 +2,8 @@
 finite differences of the chain points give the point and task Jacobians, link segments are the
 chain points, and the closed form of eq. (15) over the rows' arrays E, f, t_b gives the cycle's δ."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -92,3 +94,22 @@ def test_obstacles_as_a_point_array(fig3):
     a = cycle.update(fig3.q, fig3.qdot, points)
     b = cycle.update(fig3.q, fig3.qdot, [pathsafe.Obstacle.point(p) for p in points])
     assert a.delta == b.delta and a.binding == b.binding
+
+
+def test_link_radius_is_the_obstacles_grown_by_it():
+    robot = json.loads((ROOT / "data" / "robots" / "abb_irb140.json").read_text())
+    bare = pathsafe.load_robot(robot)
+    np.testing.assert_array_equal(bare.link_radius, np.zeros(bare.link_count))
+    robot["link_radius"] = [0.03] * bare.link_count
+    capsules = pathsafe.load_robot(robot)
+    np.testing.assert_array_equal(capsules.link_radius, np.full(bare.link_count, 0.03))
+    sc = pathsafe.load_scenario(ROOT / "data" / "scenarios" / "fig3.json")
+    grown = [pathsafe.Obstacle.capsule(o.c0, o.c1, o.radius + 0.03) for o in sc.obstacles]
+    mine = capsules.constraint_rows(sc.q, sc.obstacles, "sound")
+    theirs = bare.constraint_rows(sc.q, grown, "sound")
+    for key in ("E", "f", "t_b", "cone_weight", "link", "obstacle"):
+        np.testing.assert_array_equal(mine[key], theirs[key])
+    assert mine["min_clearance"] == theirs["min_clearance"]
+    robot["link_radius"] = [0.03, -0.01, 0, 0, 0, 0]
+    with pytest.raises(pathsafe.InputError, match=r"link_radius\[1\]"):
+        pathsafe.load_robot(robot)
