@@ -1,4 +1,5 @@
-// No heap allocation on the per-cycle path (SafetyCycle::update, every backend's solve; PcStep in pc_step_test.cpp).
+// No heap allocation on the per-cycle path (SafetyCycle::update, every backend's solve, with link
+// radii too; PcStep in pc_step_test.cpp).
 //
 // Counted with the project's one allocation counter, support/allocation/counter.hpp (linked
 // into this program as the OBJECT library pathsafe_allocation_counter): every global operator
@@ -177,13 +178,15 @@ struct CycleCase {
   CapsuleRule rule;
   TaskSpace space = TaskSpace::Pose;  ///< position: eq. 11 keeps n − m = 3 free directions
   HumanMotion motion = HumanMotion::None;  ///< with growth: one grown list per link, every cycle
+  double link_radius = 0.0;                ///< > 0: every link a capsule, one grown list per link
 };
 
 std::string case_name(const CycleCase& c) {
   return std::string(c.solver) + " " + std::string(to_string(c.formulation)) +
          (c.rule == CapsuleRule::Sound ? " sound" : " nearest") +
          (c.space == TaskSpace::Position ? " position" : "") +
-         (c.motion != HumanMotion::None ? " " + std::string(to_string(c.motion)) : "");
+         (c.motion != HumanMotion::None ? " " + std::string(to_string(c.motion)) : "") +
+         (c.link_radius > 0.0 ? " link radius" : "");
 }
 
 // `steps` updates (1000 by default) with changing q, q̇_nom (or task) and obstacles after a
@@ -197,7 +200,9 @@ void expect_no_allocation_in_cycle(Solver& solver, const CycleCase& cc, int step
   options.t_comm = 0.1;
   options.human_motion.model = cc.motion;
   // Wrist bent (q5 = 30°): J is regular, so eq12 is solvable.
-  SafetyCycle cycle(test::irb140_table1_with_tool(Vector3(0, 0, 0.1)), options, solver);
+  Robot robot = test::irb140_table1_with_tool(Vector3(0, 0, 0.1));
+  if (cc.link_radius > 0.0) robot.link_radius.assign(static_cast<size_t>(robot.link_count()), cc.link_radius);
+  SafetyCycle cycle(robot, options, solver);
   const JointVector q0 = test::joints_deg({20, -20, 40, 10, 30, 0}), qdot0 = test::fig3_qdot();
   CycleInput in;
   in.q = q0;
@@ -294,6 +299,23 @@ TEST(Allocation, HumanMotionCycleUpdateAllocatesNothing) {
       expect_no_allocation_in_cycle(native, {"native", f, CapsuleRule::Sound, TaskSpace::Position, motion}, 200);
     }
   }
+}
+
+TEST(Allocation, LinkRadiusCycleUpdateAllocatesNothing) {
+  const double r = 0.04;  // [m]
+  for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
+    ClosedFormSolver closed_form;
+    expect_no_allocation_in_cycle(closed_form, {"closed-form", Formulation::Eq14, rule, TaskSpace::Pose,
+                                                HumanMotion::None, r});
+  }
+  for (Formulation f : {Formulation::Eq11, Formulation::Exact}) {
+    NativeSolver native;
+    expect_no_allocation_in_cycle(native, {"native", f, CapsuleRule::Sound, TaskSpace::Position, HumanMotion::None, r},
+                                  200);
+  }
+  ClosedFormSolver closed_form;
+  expect_no_allocation_in_cycle(closed_form, {"closed-form", Formulation::Eq14, CapsuleRule::Sound, TaskSpace::Pose,
+                                              HumanMotion::Measured, r});
 }
 
 TEST(Allocation, AssembleRowsAndExactCriterionAllocateNothing) {
