@@ -114,9 +114,11 @@ TEST(IoRobot, LinkRadiusIsOnePerLinkToolIncluded) {
   const Scenario bare = parse_scenario(inline_scenario(inline_robot()), "mem.json");
   EXPECT_TRUE(bare.robot.link_radius.empty());
   EXPECT_EQ(bare.robot.radius_of_link(2), 0.0);
-  const Scenario sc = parse_scenario(inline_scenario(inline_robot(R"({"a": 0.07, "d": 0, "alpha_deg": 90,
-      "theta_offset_deg": 0, "braking_time": 0.3})", R"(, "tool": {"translation": [0, 0, 0.1]}, "link_radius": [0.08, 0, 0.025])")),
-                                     "mem.json");
+  const std::string with_tool = R"(, "tool": {"translation": [0, 0, 0.1]}, "link_radius": [0.08, 0, 0.025])";
+  const Scenario sc = parse_scenario(
+      inline_scenario(inline_robot(
+          R"({"a": 0.07, "d": 0, "alpha_deg": 90, "theta_offset_deg": 0, "braking_time": 0.3})", with_tool)),
+      "mem.json");
   EXPECT_EQ(sc.robot.link_radius, (std::vector<double>{0.08, 0.0, 0.025}));
   EXPECT_EQ(sc.robot.radius_of_link(1), 0.08);
   EXPECT_EQ(sc.robot.radius_of_link(3), 0.025);  // the tool segment

@@ -133,7 +133,8 @@ struct Pair {
   HumanMotion motion;
   std::string name(const std::string& backend) const {
     return backend + " " + std::string(to_string(formulation)) + (rule == CapsuleRule::Sound ? " sound" : " nearest") +
-           (criterion == Criterion::Exact ? " criterion exact" : "") + " human motion " + std::string(to_string(motion));
+           (criterion == Criterion::Exact ? " criterion exact" : "") + " human motion " +
+           std::string(to_string(motion));
   }
 };
 
@@ -155,7 +156,8 @@ struct CycleRun {
 };
 
 /// One update of a fresh cycle on `robot` at the case's state against `obstacles`.
-CycleRun run_cycle(const Case& c, const Robot& robot, const std::vector<Obstacle>& obstacles, const Pair& p, Solver& solver) {
+CycleRun run_cycle(const Case& c, const Robot& robot, const std::vector<Obstacle>& obstacles, const Pair& p,
+                   Solver& solver) {
   CycleOptions options;
   options.formulation = p.formulation;
   options.capsule_rule = p.rule;
@@ -309,6 +311,30 @@ Kinematics one_link(const Kinematics& kin, int i) {
   return one;
 }
 
+/// `exact` on the robot with only link k's radius: every fast exact backend against lib's solve_exact
+/// over a per-link list built here (link-major, link k's entries grown), within the certified
+/// tolerance (1e-3) below and the sampled reference's own 1e-5.
+void expect_exact_is_the_per_link_one(const Case& c, const Robot& one, int k, const std::vector<Obstacle>& grown,
+                                      const Kinematics& kin, const PointVelocities& v_nom) {
+  const int m = static_cast<int>(c.obstacles.size());
+  std::vector<Obstacle> per_link;
+  for (int i = 1; i <= c.robot.link_count(); ++i)
+    for (size_t o = 0; o < c.obstacles.size(); ++o) per_link.push_back(i == k ? grown[o] : c.obstacles[o]);
+  const BrakingTimes tb = braking_times(c.robot, 0.0, 0.1);
+  const ExactDelta reference = solve_exact(kin, v_nom, tb, ObstacleView(per_link.data(), m, m));
+  const Pair exact{Formulation::Exact, CapsuleRule::Sound, Criterion::Rows, HumanMotion::None};
+  for (const test::Backend& b : test::backends()) {
+    std::unique_ptr<Solver> solver = b.make();
+    if (b.slow || !solver->supports(Formulation::Exact, CapsuleRule::Sound)) continue;
+    const CycleRun run = run_cycle(c, one, c.obstacles, exact, *solver);
+    SCOPED_TRACE(std::string(b.name) + " exact");
+    ASSERT_EQ(run.out.status == Status::Infeasible, reference.status == Status::Infeasible) << run.out.reason;
+    if (reference.status != Status::Optimal || run.out.status != Status::Optimal) continue;
+    EXPECT_LE(run.out.delta, reference.delta + 1e-5);
+    EXPECT_GE(run.out.delta, reference.delta * (1.0 - 2e-3) - 1e-5);
+  }
+}
+
 TEST(LinkRadius, OneLinkSeesTheGrownObstaclesAndTheOthersDoNot) {
   const int count = test::test_count(100);
   const test::Backend* closed_form = test::find_backend("closed-form");
@@ -361,26 +387,7 @@ TEST(LinkRadius, OneLinkSeesTheGrownObstaclesAndTheOthersDoNot) {
       EXPECT_NEAR(with_radius.out.delta, eq15(expected_rows, v_nom), kSame);
     }
 
-    // `exact`: the certified answer of every exact backend against lib's solve_exact over a
-    // per-link list built here (link-major, link k's entries grown).
-    const int m = static_cast<int>(c.obstacles.size());
-    std::vector<Obstacle> per_link;
-    for (int i = 1; i <= c.robot.link_count(); ++i)
-      for (int o = 0; o < m; ++o) per_link.push_back(i == k ? grown[static_cast<size_t>(o)] : c.obstacles[static_cast<size_t>(o)]);
-    const BrakingTimes tb = braking_times(c.robot, 0.0, 0.1);
-    const ExactDelta reference = solve_exact(kin, v_nom, tb, ObstacleView(per_link.data(), m, m));
-    for (const test::Backend& b : test::backends()) {
-      std::unique_ptr<Solver> solver = b.make();
-      if (b.slow || !solver->supports(Formulation::Exact, CapsuleRule::Sound)) continue;
-      const CycleRun exact = run_cycle(c, one, c.obstacles, {Formulation::Exact, CapsuleRule::Sound, Criterion::Rows, HumanMotion::None},
-                            *solver);
-      SCOPED_TRACE(std::string(b.name) + " exact");
-      ASSERT_EQ(exact.out.status == Status::Infeasible, reference.status == Status::Infeasible) << exact.out.reason;
-      if (reference.status != Status::Optimal || exact.out.status != Status::Optimal) continue;
-      // Within the certified tolerance (1e-3) below, and the sampled reference's own 1e-5.
-      EXPECT_LE(exact.out.delta, reference.delta + 1e-5);
-      EXPECT_GE(exact.out.delta, reference.delta * (1.0 - 2e-3) - 1e-5);
-    }
+    expect_exact_is_the_per_link_one(c, one, k, grown, kin, v_nom);
     ++checked;
     if (::testing::Test::HasFailure()) return;
   }

@@ -201,7 +201,8 @@ ObstacleView SafetyCycle::obstacles_seen(const CycleInput& in) noexcept {
     const double time = braking_times_.link[i] + in.obstacle_age;
     Obstacle* seen = seen_.data() + static_cast<long>(i - 1) * in.obstacle_count;
     for (int o = 0; o < in.obstacle_count; ++o)
-      seen[o] = grown(inflated(in.obstacles[o], robot_.radius_of_link(i)), time, options_.human_motion, in.velocity_lag);
+      seen[o] =
+          grown(inflated(in.obstacles[o], robot_.radius_of_link(i)), time, options_.human_motion, in.velocity_lag);
   }
   return ObstacleView(seen_.data(), in.obstacle_count, in.obstacle_count);
 }
