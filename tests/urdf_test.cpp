@@ -396,6 +396,44 @@ TEST(UrdfRobot, GeneralChainDeltaAgreesAcrossBackends) {
   EXPECT_GT(positive, count / 4) << "the obstacle should slow the robot in many states";
 }
 
+TEST(UrdfRobot, SidecarLinkRadiiGiveTheDhFilesDelta) {
+  write(scratch() / "irb140_radii.json", R"({"urdf": ")" + robot_file("abb_irb140.urdf") +
+                                             R"(", "tip": "tool0", "braking_time": [0.377, 0.351, 0.296, 0.232, 0.267, 0.245],
+      "link_radius": [0.1, 0.08, 0.0, 0.06, 0.0, 0.04]})");
+  const Robot urdf = load_robot((scratch() / "irb140_radii.json").string());
+  Robot dh = load_robot(robot_file("abb_irb140_manufacturer.json"));
+  dh.link_radius = {0.1, 0.08, 0.0, 0.06, 0.0, 0.04};
+  ASSERT_EQ(urdf.link_radius, dh.link_radius);
+  const Scenario sc = load_scenario(test::source_dir() + "/data/scenarios/irb140_manufacturer_pose.json");
+  CycleInput in;
+  in.q = sc.q;
+  in.qdot_nom = sc.qdot;
+  in.obstacles = sc.obstacles.data();
+  in.obstacle_count = static_cast<int>(sc.obstacles.size());
+  in.task = &*sc.task;
+  const auto delta_of = [&](const Robot& robot) {
+    const std::unique_ptr<Solver> solver = find_backend("native")->make();
+    CycleOptions options;
+    options.formulation = Formulation::Eq11;
+    SafetyCycle cycle(robot, options, *solver);
+    CycleOutput out;
+    cycle.update(in, out);
+    return out.delta;
+  };
+  const double with_radii = delta_of(urdf);
+  EXPECT_NEAR(with_radii, delta_of(dh), kSame);
+  EXPECT_LT(with_radii, delta_of(sc.robot) - 0.01) << "the radii slow the robot";
+  write(scratch() / "irb140_radii.json", R"({"urdf": ")" + robot_file("abb_irb140.urdf") +
+                                             R"(", "tip": "tool0", "braking_time": [0.377, 0.351, 0.296, 0.232, 0.267, 0.245],
+      "link_radius": [0.1, 0.08]})");
+  try {
+    (void)load_robot((scratch() / "irb140_radii.json").string());
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "link_radius") << e.what();
+  }
+}
+
 TEST(UrdfRobot, ScenarioWithAUrdfRobotRoundTrips) {
   const Robot robot = general_robot();
   write(scratch() / "general_scenario.json", R"({"robot": "general.json", "q_deg": [10, 0.05, -20, 30],

@@ -244,6 +244,18 @@ void wrap_validation(const Fields& fields, const std::string& prefix, Fn&& fn) {
   }
 }
 
+/// `link_radius`: one capsule radius per link, the tool segment included [m].
+std::vector<double> parse_link_radius(const Fields& in, const Json& j, const std::string& path, int links) {
+  if (!j.is_array()) in.fail(path, std::string("must be an array of numbers (got ") + j.type_name() + ")");
+  if (j.size() != static_cast<size_t>(links)) {
+    in.fail(path, "must have " + std::to_string(links) + " values, one per link (tool included) (got " +
+                      std::to_string(j.size()) + ")");
+  }
+  std::vector<double> radii;
+  for (size_t i = 0; i < j.size(); ++i) radii.push_back(in.non_negative(j[i], index_path(path, i)));
+  return radii;
+}
+
 std::optional<Vector3> parse_tool(const Fields& in, const Json& j, const std::string& path) {
   const Json* tool = in.find(j, "tool");
   if (tool == nullptr) return std::nullopt;
@@ -269,7 +281,7 @@ std::string resolve_path(const Fields& in, const Json& j, const std::string& fie
 /// The URDF form (docs/conventions.md, "URDF robots"): a sidecar naming the URDF, the chain's
 /// links, and the braking times the URDF does not hold.
 Robot parse_urdf_robot(const Fields& in, const Json& j, const std::string& path, const fs::path& base_dir) {
-  in.check_keys(j, path, {"name", "urdf", "base", "tip", "braking_time", "tool"});
+  in.check_keys(j, path, {"name", "urdf", "base", "tip", "braking_time", "tool", "link_radius"});
   const std::string upath = join_path(path, "urdf");
   const std::string urdf = resolve_path(in, *in.find(j, "urdf"), upath, base_dir, "URDF file");
   std::error_code ec;
@@ -301,6 +313,9 @@ Robot parse_urdf_robot(const Fields& in, const Json& j, const std::string& path,
   robot.chain = std::move(urdf_chain.chain);
   robot.chain->urdf = fs::absolute(urdf).lexically_normal().string();
   robot.tool = parse_tool(in, j, path);
+  if (const Json* radii = in.find(j, "link_radius")) {
+    robot.link_radius = parse_link_radius(in, *radii, join_path(path, "link_radius"), robot.link_count());
+  }
   wrap_validation(in, path, [&] { validate(robot); });
   return robot;
 }
@@ -308,7 +323,7 @@ Robot parse_urdf_robot(const Fields& in, const Json& j, const std::string& path,
 Robot parse_robot(const Fields& in, const Json& j, const std::string& path, const fs::path& base_dir) {
   in.require_object(j, path);
   if (in.find(j, "urdf") != nullptr) return parse_urdf_robot(in, j, path, base_dir);
-  in.check_keys(j, path, {"name", "joints", "tool"});
+  in.check_keys(j, path, {"name", "joints", "tool", "link_radius"});
   Robot robot;
   robot.name = in.string(in.required(j, path, "name", "string"), join_path(path, "name"));
   if (robot.name.empty()) in.fail(join_path(path, "name"), "must not be empty");
@@ -345,6 +360,9 @@ Robot parse_robot(const Fields& in, const Json& j, const std::string& path, cons
   }
 
   robot.tool = parse_tool(in, j, path);
+  if (const Json* radii = in.find(j, "link_radius")) {
+    robot.link_radius = parse_link_radius(in, *radii, join_path(path, "link_radius"), robot.link_count());
+  }
   wrap_validation(in, path, [&] { validate(robot); });
   return robot;
 }
@@ -503,6 +521,7 @@ nlohmann::ordered_json robot_to_json(const Robot& robot) {
     for (const DhJoint& jt : robot.joints) t_b.push_back(jt.braking_time);
     r["braking_time"] = t_b;
     if (robot.tool) r["tool"] = {{"translation", {robot.tool->x(), robot.tool->y(), robot.tool->z()}}};
+    if (!robot.link_radius.empty()) r["link_radius"] = robot.link_radius;
     return r;
   }
   nlohmann::ordered_json joints = nlohmann::ordered_json::array();
@@ -520,6 +539,7 @@ nlohmann::ordered_json robot_to_json(const Robot& robot) {
   }
   r["joints"] = joints;
   if (robot.tool) r["tool"] = {{"translation", {robot.tool->x(), robot.tool->y(), robot.tool->z()}}};
+  if (!robot.link_radius.empty()) r["link_radius"] = robot.link_radius;
   return r;
 }
 
