@@ -16,7 +16,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     pathsafe::validate(pathsafe::parse_robot(std::string(reinterpret_cast<const char*>(data), size), path));
   } catch (const pathsafe::InputError& e) {
-    pathsafe::fuzz::check_input_error(e, path);
+    // A sidecar's URDF (docs/conventions.md, "URDF robots") is another file: its own errors name it.
+    const std::string& field = e.field();
+    const bool in_urdf = field == "URDF" || field.rfind("joint \"", 0) == 0 || field.rfind("link \"", 0) == 0;
+    pathsafe::fuzz::check_input_error(e, in_urdf ? std::string() : path);
   }
   return 0;
 }
