@@ -256,13 +256,18 @@ std::vector<double> parse_link_radius(const Fields& in, const Json& j, const std
   return radii;
 }
 
-std::optional<Vector3> parse_tool(const Fields& in, const Json& j, const std::string& path) {
-  const Json* tool = in.find(j, "tool");
-  if (tool == nullptr) return std::nullopt;
-  const std::string tpath = join_path(path, "tool");
-  in.require_object(*tool, tpath);
-  in.check_keys(*tool, tpath, {"translation"});
-  return in.vector3(in.required(*tool, tpath, "translation", "array of 3 numbers"), join_path(tpath, "translation"));
+/// The keys both forms share after the joints: `tool` and `link_radius`, then validate().
+void parse_tool_and_radii(const Fields& in, const Json& j, const std::string& path, Robot& robot) {
+  if (const Json* tool = in.find(j, "tool")) {
+    const std::string tpath = join_path(path, "tool");
+    in.require_object(*tool, tpath);
+    in.check_keys(*tool, tpath, {"translation"});
+    robot.tool = in.vector3(in.required(*tool, tpath, "translation", "array of 3 numbers"), join_path(tpath, "translation"));
+  }
+  if (const Json* radii = in.find(j, "link_radius")) {
+    robot.link_radius = parse_link_radius(in, *radii, join_path(path, "link_radius"), robot.link_count());
+  }
+  wrap_validation(in, path, [&] { validate(robot); });
 }
 
 /// A path in a file, relative to the file's folder `base_dir`; `what` names it in messages.
@@ -312,11 +317,7 @@ Robot parse_urdf_robot(const Fields& in, const Json& j, const std::string& path,
   robot.joints = std::move(urdf_chain.joints);
   robot.chain = std::move(urdf_chain.chain);
   robot.chain->urdf = fs::absolute(urdf).lexically_normal().string();
-  robot.tool = parse_tool(in, j, path);
-  if (const Json* radii = in.find(j, "link_radius")) {
-    robot.link_radius = parse_link_radius(in, *radii, join_path(path, "link_radius"), robot.link_count());
-  }
-  wrap_validation(in, path, [&] { validate(robot); });
+  parse_tool_and_radii(in, j, path, robot);
   return robot;
 }
 
@@ -359,11 +360,7 @@ Robot parse_robot(const Fields& in, const Json& j, const std::string& path, cons
     robot.joints.push_back(joint);
   }
 
-  robot.tool = parse_tool(in, j, path);
-  if (const Json* radii = in.find(j, "link_radius")) {
-    robot.link_radius = parse_link_radius(in, *radii, join_path(path, "link_radius"), robot.link_count());
-  }
-  wrap_validation(in, path, [&] { validate(robot); });
+  parse_tool_and_radii(in, j, path, robot);
   return robot;
 }
 
@@ -510,6 +507,8 @@ Scenario parse_scenario_json(const Fields& in, const Json& j, const fs::path& ba
   return sc;
 }
 
+nlohmann::ordered_json dh_joints_json(const Robot& robot);
+
 nlohmann::ordered_json robot_to_json(const Robot& robot) {
   nlohmann::ordered_json r;
   r["name"] = robot.name;
@@ -520,10 +519,15 @@ nlohmann::ordered_json robot_to_json(const Robot& robot) {
     nlohmann::ordered_json t_b = nlohmann::ordered_json::array();
     for (const DhJoint& jt : robot.joints) t_b.push_back(jt.braking_time);
     r["braking_time"] = t_b;
-    if (robot.tool) r["tool"] = {{"translation", {robot.tool->x(), robot.tool->y(), robot.tool->z()}}};
-    if (!robot.link_radius.empty()) r["link_radius"] = robot.link_radius;
-    return r;
+  } else {
+    r["joints"] = dh_joints_json(robot);
   }
+  if (robot.tool) r["tool"] = {{"translation", {robot.tool->x(), robot.tool->y(), robot.tool->z()}}};
+  if (!robot.link_radius.empty()) r["link_radius"] = robot.link_radius;
+  return r;
+}
+
+nlohmann::ordered_json dh_joints_json(const Robot& robot) {
   nlohmann::ordered_json joints = nlohmann::ordered_json::array();
   for (const DhJoint& jt : robot.joints) {
     nlohmann::ordered_json o;
@@ -537,10 +541,7 @@ nlohmann::ordered_json robot_to_json(const Robot& robot) {
     if (jt.q_max) o["q_max_deg"] = *jt.q_max * kRadToDeg;
     joints.push_back(o);
   }
-  r["joints"] = joints;
-  if (robot.tool) r["tool"] = {{"translation", {robot.tool->x(), robot.tool->y(), robot.tool->z()}}};
-  if (!robot.link_radius.empty()) r["link_radius"] = robot.link_radius;
-  return r;
+  return joints;
 }
 
 template <class Vec>

@@ -41,6 +41,7 @@ void chain_forward(const Robot& robot, const JointVector& q, Kinematics& kin, Ma
     kin.point[i] = o;
     kin.z[i] = R.col(2);
     if (robot.joints[i].prismatic) {
+      kin.prismatic |= std::uint64_t{1} << i;
       o += q[i] * R.col(2);
     } else {
       const double c = std::cos(q[i]), s = std::sin(q[i]);
@@ -61,10 +62,7 @@ void forward_kinematics(const Robot& robot, const JointVector& q, Kinematics& ki
   const int n = robot.dof();
   kin.dof = n;
   kin.has_tool = robot.has_tool();
-  kin.prismatic = 0;
-  for (int i = 0; i < n; ++i) {
-    if (robot.joints[i].prismatic) kin.prismatic |= std::uint64_t{1} << i;
-  }
+  kin.prismatic = 0;  // set by chain_forward: a DH robot has no prismatic joint (validate)
   Matrix3 R;
   Vector3 o;
   if (robot.chain) {
