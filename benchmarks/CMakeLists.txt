@@ -51,6 +51,15 @@ if(PATHSAFE_BUILD_TESTS)
             -P "${CMAKE_CURRENT_SOURCE_DIR}/check_bench_json.cmake")
   add_test(NAME bench.bad_input
     COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:pathsafe-bench> -P "${CMAKE_CURRENT_SOURCE_DIR}/check_bench_cli.cmake")
+  # scripts/bench-tables.py (README's and docs/benchmarks.md's tables) reads every field it prints.
+  add_test(NAME bench.tables
+    COMMAND ${PATHSAFE_PYTHON} "${PROJECT_SOURCE_DIR}/scripts/bench-tables.py" "${PATHSAFE_BENCH_QUICK_JSON}")
+  add_test(NAME bench.tables_bad_input
+    COMMAND ${PATHSAFE_PYTHON} "${PROJECT_SOURCE_DIR}/scripts/bench-tables.py" "${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt")
+  set_tests_properties(bench.tables PROPERTIES LABELS bench FIXTURES_REQUIRED bench_quick_json
+    PASS_REGULAR_EXPRESSION "\\| target \\|.*\\| closed-form eq14 cycle vs kernel floor")
+  set_tests_properties(bench.tables_bad_input PROPERTIES LABELS bench
+    PASS_REGULAR_EXPRESSION "bench-tables: [^\n]*CMakeLists.txt: ")
   set_tests_properties(bench.quick PROPERTIES LABELS bench TIMEOUT 600 FIXTURES_SETUP bench_quick_json)
   set_tests_properties(bench.quick_json_shape PROPERTIES LABELS bench FIXTURES_REQUIRED bench_quick_json)
   set_tests_properties(bench.bad_input PROPERTIES LABELS bench)
