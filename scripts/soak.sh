@@ -5,15 +5,20 @@
 #   eq11 native vs glpk-simplex        CrossValSoak.DISABLED_Eq11NativeAgreesWithGlpkSimplex
 #   certified exact vs brute force     CertifiedExact.NeverAboveBruteForceAndWithinTolerance
 # Each prints its states, disagreements and unsafe answers (δ above the safe value) and fails
-# on any; this script adds the wall time and writes every figure to results/soak.txt (the
-# README's "Reliability" quotes the last run).
+# on any; a pair's states are split into PATHSAFE_SOAK_JOBS consecutive ranges (default: the
+# cores) run side by side (PATHSAFE_TEST_FIRST), so together they cover cases 0 … N−1 of the
+# one seeded stream. This script adds the wall time and writes every range's figures to
+# results/soak.txt (the README's "Reliability" quotes the last run).
 #   scripts/soak.sh [pair...]        pairs: eq14 eq11 certified (default: all three)
-# Environment: PATHSAFE_SOAK_STATES, PATHSAFE_TEST_SEED (randomizer.hpp), PATHSAFE_BUILD_DIR.
+# Environment: PATHSAFE_SOAK_STATES, PATHSAFE_SOAK_JOBS, PATHSAFE_TEST_SEED (randomizer.hpp),
+# PATHSAFE_BUILD_DIR.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 states=${PATHSAFE_SOAK_STATES:-1000000}
 build_dir=${PATHSAFE_BUILD_DIR:-build}
+jobs=${PATHSAFE_SOAK_JOBS:-$(nproc)}
+[[ $jobs =~ ^[1-9][0-9]*$ ]] || { echo "soak.sh: PATHSAFE_SOAK_JOBS must be a positive integer" >&2; exit 2; }
 pairs=("$@")
 [[ ${#pairs[@]} -eq 0 ]] && pairs=(eq14 eq11 certified)
 
@@ -33,20 +38,29 @@ for pair in "${pairs[@]}"; do
     *) echo "soak.sh: unknown pair '$pair' (eq14, eq11, certified)" >&2; exit 2 ;;
   esac
   start=$SECONDS
-  log=$(mktemp)
-  if PATHSAFE_TEST_COUNT="$states" "$build_dir/tests/pathsafe_tests" --gtest_also_run_disabled_tests \
-       --gtest_filter="$filter" > "$log" 2>&1; then
-    verdict=passed
-  else
-    verdict=FAILED
-    status=1
-  fi
+  chunk=$(( (states + jobs - 1) / jobs ))
+  logs=() pids=()
+  for ((j = 0; j < jobs; ++j)); do
+    first=$((j * chunk))
+    (( first < states )) || break
+    count=$(( states - first < chunk ? states - first : chunk ))
+    logs+=("$(mktemp)")
+    PATHSAFE_TEST_FIRST=$first PATHSAFE_TEST_COUNT=$count "$build_dir/tests/pathsafe_tests" \
+      --gtest_also_run_disabled_tests --gtest_filter="$filter" > "${logs[-1]}" 2>&1 &
+    pids+=($!)
+  done
+  verdict=passed
+  for pid in "${pids[@]}"; do wait "$pid" || verdict=FAILED; done
   seconds=$((SECONDS - start))
-  failures=$(grep -c 'Failure$' "$log" || true)
-  figures=$(grep -E '^\[ (soak|info) ' "$log" | head -1 | sed -E 's/^\[ (soak|info) +\] //')
-  printf '%s: %s; %s gtest failures; %s; %d s wall\n' "$pair" "$figures" "$failures" "$verdict" "$seconds" | tee -a "$out"
-  [[ $verdict == passed ]] || tail -40 "$log"
-  rm -f "$log"
+  [[ $verdict == passed ]] || status=1
+  for log in "${logs[@]}"; do
+    failures=$(grep -c 'Failure$' "$log" || true)
+    figures=$(grep -E '^\[ (soak|info) ' "$log" | head -1 | sed -E 's/^\[ (soak|info) +\] //')
+    printf '%s: %s; %s gtest failures\n' "$pair" "$figures" "$failures" | tee -a "$out"
+    if grep -q 'Failure$' "$log"; then tail -40 "$log"; fi
+    rm -f "$log"
+  done
+  printf '%s: %s states in %d ranges, %s, %d s wall\n' "$pair" "$states" "${#logs[@]}" "$verdict" "$seconds" | tee -a "$out"
 done
 echo "soak.sh: figures in $out"
 exit $status

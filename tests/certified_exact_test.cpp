@@ -127,12 +127,12 @@ bool penetrates(const Case& c) {
 }
 
 TEST(CertifiedExact, NeverAboveBruteForceAndWithinTolerance) {
-  const int count = test::test_count(1000);
+  const int count = test::test_count(1000), first = test::test_first();
   const CertifiedExactOptions options;
   CertifiedExact solver(64 * kMaxLinks);
   int binding = 0, budget = 0, gained = 0, unsafe = 0;
   double worst_gap = 0.0;
-  for (int k = 0; k < count; ++k) {
+  for (int k = first; k < first + count; ++k) {
     const Case c = random_case("CertifiedExact.NeverAboveBruteForce", k);
     const CertifiedExactResult r = solver.solve(c.kin, c.v, c.tb, c.obstacles.data(), c.m(), options);
     if (penetrates(c)) {
@@ -162,9 +162,9 @@ TEST(CertifiedExact, NeverAboveBruteForceAndWithinTolerance) {
     if (r.delta > sound + 1e-6) ++gained;
     worst_gap = std::max(worst_gap, brute > 0.0 ? (brute - r.delta) / brute : 0.0);
   }
-  std::printf("[ info ] certified exact: %d states, %d binding, %d above the sound rows, %d budget-limited, "
+  std::printf("[ info ] certified exact: %d states from %d, %d binding, %d above the sound rows, %d budget-limited, "
               "%d above the brute force (unsafe), worst relative gap to brute force %.2e\n",
-              count, binding, gained, budget, unsafe, worst_gap);
+              count, first, binding, gained, budget, unsafe, worst_gap);
   EXPECT_GT(binding, count / 4);
   EXPECT_GT(gained, count / 10);
 }

@@ -908,11 +908,11 @@ void soak_against_glpk(const char* test_name, std::string_view backend, Formulat
   const Backend* b = test::find_backend(backend);
   const Backend* glpk = test::find_backend("glpk-simplex");
   if (b == nullptr || glpk == nullptr) GTEST_SKIP() << backend << " or glpk-simplex is not in this build";
-  const int count = test::test_count(kDefaultInstances);
+  const int count = test::test_count(kDefaultInstances), first = test::test_first();
   const auto start = std::chrono::steady_clock::now();
   Ledger ledger;
   long programs = 0, disagreements = 0, unsafe = 0, not_compared = 0;
-  for (int k = 0; k < count; ++k) {
+  for (int k = first; k < first + count; ++k) {
     test::Randomizer rnd("CrossVal.instances", static_cast<std::uint64_t>(k));
     Instance in = make_instance(rnd);
     std::unique_ptr<Solver> solver = prepared(*b, in), reference = prepared(*glpk, in);
@@ -953,9 +953,9 @@ void soak_against_glpk(const char* test_name, std::string_view backend, Formulat
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   char line[320];
   std::snprintf(line, sizeof line,
-                "%s %s vs glpk-simplex: %d states, %ld programs, %ld disagreements, %ld unsafe answers, %ld not "
+                "%s %s vs glpk-simplex: %d states from %d, %ld programs, %ld disagreements, %ld unsafe answers, %ld not "
                 "compared (reference failed or another norm model), %.1f s",
-                std::string(to_string(f)).c_str(), std::string(backend).c_str(), count, programs, disagreements, unsafe,
+                std::string(to_string(f)).c_str(), std::string(backend).c_str(), count, first, programs, disagreements, unsafe,
                 not_compared, seconds);
   std::printf("[ soak     ] %s\n%s", line, ledger.summary().c_str());
   ::testing::Test::RecordProperty("summary", line);

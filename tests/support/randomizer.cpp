@@ -46,9 +46,19 @@ int test_count(int default_count) {
   return default_count;
 }
 
-Randomizer::Randomizer(const std::string& stream, std::uint64_t k)
-    : stream_(stream), seed_(test_seed()), case_(k),
-      engine_(splitmix(splitmix(seed_ ^ stable_hash(stream)) + k)) {}
+int test_first() {
+  if (const char* env = std::getenv("PATHSAFE_TEST_FIRST")) {
+    char* end = nullptr;
+    const long v = std::strtol(env, &end, 10);
+    if (end != env && v >= 0) return static_cast<int>(std::min<long>(v, 100000000L));
+  }
+  return 0;
+}
+
+Randomizer::Randomizer(const std::string& stream, std::uint64_t k) : Randomizer(stream, k, test_seed()) {}
+
+Randomizer::Randomizer(const std::string& stream, std::uint64_t k, std::uint64_t seed)
+    : stream_(stream), seed_(seed), case_(k), engine_(splitmix(splitmix(seed_ ^ stable_hash(stream)) + k)) {}
 
 std::string Randomizer::context() const {
   return "PATHSAFE_TEST_SEED=" + std::to_string(seed_) + " (stream '" + stream_ + "', case " +

@@ -5,6 +5,8 @@
 //   PATHSAFE_TEST_SEED=<u64>   base seed of every randomized test (default kDefaultSeed)
 //   PATHSAFE_TEST_COUNT=<int>  number of random cases of every randomized test (default: the
 //                              test's own count, chosen to keep the suite fast)
+//   PATHSAFE_TEST_FIRST=<int>  first case of the soak tests (default 0): one stream split
+//                              into ranges runs on several cores and covers the same cases
 //
 // Each test names its own stream (the test name), and each case k gets its own engine
 // seeded from (seed, stream, k): `case_rng(k)` reproduces case k alone.
@@ -27,11 +29,15 @@ inline constexpr std::uint64_t kDefaultSeed = 20130903;  // IROS 2013
 std::uint64_t test_seed();
 /// PATHSAFE_TEST_COUNT, or `default_count`.
 int test_count(int default_count);
+/// PATHSAFE_TEST_FIRST, or 0.
+int test_first();
 
 class Randomizer {
  public:
   /// Engine for `stream` (usually the test name) under the base seed, case `k`.
   Randomizer(const std::string& stream, std::uint64_t k);
+  /// The same under base seed `seed` instead of PATHSAFE_TEST_SEED (a pinned finding).
+  Randomizer(const std::string& stream, std::uint64_t k, std::uint64_t seed);
 
   /// "PATHSAFE_TEST_SEED=<seed> (stream '<name>', case <k>)" for failure messages.
   std::string context() const;
