@@ -84,8 +84,9 @@ constexpr double kGeometrySlack = 1e-10;
 constexpr double kContactBand = 1e-9;
 /// Distance band [m] of the `nearest` rule's link point: where the link runs nearly parallel to a
 /// capsule's axis the distance is flat in s and its minimiser is ill-conditioned (lib's closed
-/// form and this test's search part by ~1e-8 of the link, the row by ~2e-9 m²), so the row is
-/// accepted at either end of the points within this band of the smallest distance.
+/// form and this test's search part by ~1e-8 of the link, the row by ~2e-9 m² — by 1e-6 m² at
+/// a link speed of 10 m/s), so the row is accepted at its smallest over the link points within
+/// this band of the smallest distance.
 constexpr double kNearestBand = 1e-12;
 /// Task equality J q̇ = δ x' + K ε, relative (the cycle's own check, cycle.cpp).
 constexpr double kEqualityTolerance = 1e-7;
@@ -290,7 +291,15 @@ double ref_row_excess(const Instance& in, CapsuleRule rule, const JointVector& q
           const double surface = paper_rows(Vector3(c_t + o.radius * (r_t - c_t) / (r_t - c_t).norm()));
           return d >= kContactBand ? surface : std::min(surface, axis);
         };
-        worst = std::max(worst, std::min({nearest_rows(s), nearest_rows(s_lo), nearest_rows(s_hi)}));
+        // Over the band the rows are a maximum of two nearly affine functions of t (convex):
+        // their smallest value by ternary search, the ends and s included.
+        double lo_t = s_lo, hi_t = s_hi;
+        for (int it = 0; it < 80 && hi_t > lo_t; ++it) {
+          const double m1 = lo_t + (hi_t - lo_t) / 3.0, m2 = hi_t - (hi_t - lo_t) / 3.0;
+          if (nearest_rows(m1) < nearest_rows(m2)) hi_t = m2; else lo_t = m1;
+        }
+        worst = std::max(worst, std::min({nearest_rows(s), nearest_rows(s_lo), nearest_rows(s_hi),
+                                          nearest_rows(0.5 * (lo_t + hi_t))}));
       }
     }
   }
@@ -898,12 +907,56 @@ TEST(CrossVal, InstanceMixCoversEveryCase) {
 
 // --- the soak: one pair at a time, 10⁶ states (long mode, not in CI) --------------------------
 
-// One backend against glpk-simplex on one formulation, both capsule rules, over the instances
-// of AgreesWithGlpkSimplexOnStatusAndDelta (same stream: state k is that test's instance k).
-// Counts the disagreements and the unsafe answers — any answer the independent check rejects
+struct SoakCounts {
+  long programs = 0, disagreements = 0, unsafe = 0, not_compared = 0;
+};
+
+// One state of the soak: `b` against glpk-simplex on f, both capsule rules. Counts the
+// disagreements and the unsafe answers — any answer the independent check rejects
 // (answer_defect: rows recomputed here violated, i.e. δ above the safe value, or a stop with
-// δ ≠ 0); either fails. Disabled, so CI only lists it: scripts/soak.sh runs it with
-// PATHSAFE_TEST_COUNT=1000000 and --gtest_also_run_disabled_tests.
+// δ ≠ 0) — and keeps each in the ledger.
+void soak_state(Instance& in, const Backend& b, const Backend& glpk, Formulation f, Ledger& ledger, SoakCounts& n) {
+  std::unique_ptr<Solver> solver = prepared(b, in), reference = prepared(glpk, in);
+  for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
+    if (!solver->supports(f, rule) || !reference->supports(f, rule)) continue;
+    in.assemble(rule);
+    const std::string program = program_name(f, rule);
+    const Solution s = solve_with(*solver, in, f);
+    const Solution g = solve_with(*reference, in, f);
+    ++n.programs;
+    ledger.status(program, s.status);
+    const std::string defect = answer_defect(in, f, s, solver->tolerance());
+    if (!defect.empty()) {
+      ++n.unsafe;
+      ledger.fail(in, std::string(b.name) + " " + program + ": unsafe: " + defect);
+    }
+    const bool true_norm_vs_l1 = rule == CapsuleRule::Sound && in.has_capsule() && f != Formulation::Eq14 &&
+                                 b.sound_model(f) != glpk.sound_model(f);
+    if (true_norm_vs_l1 || g.status == Status::Failed || !answer_defect(in, f, g, reference->tolerance()).empty()) {
+      ++n.not_compared;
+      ledger.reference_defect(program);
+      continue;
+    }
+    const Verdict v = compare(s, g, *reference, in, f, b.delta_tolerance);
+    const bool policy = f == Formulation::Eq11 && b.eq11_drops_singular_directions && in.singular_J();
+    if (v == Verdict::Agree && s.status == Status::Optimal) ledger.agree(program, std::abs(s.delta - g.delta));
+    if (v == Verdict::WithinShift) ledger.within_shift(program);
+    if (v == Verdict::Disagree && policy) ledger.singular_policy(program);
+    if (v == Verdict::Disagree && !policy) {
+      ++n.disagreements;
+      std::ostringstream got;
+      got << b.name << " " << program << ": " << to_string(s.status) << " δ = " << s.delta << " (" << s.reason
+          << "), glpk-simplex " << to_string(g.status) << " δ = " << g.delta << " at ‖q̇‖ = " << g.qdot.norm()
+          << " rad/s";
+      ledger.fail(in, got.str());
+    }
+  }
+}
+
+// One backend against glpk-simplex over the instances of AgreesWithGlpkSimplexOnStatusAndDelta
+// (same stream: state k is that test's instance k), from PATHSAFE_TEST_FIRST. Disabled, so CI
+// only lists it: scripts/soak.sh runs it with PATHSAFE_TEST_COUNT=1000000 and
+// --gtest_also_run_disabled_tests, split into ranges.
 void soak_against_glpk(const char* test_name, std::string_view backend, Formulation f) {
   const Backend* b = test::find_backend(backend);
   const Backend* glpk = test::find_backend("glpk-simplex");
@@ -911,55 +964,46 @@ void soak_against_glpk(const char* test_name, std::string_view backend, Formulat
   const int count = test::test_count(kDefaultInstances), first = test::test_first();
   const auto start = std::chrono::steady_clock::now();
   Ledger ledger;
-  long programs = 0, disagreements = 0, unsafe = 0, not_compared = 0;
+  SoakCounts n;
   for (int k = first; k < first + count; ++k) {
     test::Randomizer rnd("CrossVal.instances", static_cast<std::uint64_t>(k));
     Instance in = make_instance(rnd);
-    std::unique_ptr<Solver> solver = prepared(*b, in), reference = prepared(*glpk, in);
-    for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
-      if (!solver->supports(f, rule) || !reference->supports(f, rule)) continue;
-      in.assemble(rule);
-      const std::string program = program_name(f, rule);
-      const Solution s = solve_with(*solver, in, f);
-      const Solution g = solve_with(*reference, in, f);
-      ++programs;
-      ledger.status(program, s.status);
-      const std::string defect = answer_defect(in, f, s, solver->tolerance());
-      if (!defect.empty()) {
-        ++unsafe;
-        ledger.fail(in, std::string(backend) + " " + program + ": unsafe: " + defect);
-      }
-      const bool true_norm_vs_l1 = rule == CapsuleRule::Sound && in.has_capsule() && f != Formulation::Eq14 &&
-                                   b->sound_model(f) != glpk->sound_model(f);
-      if (true_norm_vs_l1 || g.status == Status::Failed || !answer_defect(in, f, g, reference->tolerance()).empty()) {
-        ++not_compared;
-        ledger.reference_defect(program);
-        continue;
-      }
-      const Verdict v = compare(s, g, *reference, in, f, b->delta_tolerance);
-      const bool policy = f == Formulation::Eq11 && b->eq11_drops_singular_directions && in.singular_J();
-      if (v == Verdict::Agree && s.status == Status::Optimal) ledger.agree(program, std::abs(s.delta - g.delta));
-      if (v == Verdict::WithinShift) ledger.within_shift(program);
-      if (v == Verdict::Disagree && policy) ledger.singular_policy(program);
-      if (v == Verdict::Disagree && !policy) {
-        ++disagreements;
-        std::ostringstream got;
-        got << backend << " " << program << ": " << to_string(s.status) << " δ = " << s.delta << ", glpk-simplex "
-            << to_string(g.status) << " δ = " << g.delta;
-        ledger.fail(in, got.str());
-      }
-    }
+    soak_state(in, *b, *glpk, f, ledger, n);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   char line[320];
   std::snprintf(line, sizeof line,
                 "%s %s vs glpk-simplex: %d states from %d, %ld programs, %ld disagreements, %ld unsafe answers, %ld not "
                 "compared (reference failed or another norm model), %.1f s",
-                std::string(to_string(f)).c_str(), std::string(backend).c_str(), count, first, programs, disagreements, unsafe,
-                not_compared, seconds);
+                std::string(to_string(f)).c_str(), std::string(backend).c_str(), count, first, n.programs,
+                n.disagreements, n.unsafe, n.not_compared, seconds);
   std::printf("[ soak     ] %s\n%s", line, ledger.summary().c_str());
   ::testing::Test::RecordProperty("summary", line);
   ledger.verdict(test_name, backend, count);
+}
+
+// What the 10⁶-state soak found, pinned at its (seed, case) of the instance stream (the printed
+// states do not reproduce them: their rounding moves the LP off the failing vertex). Native's
+// primal phase met a direction along which δ rises by rounding only ("LP unbounded") at
+// null-space motions of 10⁴ rad/s; stopped at a vertex of 10⁷ rad/s that no row check resolves
+// where GLPK's has the same δ at 52 rad/s (2013/41145); and this test's own check judged a
+// `nearest` row at three link points of its band, not its smallest (20130903/132944).
+TEST(CrossVal, SoakFindingsAgreeWithGlpkSimplex) {
+  const Backend* native = test::find_backend("native");
+  const Backend* glpk = test::find_backend("glpk-simplex");
+  if (native == nullptr || glpk == nullptr) GTEST_SKIP() << "native or glpk-simplex is not in this build";
+  const std::pair<std::uint64_t, int> findings[] = {{20130903, 132944}, {20130903, 171426}, {20130903, 171876},
+                                                    {20130903, 86411},  {2013, 41145},      {2013, 6731},
+                                                    {2013, 68228}};
+  Ledger ledger;
+  SoakCounts n;
+  for (const auto& [seed, k] : findings) {
+    test::Randomizer rnd("CrossVal.instances", static_cast<std::uint64_t>(k), seed);
+    Instance in = make_instance(rnd);
+    soak_state(in, *native, *glpk, Formulation::Eq11, ledger, n);
+  }
+  EXPECT_EQ(n.programs, 14);
+  ledger.verdict("SoakFindingsAgreeWithGlpkSimplex", "native", 7);
 }
 
 TEST(CrossValSoak, DISABLED_Eq14ClosedFormAgreesWithGlpkSimplex) {

@@ -164,8 +164,9 @@ bool DualSimplex::load_basis(const InequalityLp& lp, const int* ids) noexcept {
   return true;
 }
 
-bool DualSimplex::dual_feasible(int d, double tol) const noexcept {
+bool DualSimplex::dual_feasible(int d, double tol, std::uint64_t skip) const noexcept {
   for (int p = 0; p < d; ++p) {
+    if (skip >> p & 1u) continue;
     const double lambda = Binv_(0, p);
     if (ids_[p] < 0 ? std::abs(lambda) > tol : lambda < -tol) return false;
   }
@@ -360,11 +361,12 @@ LpStatus DualSimplex::dual_phase(const InequalityLp& lp, LpResult& result) noexc
 }
 
 // The basis row the primal phase relaxes: a negative multiplier, or an artificial row whose
-// multiplier is not 0 (first); −1 at the optimum.
-int DualSimplex::primal_leaving(int d, bool bland) const noexcept {
+// multiplier is not 0 (first), except the positions in `settled`; −1 at the optimum.
+int DualSimplex::primal_leaving(int d, bool bland, std::uint64_t settled) const noexcept {
   int leave = -1;
   double worst = 0.0;
   for (int p = 0; p < d; ++p) {
+    if (settled >> p & 1u) continue;
     const double lambda = Binv_(0, p);
     double badness = ids_[p] < 0 ? std::abs(lambda) : -lambda;
     if (badness <= kOptimalityTolerance) continue;
@@ -441,8 +443,10 @@ LpStatus DualSimplex::primal_phase(const InequalityLp& lp, LpResult& result) noe
   const long cap = static_cast<long>(kIterationFactor) * (m + d) + 100;
   int degenerate_run = 0;
   bool bland = false;
+  std::uint64_t& settled = settled_;
+  settled = 0;
   for (;;) {
-    const int leave = primal_leaving(d, bland);
+    const int leave = primal_leaving(d, bland, settled);
     if (leave < 0) return LpStatus::Optimal;
     const double sign = ids_[leave] < 0 ? (Binv_(0, leave) > 0.0 ? 1.0 : -1.0) : -1.0;
     dir_.head(d) = sign * Binv_.col(leave).head(d);
@@ -455,6 +459,13 @@ LpStatus DualSimplex::primal_phase(const InequalityLp& lp, LpResult& result) noe
     double t_max = std::numeric_limits<double>::infinity(), t_min = t_max;
     primal_ratio_pass(lp, 0, bland, ynorm, dnorm, t_max, t_min);
     if (!(t_max < std::numeric_limits<double>::infinity())) {
+      // No row blocks, the δ row included: δ rises along dir by less than the pivot test
+      // resolves (a rounding-sized multiplier, seen at null-space motions of ~10⁴ rad/s).
+      // This vertex is optimal along dir; try the other positions.
+      if (rate <= kPivotRelative * dnorm) {
+        settled |= std::uint64_t{1} << leave;
+        continue;
+      }
       result.reason = "native: LP unbounded (numerical)";
       return LpStatus::Failed;
     }
@@ -477,6 +488,7 @@ LpStatus DualSimplex::primal_phase(const InequalityLp& lp, LpResult& result) noe
       result.reason = "native: singular basis";
       return LpStatus::Failed;
     }
+    settled = 0;
     if (++result.iterations > cap) {
       result.reason = "native: iteration limit";
       return LpStatus::Failed;
@@ -542,7 +554,7 @@ LpResult DualSimplex::run(const InequalityLp& lp) noexcept {
     double score = 0.0;
     price(lp, false, enter, score);
     if (enter < 0 && score >= 0.0) {
-      if (!dual_feasible(d, kFinalDualTolerance)) {
+      if (!dual_feasible(d, kFinalDualTolerance, settled_)) {
         result.reason = "native: optimum not dual feasible (numerical)";
         return result;
       }

@@ -14,6 +14,7 @@
 // Storage is sized by reserve(); solve() allocates nothing.
 
 #include <array>
+#include <cstdint>
 
 #include <Eigen/Core>
 
@@ -84,14 +85,15 @@ class DualSimplex {
   bool refactor(int d) noexcept;
   void update_point(int d) noexcept;  ///< y = B⁻¹ h_W
   void set_marks(const InequalityLp& lp) noexcept;
-  bool dual_feasible(int d, double tol) const noexcept;
+  /// Every multiplier ≥ −tol (artificial rows: |λ| ≤ tol), except the positions in `skip`.
+  bool dual_feasible(int d, double tol, std::uint64_t skip = 0) const noexcept;
   void multipliers(int d) noexcept;     ///< λ̃ = B⁻ᵀ c̃ into lam_
   void shift_costs(int d) noexcept;     ///< c̃ += (ε_p − λ̃_p) B_p for real rows with λ̃_p < ε_p
   void price(const InequalityLp& lp, bool bland, int& enter, double& violation) noexcept;
   LpStatus dual_phase(const InequalityLp& lp, LpResult& result) noexcept;
   LpStatus primal_phase(const InequalityLp& lp, LpResult& result) noexcept;
   int dual_leaving(int d, double piv, bool bland) const noexcept;
-  int primal_leaving(int d, bool bland) const noexcept;
+  int primal_leaving(int d, bool bland, std::uint64_t settled) const noexcept;
   void along_direction(const InequalityLp& lp) noexcept;
   int primal_ratio_pass(const InequalityLp& lp, int pass, bool bland, double ynorm, double dnorm, double& t_max,
                         double& t_min) const noexcept;
@@ -109,6 +111,10 @@ class DualSimplex {
   Eigen::VectorXi mark_;  ///< per row: bit s set when (row, pattern s) is in the basis
   PointVector pv_;
   bool warm_used_ = false;
+  /// Basis positions the last primal phase found to raise δ by rounding only: no row, the δ
+  /// row included, blocks their direction (one bit each).
+  std::uint64_t settled_ = 0;
+  static_assert(kMaxDim <= 64, "one bit per basis position");
 };
 
 }  // namespace pathsafe::native

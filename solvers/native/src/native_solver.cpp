@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <exception>
+#include <limits>
 
 #include "dual_simplex.hpp"
 #include "pathsafe/eq12.hpp"
@@ -28,8 +29,15 @@ constexpr double kEqualityCheck = 0.5 * kCycleEqualityTolerance;
 constexpr double kSpeedCheck = 1e-9;
 // Violation [row units] per (1 + |h|) of a zero row (d ≥ 2) that still counts as satisfied.
 constexpr double kZeroRowSlack = 1e-12;
-// Bound rows besides the safety rows: δ ≤ hi, −δ ≤ −lo, 2 per joint, 2 per small σ.
-constexpr int extra_rows(int dof) noexcept { return 2 + 2 * dof + 2 * 6; }
+// Null-space speed [rad/s] beyond which an eq. 11 vertex is re-checked here, and, if the check
+// fails, the box |z_j| ≤ this on every null-space coordinate of a re-solve. Where the LP's
+// optimal face is unbounded in z (no speed limits), the simplex can stop at a vertex of 10⁷
+// rad/s that no row check resolves in double precision, while another vertex with the same δ
+// moves at tens; no joint reaches 10³ rad/s, and there rounding of a row stays ~1e-12 m².
+constexpr double kNullMotionBox = 1e3;
+// Bound rows besides the safety rows: δ ≤ hi, −δ ≤ −lo, 2 per joint, 2 per small σ, 2 per
+// null-space coordinate (the box of a re-solve).
+constexpr int extra_rows(int dof) noexcept { return 2 + 4 * dof + 2 * 6; }
 
 /// n × (d + 1): q̇(y) = Mq.leftCols(d) y + Mq.col(d).
 using ColumnMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, kMaxDim + 1>;
@@ -95,15 +103,17 @@ struct NativeSolver::Impl {
   void eliminate_task(const TaskVector& xdot, const TaskVector& fb, int rank, int n) noexcept;
   bool solve_line(const Problem& pb, double lo, double hi, Solution& out) noexcept;
   bool solve_simplex(const Problem& pb, int d, int m, int rank, int limited, Solution& out) noexcept;
+  bool solve_boxed(const Problem& pb, int d, double lo, double hi, int rank, int boxes_to, double null_box,
+                   Solution& out) noexcept;
   // The LP point of link `link` at s ∈ (0, 1), made once per build: V's rows (1 − s) V_a + s V_b.
   std::array<int, native::kMaxLinkPoints> link_point_link{};
   std::array<double, native::kMaxLinkPoints> link_point_s{};
   int link_point(int link, double s, int cols) noexcept;
-  int build_rows(const Problem& pb, int d, double lo, double hi, int rank, int boxes_from, int boxes_to,
+  int build_rows(const Problem& pb, int d, double lo, double hi, int rank, int boxes_to, double null_box,
                  int& limited) noexcept;
   void column_velocities(const Kinematics& kin, int cols) noexcept;
   int add_safety_rows(const ConstraintSet& rows, int d, int m) noexcept;
-  bool check_answer(const Problem& pb, int d, Solution& out) noexcept;
+  const char* check_answer(const Problem& pb, int d, bool check_rows, Solution& out) noexcept;
 };
 
 NativeSolver::NativeSolver() : impl_(std::make_unique<Impl>()) {}
@@ -236,10 +246,10 @@ int NativeSolver::Impl::link_point(int link, double s, int cols) noexcept {
 }
 
 // Fills the LP rows (see the header): δ ≤ hi, −δ ≤ −lo, the speed limits, the boxes of the
-// small singular directions, then every safety row. Returns the row count (−1: more norm-term
-// link points than the LP holds).
-int NativeSolver::Impl::build_rows(const Problem& pb, int d, double lo, double hi, int rank, int boxes_from,
-                                   int boxes_to, int& limited) noexcept {
+// null-space coordinates, then every safety row. Returns the row count (−1: more norm-term link points than the LP
+// holds).
+int NativeSolver::Impl::build_rows(const Problem& pb, int d, double lo, double hi, int rank, int boxes_to,
+                                   double null_box, int& limited) noexcept {
   const Kinematics& kin = *pb.kin;
   const int n = kin.dof, cols = d + 1;
   auto& G = lp.G;
@@ -269,10 +279,15 @@ int NativeSolver::Impl::build_rows(const Problem& pb, int d, double lo, double h
       ++m;
     }
   }
+  // Coordinate c = 1 + (i − rank) moves along V's column i: within kNullMotionTaskBudget / σ_i
+  // for the small singular directions i ∈ [rank, boxes_to) (exactly zero: true null-space
+  // motion), within null_box for all when it is > 0.
   const auto& sigma = svd.singularValues();
-  for (int i = boxes_from; i < boxes_to; ++i) {
-    if (!(sigma[i] > 0.0)) continue;  // exactly zero: true null-space motion, no box
-    const double bound = kNullMotionTaskBudget / sigma[i];
+  for (int i = rank; i < rank + d - 1; ++i) {
+    double bound = std::numeric_limits<double>::infinity();
+    if (i < boxes_to && sigma[i] > 0.0) bound = kNullMotionTaskBudget / sigma[i];
+    if (null_box > 0.0) bound = std::min(bound, null_box);
+    if (!(bound < std::numeric_limits<double>::infinity())) continue;
     bound_row(1 + (i - rank), 1.0, bound);
     bound_row(1 + (i - rank), -1.0, bound);
   }
@@ -390,20 +405,37 @@ void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
   if (d == 1) {
     solved = solve_line(pb, lo, hi, out);
   } else {
-    int limited = 0;
-    const int m = build_rows(pb, d, lo, hi, rank, rank, std::min(mt, n), limited);
-    if (m < 0) {
-      out.stop(n, Status::Failed, "native: more norm-term link points than the LP holds");
-      return;
-    }
-    stats.lp_rows = m;
-    solved = solve_simplex(pb, d, m, rank, limited, out);
+    solved = solve_boxed(pb, d, lo, hi, rank, std::min(mt, n), 0.0, out);
   }
   if (!solved) return;
   y[0] = std::min(hi, std::max(lo, y[0]));
-  if (!check_answer(pb, d, out)) return;
+  const bool far = d > 1 && y.segment(1, d - 1).lpNorm<Eigen::Infinity>() > kNullMotionBox;
+  const char* defect = check_answer(pb, d, far, out);
+  if (defect != nullptr && far) {  // a far vertex of an unbounded optimal face: box it
+    if (!solve_boxed(pb, d, lo, hi, rank, std::min(mt, n), kNullMotionBox, out)) return;
+    y[0] = std::min(hi, std::max(lo, y[0]));
+    defect = check_answer(pb, d, true, out);
+  }
+  if (defect != nullptr) {
+    out.stop(n, Status::Failed, defect);
+    return;
+  }
   out.status = Status::Optimal;
   out.delta = y[0];
+}
+
+// The LP of d ≥ 2 variables (null_box > 0: every null-space coordinate boxed) through the
+// dual simplex; sets y. False after a stop.
+bool NativeSolver::Impl::solve_boxed(const Problem& pb, int d, double lo, double hi, int rank, int boxes_to,
+                                     double null_box, Solution& out) noexcept {
+  int limited = 0;
+  const int m = build_rows(pb, d, lo, hi, rank, boxes_to, null_box, limited);
+  if (m < 0) {
+    out.stop(pb.kin->dof, Status::Failed, "native: more norm-term link points than the LP holds");
+    return false;
+  }
+  stats.lp_rows = m;
+  return solve_simplex(pb, d, m, rank, limited, out);
 }
 
 // Rank-deficient J: the equality needs U_⊥ᵀ(δ x' + K ε) = 0 to kTaskConsistencyTolerance,
@@ -554,40 +586,32 @@ bool NativeSolver::Impl::solve_simplex(const Problem& pb, int d, int m, int rank
   return true;
 }
 
-// q̇ from y, then the rows, the speed limits and the task equality at q̇, as the cycle will
-// check them; a violation beyond this solver's tolerance is Failed, never returned.
-bool NativeSolver::Impl::check_answer(const Problem& pb, int d, Solution& out) noexcept {
+// q̇ from y (into out.qdot), then the rows (when the caller does not re-check them, or
+// `check_rows`), the speed limits and the task equality at q̇, as the cycle will check them.
+// Returns the violation found (an answer beyond this solver's tolerance is never returned as
+// Optimal), nullptr if none.
+const char* NativeSolver::Impl::check_answer(const Problem& pb, int d, bool check_rows, Solution& out) noexcept {
   const Kinematics& kin = *pb.kin;
   const int n = kin.dof;
   out.qdot.resize(n);
   out.qdot.noalias() = Mq.leftCols(d) * y.head(d);
   out.qdot += Mq.col(d);
-  if (!out.qdot.allFinite() || !std::isfinite(y[0])) {
-    out.stop(n, Status::Failed, "native: non-finite answer");
-    return false;
-  }
-  if (!pb.rows_rechecked) {  // else the caller checks them against the same tolerance()
+  if (!out.qdot.allFinite() || !std::isfinite(y[0])) return "native: non-finite answer";
+  if (!pb.rows_rechecked || check_rows) {
     point_velocities(kin, out.qdot, v_check);
-    for (const ConstraintRow& row : *pb.rows) {
-      if (!(row.lhs(v_check) - row.f <= kRowCheckTolerance)) {
-        out.stop(n, Status::Failed, "native: answer violates a safety row beyond 1e-9 m^2 (ill-conditioned)");
-        return false;
-      }
-    }
+    for (const ConstraintRow& row : *pb.rows)
+      if (!(row.lhs(v_check) - row.f <= kRowCheckTolerance))
+        return "native: answer violates a safety row beyond 1e-9 m^2 (ill-conditioned)";
   }
   for (int j = 0; j < n; ++j) {
     const auto& limit = pb.robot->joints[static_cast<size_t>(j)].qdot_max;
-    if (limit && !(std::abs(out.qdot[j]) - *limit <= kSpeedCheck * (1.0 + *limit))) {
-      out.stop(n, Status::Failed, "native: answer violates a joint speed limit (ill-conditioned)");
-      return false;
-    }
+    if (limit && !(std::abs(out.qdot[j]) - *limit <= kSpeedCheck * (1.0 + *limit)))
+      return "native: answer violates a joint speed limit (ill-conditioned)";
   }
   target = y[0] * *pb.xdot + *pb.feedback;
-  if (!((*pb.J * out.qdot - target).norm() <= kEqualityCheck * (1.0 + target.norm()))) {
-    out.stop(n, Status::Failed, "native: answer violates the task equality (ill-conditioned J)");
-    return false;
-  }
-  return true;
+  if (!((*pb.J * out.qdot - target).norm() <= kEqualityCheck * (1.0 + target.norm())))
+    return "native: answer violates the task equality (ill-conditioned J)";
+  return nullptr;
 }
 
 }  // namespace pathsafe
