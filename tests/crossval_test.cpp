@@ -1001,6 +1001,19 @@ TEST(CrossVal, SoakFindingsAgreeWithGlpkSimplex) {
     test::Randomizer rnd("CrossVal.instances", static_cast<std::uint64_t>(k), seed);
     Instance in = make_instance(rnd);
     soak_state(in, *native, *glpk, Formulation::Eq11, ledger, n);
+    // Inside the cycle (which re-checks the rows itself), native finds the same answer.
+    std::unique_ptr<Solver> solver = prepared(*native, in);
+    for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
+      in.assemble(rule);
+      const Solution alone = solve_with(*solver, in, Formulation::Eq11);
+      Problem in_cycle = in.problem(Formulation::Eq11);
+      in_cycle.rows_rechecked = true;
+      Solution s;
+      solver->solve(in_cycle, s);
+      EXPECT_EQ(s.status, alone.status) << in.context << " " << name_of(rule);
+      EXPECT_EQ(s.delta, alone.delta) << in.context << " " << name_of(rule);
+      EXPECT_EQ(answer_defect(in, Formulation::Eq11, s, solver->tolerance()), "") << in.context << " " << name_of(rule);
+    }
   }
   EXPECT_EQ(n.programs, 14);
   ledger.verdict("SoakFindingsAgreeWithGlpkSimplex", "native", 7);
