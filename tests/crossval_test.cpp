@@ -46,6 +46,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 
+#include "allocation/counter.hpp"
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/exact_criterion.hpp"
 #include "pathsafe/io.hpp"
@@ -1009,7 +1010,9 @@ TEST(CrossVal, SoakFindingsAgreeWithGlpkSimplex) {
       Problem in_cycle = in.problem(Formulation::Eq11);
       in_cycle.rows_rechecked = true;
       Solution s;
-      solver->solve(in_cycle, s);
+      s.qdot.setZero(in.robot.dof());
+      const allocation::Counts heap = allocation::count([&] { solver->solve(in_cycle, s); });  // a re-solve too
+      EXPECT_EQ(heap.allocations(), 0) << in.context << " " << name_of(rule);
       EXPECT_EQ(s.status, alone.status) << in.context << " " << name_of(rule);
       EXPECT_EQ(s.delta, alone.delta) << in.context << " " << name_of(rule);
       EXPECT_EQ(answer_defect(in, Formulation::Eq11, s, solver->tolerance()), "") << in.context << " " << name_of(rule);
