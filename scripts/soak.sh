@@ -57,7 +57,12 @@ for pair in "${pairs[@]}"; do
     failures=$(grep -c 'Failure$' "$log" || true)
     figures=$(grep -E '^\[ (soak|info) ' "$log" | head -1 | sed -E 's/^\[ (soak|info) +\] //')
     printf '%s: %s; %s gtest failures\n' "$pair" "$figures" "$failures" | tee -a "$out"
-    if grep -q 'Failure$' "$log"; then tail -40 "$log"; fi
+    if grep -q 'Failure$' "$log"; then  # keep the range's log: each finding and its state
+      kept="results/soak-$pair-$(grep -oE 'states from [0-9]+' "$log" | head -1 | grep -oE '[0-9]+$').log"
+      cp "$log" "$kept"
+      grep -A2 '^Failed$' "$log" | grep -vE '^(Failed|--)$' | head -20
+      echo "soak.sh: the findings and their states in $kept"
+    fi
     rm -f "$log"
   done
   printf '%s: %s states in %d ranges, %s, %d s wall\n' "$pair" "$states" "${#logs[@]}" "$verdict" "$seconds" | tee -a "$out"

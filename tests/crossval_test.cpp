@@ -988,14 +988,17 @@ void soak_against_glpk(const char* test_name, std::string_view backend, Formulat
 // primal phase met a direction along which δ rises by rounding only ("LP unbounded") at
 // null-space motions of 10⁴ rad/s; stopped at a vertex of 10⁷ rad/s that no row check resolves
 // where GLPK's has the same δ at 52 rad/s (2013/41145); and this test's own check judged a
-// `nearest` row at three link points of its band, not its smallest (20130903/132944).
+// `nearest` row at three link points of its band, not its smallest (20130903/132944). The
+// second run found native above all four other backends by 4e-5 in δ at a wrist near its
+// singularity, bought with 5·10⁵ rad/s on joint 4 (20130903/360166): a rate of 10⁻¹⁰ per
+// rad/s, below what its pivot test resolves, now settled as GLPK's tolerances settle it.
 TEST(CrossVal, SoakFindingsAgreeWithGlpkSimplex) {
   const Backend* native = test::find_backend("native");
   const Backend* glpk = test::find_backend("glpk-simplex");
   if (native == nullptr || glpk == nullptr) GTEST_SKIP() << "native or glpk-simplex is not in this build";
   const std::pair<std::uint64_t, int> findings[] = {{20130903, 132944}, {20130903, 171426}, {20130903, 171876},
                                                     {20130903, 86411},  {2013, 41145},      {2013, 6731},
-                                                    {2013, 68228}};
+                                                    {2013, 68228},      {20130903, 360166}};
   Ledger ledger;
   SoakCounts n;
   for (const auto& [seed, k] : findings) {
@@ -1018,8 +1021,8 @@ TEST(CrossVal, SoakFindingsAgreeWithGlpkSimplex) {
       EXPECT_EQ(answer_defect(in, Formulation::Eq11, s, solver->tolerance()), "") << in.context << " " << name_of(rule);
     }
   }
-  EXPECT_EQ(n.programs, 14);
-  ledger.verdict("SoakFindingsAgreeWithGlpkSimplex", "native", 7);
+  EXPECT_EQ(n.programs, 16);
+  ledger.verdict("SoakFindingsAgreeWithGlpkSimplex", "native", 8);
 }
 
 TEST(CrossValSoak, DISABLED_Eq14ClosedFormAgreesWithGlpkSimplex) {

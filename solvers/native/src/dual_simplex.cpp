@@ -452,20 +452,21 @@ LpStatus DualSimplex::primal_phase(const InequalityLp& lp, LpResult& result) noe
     dir_.head(d) = sign * Binv_.col(leave).head(d);
     const double rate = dir_[0];  // objective increase per unit step
 
+    const double dnorm = dir_.head(d).lpNorm<Eigen::Infinity>();
+    if (rate <= kPivotRelative * dnorm) {
+      // δ rises along dir by less than the pivot test resolves: a rounding-sized multiplier,
+      // or a direction that buys δ only with motions of ~10⁵ rad/s per 10⁻⁵ of δ (a wrist
+      // near its singularity, no speed limits). Either way this vertex is optimal along it,
+      // as GLPK's tolerances have it; try the other positions.
+      settled |= std::uint64_t{1} << leave;
+      continue;
+    }
     along_direction(lp);
     const double ynorm = y_.head(d).lpNorm<Eigen::Infinity>();
-    const double dnorm = dir_.head(d).lpNorm<Eigen::Infinity>();
     // Pass 1: the relaxed minimum ratio; pass 2: the largest (scaled) pivot within it.
     double t_max = std::numeric_limits<double>::infinity(), t_min = t_max;
     primal_ratio_pass(lp, 0, bland, ynorm, dnorm, t_max, t_min);
-    if (!(t_max < std::numeric_limits<double>::infinity())) {
-      // No row blocks, the δ row included: δ rises along dir by less than the pivot test
-      // resolves (a rounding-sized multiplier, seen at null-space motions of ~10⁴ rad/s).
-      // This vertex is optimal along dir; try the other positions.
-      if (rate <= kPivotRelative * dnorm) {
-        settled |= std::uint64_t{1} << leave;
-        continue;
-      }
+    if (!(t_max < std::numeric_limits<double>::infinity())) {  // the δ row would block
       result.reason = "native: LP unbounded (numerical)";
       return LpStatus::Failed;
     }

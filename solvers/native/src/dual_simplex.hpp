@@ -111,8 +111,8 @@ class DualSimplex {
   Eigen::VectorXi mark_;  ///< per row: bit s set when (row, pattern s) is in the basis
   PointVector pv_;
   bool warm_used_ = false;
-  /// Basis positions the last primal phase found to raise δ by rounding only: no row, the δ
-  /// row included, blocks their direction (one bit each).
+  /// Basis positions the last primal phase found to raise δ by less than the pivot test
+  /// resolves (rate ≤ kPivotRelative ‖B⁻¹e_p‖∞), one bit each: optimal along them.
   std::uint64_t settled_ = 0;
   static_assert(kMaxDim <= 64, "one bit per basis position");
 };
