@@ -35,9 +35,9 @@ constexpr double kZeroRowSlack = 1e-12;
 // rad/s that no row check resolves in double precision, while another vertex with the same δ
 // moves at tens; no joint reaches 10³ rad/s, and there rounding of a row stays ~1e-12 m².
 constexpr double kNullMotionBox = 1e3;
-// Bound rows besides the safety rows: δ ≤ hi, −δ ≤ −lo, 2 per joint, 2 per small σ, 2 per
-// null-space coordinate (the box of a re-solve).
-constexpr int extra_rows(int dof) noexcept { return 2 + 4 * dof + 2 * 6; }
+// Bound rows besides the safety rows: δ ≤ hi, −δ ≤ −lo, 2 per joint (speed limits), 2 per
+// null-space coordinate (its box: small σ, or a re-solve's), at most dof of them.
+constexpr int extra_rows(int dof) noexcept { return 2 + 4 * dof; }
 
 /// n × (d + 1): q̇(y) = Mq.leftCols(d) y + Mq.col(d).
 using ColumnMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, kMaxDim + 1>;
@@ -246,8 +246,8 @@ int NativeSolver::Impl::link_point(int link, double s, int cols) noexcept {
 }
 
 // Fills the LP rows (see the header): δ ≤ hi, −δ ≤ −lo, the speed limits, the boxes of the
-// null-space coordinates, then every safety row. Returns the row count (−1: more norm-term link points than the LP
-// holds).
+// null-space coordinates, then every safety row. Returns the row count (−1: more norm-term
+// link points than the LP holds).
 int NativeSolver::Impl::build_rows(const Problem& pb, int d, double lo, double hi, int rank, int boxes_to,
                                    double null_box, int& limited) noexcept {
   const Kinematics& kin = *pb.kin;
