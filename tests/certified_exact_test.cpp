@@ -264,6 +264,47 @@ TEST(CertifiedExact, AClosedFormCaseToTheTolerance) {
   }
 }
 
+// The cycle hands the solve and its re-check the pair geometry of its own clearance
+// (min_clearance's `each`): the answers must be those each computes for itself.
+TEST(CertifiedExact, SharedPairGeometryGivesTheSameAnswers) {
+  CertifiedExact solver(64 * kMaxLinks);
+  std::vector<LinkObstacleGeometry> geometry;
+  int infeasible = 0, sampled = 0;
+  for (int k = 0; k < 400; ++k) {
+    Case c = random_case("CertifiedExact.SharedGeometry", k);
+    if (k % 8 == 0) {  // an arm through a link's middle, last in the list: a penetration
+      const int i = 1 + (k / 8) % c.kin.link_count();
+      const Vector3 mid = 0.5 * (c.kin.point[i - 1] + c.kin.point[i]);
+      c.obstacles.push_back(Obstacle::capsule(mid - Vector3(0.0, 0.0, 0.1), mid + Vector3(0.0, 0.0, 0.1), 0.05));
+    }
+    const ObstacleView view(c.obstacles.data(), c.m());
+    geometry.assign(static_cast<size_t>(c.kin.link_count() * c.m()), LinkObstacleGeometry{});
+    const Clearance cl = min_clearance(c.kin, view, geometry.data());
+    EXPECT_EQ(cl.min_clearance, min_clearance(c.kin, view).min_clearance);
+    const CertifiedExactResult own = solver.solve(c.kin, c.v, c.tb, view);
+    const CertifiedExactResult shared = solver.solve(c.kin, c.v, c.tb, view, {}, geometry.data());
+    ASSERT_EQ(shared.status, own.status) << c.describe;
+    EXPECT_EQ(shared.delta, own.delta) << c.describe;
+    EXPECT_EQ(shared.upper, own.upper) << c.describe;
+    EXPECT_EQ(shared.evaluations, own.evaluations) << c.describe;
+    EXPECT_EQ(shared.link, own.link) << c.describe;
+    EXPECT_EQ(shared.obstacle, own.obstacle) << c.describe;
+    EXPECT_EQ(shared.s, own.s) << c.describe;
+    if (own.status == Status::Infeasible) ++infeasible;
+    // The re-check at a δ above the answer, so that some pairs are sampled, not proven.
+    PointVelocities fast{};
+    for (int i = 0; i <= c.kin.link_count(); ++i) fast[i] = 3.0 * c.v[i];
+    const ExactMargin m_own = exact_criterion_check(c.kin, fast, c.tb, view);
+    const ExactMargin m_shared = exact_criterion_check(c.kin, fast, c.tb, view, 64, geometry.data());
+    EXPECT_EQ(m_shared.margin, m_own.margin) << c.describe;
+    EXPECT_EQ(m_shared.link, m_own.link) << c.describe;
+    EXPECT_EQ(m_shared.obstacle, m_own.obstacle) << c.describe;
+    if (std::isfinite(m_own.margin)) ++sampled;
+  }
+  EXPECT_GT(infeasible, 0);  // the penetration test ran on shared distances
+  EXPECT_GT(sampled, 100);   // and the re-check sampled pairs it could not prove
+}
+
 TEST(CertifiedExact, NativeBackendReportsTheCertificateThroughTheCycle) {
   NativeSolver solver;
   CycleOptions options;

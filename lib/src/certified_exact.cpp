@@ -94,6 +94,12 @@ double second_order_lower(const PieceQuadratics& q, double lo, double& sigma) no
   return lo;
 }
 
+// A piece's end point: an end at 0 or 1 is the link's (axis') own point, so that the whole
+// pair's piece has the pair's own distance (min_clearance's, which the cycle shares).
+Vector3 at(const Vector3& a, const Vector3& b, const Vector3& ab, double t) noexcept {
+  return t == 0.0 ? a : t == 1.0 ? b : Vector3(a + t * ab);
+}
+
 bool heap_order(const CertifiedExact::Piece& a, const CertifiedExact::Piece& b) noexcept {
   return a.lower > b.lower;  // std::*_heap keep the largest first: invert for a min-heap
 }
@@ -117,29 +123,41 @@ CertifiedExact::Piece CertifiedExact::pop() noexcept {
 
 void CertifiedExact::bound(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
                            const Obstacle& ob, Piece& p) noexcept {
+  const Vector3 &r_a = kin.point[p.link - 1], &r_b = kin.point[p.link];
+  const Vector3 dr = r_b - r_a, e = ob.c1 - ob.c0;
+  const Vector3 r0 = at(r_a, r_b, dr, p.s0), r1 = at(r_a, r_b, dr, p.s1);
+  const Vector3 c0 = at(ob.c0, ob.c1, e, p.u0), c1 = at(ob.c0, ob.c1, e, p.u1);
+  bound(kin, v, tb, ob, p,
+        ob.is_point() ? closest_point_on_segment(r0, r1, c0).distance : closest_points_segments(r0, r1, c0, c1).distance);
+}
+
+void CertifiedExact::bound(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
+                           const Obstacle& ob, Piece& p, double dist) noexcept {
   const Vector3 &r_a = kin.point[p.link - 1], &v_a = v[p.link - 1];
   const Vector3 dr = kin.point[p.link] - r_a, dv = v[p.link] - v_a, e = ob.c1 - ob.c0;
   const double t_b = tb.link[p.link], rho = ob.radius;
   const Vector3 r[2] = {r_a + p.s0 * dr, r_a + p.s1 * dr};
   const Vector3 vel[2] = {v_a + p.s0 * dv, v_a + p.s1 * dv};
   const Vector3 c[2] = {ob.c0 + p.u0 * e, ob.c0 + p.u1 * e};
-  // N ≥ f_s on the piece: the piece's clearance d, f_s = (d + ρ)² − ρ² (conventions.md, Capsule rules).
-  const double dist = ob.is_point() ? closest_point_on_segment(r[0], r[1], c[0]).distance
-                                    : closest_points_segments(r[0], r[1], c[0], c[1]).distance;
+  // N ≥ f_s on the piece: the piece's clearance d = `dist` − ρ, f_s = (d + ρ)² − ρ²
+  // (conventions.md, Capsule rules).
   const double d = std::max(dist - rho, 0.0);
   const double f_s = d * (d + 2.0 * rho);
   // D ≤ its largest corner: bilinear in (s, u); in s the linear part carries −σ² Δrᵀ Δv,
   // zero for a rigid link but not in rounding, so its largest positive excess is added.
+  const double speed[2] = {vel[0].norm(), vel[1].norm()};
   double max_d = -kInf;
   for (int k = 0; k < 2; ++k)
-    for (int j = 0; j < 2; ++j) max_d = std::max(max_d, (c[k] - r[j]).dot(vel[j]) + rho * vel[j].norm());
+    for (int j = 0; j < 2; ++j) max_d = std::max(max_d, (c[k] - r[j]).dot(vel[j]) + rho * speed[j]);
   const double h = p.s1 - p.s0;
   max_d = t_b * (max_d + 0.25 * h * h * std::max(dr.dot(dv), 0.0));
-  // Within rounding of 0, D is no motion toward the obstacle (as exact_delta_at).
-  const double noise = kMotionRoundoff * std::numeric_limits<double>::epsilon() * t_b *
-                       std::max(vel[0].norm(), vel[1].norm()) *
-                       (1.0 + ob.c0.norm() + e.norm() + std::max(r[0].norm(), r[1].norm()));
-  p.lower = max_d > noise ? f_s / max_d : kInf;
+  // Within rounding of 0, D is no motion toward the obstacle (as exact_delta_at); the rounding
+  // scale is ≥ 0, so it is needed only when D is positive.
+  const auto noise = [&] {
+    return kMotionRoundoff * std::numeric_limits<double>::epsilon() * t_b * std::max(speed[0], speed[1]) *
+           (1.0 + ob.c0.norm() + e.norm() + std::max(r[0].norm(), r[1].norm()));
+  };
+  p.lower = max_d > 0.0 && max_d > noise() ? f_s / max_d : kInf;
   p.upper = kInf;
   if (p.lower >= 1.0) return;  // δ ≤ 1 binds first: the piece leaves the search, U is not needed
   // The second-order bound: exact in u, the chord of ‖v‖ its only approximation in s.
@@ -154,25 +172,28 @@ void CertifiedExact::bound(const Kinematics& kin, const PointVelocities& v, cons
 }
 
 CertifiedExactResult CertifiedExact::solve(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
-                                           ObstacleView obstacles, const CertifiedExactOptions& options) noexcept {
+                                           ObstacleView obstacles, const CertifiedExactOptions& options,
+                                           const LinkObstacleGeometry* geometry) noexcept {
   CertifiedExactResult out;
   size_ = 0;
   double upper = 1.0;
   double dropped = kInf;  // smallest L of a piece the queue could not take: δ stays below it
   for (int i = 1; i <= kin.link_count(); ++i) {
     for (int o = 0; o < obstacles.count(); ++o) {
-      double s = 0.0;
-      if (link_penetrates(kin.point[i - 1], kin.point[i], obstacles(i, o), s)) {
+      const Obstacle& ob = obstacles(i, o);
+      const LinkObstacleGeometry g = geometry != nullptr ? geometry[(i - 1) * obstacles.count() + o]
+                                                         : link_obstacle_geometry(kin.point[i - 1], kin.point[i], ob);
+      if (link_penetrates(kin.point[i - 1], kin.point[i], ob, g)) {
         out.status = Status::Infeasible;
         out.link = i;
         out.obstacle = o;
-        out.s = s;
+        out.s = g.s;
         return out;
       }
       Piece root;
       root.link = i;
       root.obstacle = o;
-      bound(kin, v, tb, obstacles(i, o), root);
+      bound(kin, v, tb, ob, root, g.axis_distance);
       ++out.evaluations;
       upper = std::min(upper, root.upper);
       if (root.lower < 1.0 && !push(root)) {

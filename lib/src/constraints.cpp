@@ -23,13 +23,14 @@ LinkObstacleGeometry link_obstacle_geometry(const Vector3& r_a, const Vector3& r
   LinkObstacleGeometry out;
   if (obstacle.is_point()) {
     const SegmentPoint sp = closest_point_on_segment(r_a, r_b, obstacle.c0);
-    out.clearance = sp.distance;
+    out.clearance = out.axis_distance = sp.distance;
     out.r_obst = obstacle.c0;
     out.s = sp.s;
     return out;
   }
   const SegmentSegment ss = closest_points_segments(r_a, r_b, obstacle.c0, obstacle.c1);
   out.s = ss.s;
+  out.axis_distance = ss.distance;
   out.clearance = ss.distance - obstacle.radius;
   // Nearest rule: the capsule surface point nearest the link, or the axis point itself when
   // the link touches or penetrates the capsule (then f = 0 and only motion away is allowed).
@@ -97,12 +98,13 @@ void push_sound_rows(int link, int obstacle_index, double t_b, const Vector3& r_
 
 }  // namespace
 
-Clearance min_clearance(const Kinematics& kin, ObstacleView obstacles) noexcept {
+Clearance min_clearance(const Kinematics& kin, ObstacleView obstacles, LinkObstacleGeometry* each) noexcept {
   Clearance out{std::numeric_limits<double>::infinity(), 0, -1};
   for (int i = 1; i <= kin.link_count(); ++i)
     for (int o = 0; o < obstacles.count(); ++o) {
-      const double d = link_obstacle_geometry(kin.point[i - 1], kin.point[i], obstacles(i, o)).clearance;
-      if (d < out.min_clearance) out = Clearance{d, i, o};
+      const LinkObstacleGeometry g = link_obstacle_geometry(kin.point[i - 1], kin.point[i], obstacles(i, o));
+      if (each != nullptr) each[(i - 1) * obstacles.count() + o] = g;
+      if (g.clearance < out.min_clearance) out = Clearance{g.clearance, i, o};
     }
   return out;
 }

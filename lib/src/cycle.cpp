@@ -174,6 +174,9 @@ SafetyCycle::SafetyCycle(Robot robot, CycleOptions options, Solver& solver)
   }
   rows_.reserve(capacity);
   if (options_.formulation == Formulation::Eq14) row_nominal_.resize(static_cast<size_t>(capacity));
+  if (options_.formulation == Formulation::Exact) {
+    geometry_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));
+  }
   if (options_.human_motion.grows() || !robot_.link_radius.empty()) {
     seen_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));
   }
@@ -206,7 +209,8 @@ double SafetyCycle::check_answer(const Problem& problem, const Solution& sol, do
   // Rows at the answer's own q̇ (for every formulation but `exact`, whose constraint is eq. 2).
   point_velocities(kin_, sol.qdot, v_check_);
   if (problem.formulation == Formulation::Exact) {
-    const ExactMargin m = exact_criterion_check(kin_, v_check_, braking_times_, problem.obstacles, kCycleExactSamples);
+    const ExactMargin m = exact_criterion_check(kin_, v_check_, braking_times_, problem.obstacles, kCycleExactSamples,
+                                                problem.pair_geometry);
     return m.margin < -kCycleExactMargin ? -m.margin : 0.0;
   }
   for (const ConstraintRow& row : rows_) {
@@ -289,7 +293,7 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
   if (!task_based) point_velocities(kin_, in.qdot_nom, v_nom_);
   if (options_.formulation == Formulation::Exact) {  // eq. (2) itself: no rows to assemble
     rows_.clear();
-    rows_.clearance = min_clearance(kin_, seen);
+    rows_.clearance = min_clearance(kin_, seen, geometry_.data());
   } else {
     assemble_rows(kin_, braking_times_, seen, options_.capsule_rule, rows_,
                   rows_at_nominal ? RowValues{&v_nom_, row_nominal_.data()} : RowValues{});
@@ -317,6 +321,7 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
   } else {
     problem.qdot_nom = &in.qdot_nom;
     problem.v_nom = &v_nom_;
+    if (options_.formulation == Formulation::Exact) problem.pair_geometry = geometry_.data();
     if (rows_at_nominal) problem.row_nominal = row_nominal_.data();
   }
 

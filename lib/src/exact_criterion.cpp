@@ -44,16 +44,16 @@ ExactMargin pair_margin(const Vector3& r_a, const Vector3& r_b, const Vector3& v
 }
 
 // The pair's `sound` rows at these velocities (conventions.md, Capsule rules: sufficient for eq. 2 on the whole link
-// against the whole obstacle): t_b [(c_k − r_e)ᵀ v_e + ρ ‖v_e‖] ≤ d² + 2ρd at the four corners.
+// against the whole obstacle): t_b [(c_k − r_e)ᵀ v_e + ρ ‖v_e‖] ≤ d² + 2ρd at the four corners, d = `dist` − ρ.
 bool sound_rows_hold(const Vector3& r_a, const Vector3& r_b, const Vector3& v_a, const Vector3& v_b, double t_b,
-                     const Obstacle& ob) noexcept {
-  const double dist = closest_points_segments(r_a, r_b, ob.c0, ob.c1).distance;
+                     const Obstacle& ob, double dist) noexcept {
   const double d = dist - ob.radius;
   if (!(d > 0.0)) return false;
+  const double cone_a = ob.radius * v_a.norm(), cone_b = ob.radius * v_b.norm();
   double max_d = -std::numeric_limits<double>::infinity();
   for (const Vector3* c : {&ob.c0, &ob.c1}) {
-    max_d = std::max(max_d, (*c - r_a).dot(v_a) + ob.radius * v_a.norm());
-    max_d = std::max(max_d, (*c - r_b).dot(v_b) + ob.radius * v_b.norm());
+    max_d = std::max(max_d, (*c - r_a).dot(v_a) + cone_a);
+    max_d = std::max(max_d, (*c - r_b).dot(v_b) + cone_b);
   }
   // The rounding of a rigid link's Δrᵀ Δv = 0 can bulge D inside the link (certified_exact.cpp).
   max_d += 0.25 * std::max((r_b - r_a).dot(v_b - v_a), 0.0);
@@ -70,7 +70,7 @@ ExactMargin worst_margin(const Kinematics& kin, const PointVelocities& v, const 
     const Vector3 &r_a = kin.point[i - 1], &r_b = kin.point[i];
     const Vector3 &v_a = v[i - 1], &v_b = v[i];
     for (int o = 0; o < obstacles.count(); ++o) {
-      if (skip(r_a, r_b, v_a, v_b, tb.link[i], obstacles(i, o))) continue;
+      if (skip(i, o, r_a, r_b, v_a, v_b, tb.link[i], obstacles(i, o))) continue;
       ExactMargin m = pair_margin(r_a, r_b, v_a, v_b, tb.link[i], obstacles(i, o), samples);
       if (m.margin < worst.margin) worst = ExactMargin{m.margin, i, o, m.s};
     }
@@ -82,15 +82,20 @@ ExactMargin worst_margin(const Kinematics& kin, const PointVelocities& v, const 
 
 ExactMargin exact_criterion_margin(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
                                    ObstacleView obstacles, int samples) noexcept {
-  const auto none = [](const Vector3&, const Vector3&, const Vector3&, const Vector3&, double, const Obstacle&) {
-    return false;
-  };
+  const auto none = [](int, int, const Vector3&, const Vector3&, const Vector3&, const Vector3&, double,
+                       const Obstacle&) { return false; };
   return worst_margin(kin, v, tb, obstacles, samples, none);
 }
 
 ExactMargin exact_criterion_check(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
-                                  ObstacleView obstacles, int samples) noexcept {
-  return worst_margin(kin, v, tb, obstacles, samples, sound_rows_hold);
+                                  ObstacleView obstacles, int samples, const LinkObstacleGeometry* geometry) noexcept {
+  const auto proven = [&](int i, int o, const Vector3& r_a, const Vector3& r_b, const Vector3& v_a, const Vector3& v_b,
+                          double t_b, const Obstacle& ob) {
+    const double dist = geometry != nullptr ? geometry[(i - 1) * obstacles.count() + o].axis_distance
+                                            : link_obstacle_geometry(r_a, r_b, ob).axis_distance;
+    return sound_rows_hold(r_a, r_b, v_a, v_b, t_b, ob, dist);
+  };
+  return worst_margin(kin, v, tb, obstacles, samples, proven);
 }
 
 }  // namespace pathsafe

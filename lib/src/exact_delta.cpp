@@ -61,12 +61,18 @@ double exact_delta_at(const Vector3& r_s, const Vector3& v_s, double t_b, const 
   return best;
 }
 
-bool link_penetrates(const Vector3& r_a, const Vector3& r_b, const Obstacle& ob, double& s) noexcept {
-  const SegmentSegment ss = closest_points_segments(r_a, r_b, ob.c0, ob.c1);
+bool link_penetrates(const Vector3& r_a, const Vector3& r_b, const Obstacle& ob,
+                     const LinkObstacleGeometry& geometry) noexcept {
+  if (!(geometry.axis_distance < ob.radius)) return false;  // the rounding allowance e_d is ≥ 0
   const double e_d = kMotionRoundoff * std::numeric_limits<double>::epsilon() *
                      (1.0 + ob.c0.norm() + (ob.c1 - ob.c0).norm() + r_a.norm() + (r_b - r_a).norm());
-  s = ss.s;
-  return ss.distance < ob.radius - e_d;
+  return geometry.axis_distance < ob.radius - e_d;
+}
+
+bool link_penetrates(const Vector3& r_a, const Vector3& r_b, const Obstacle& ob, double& s) noexcept {
+  const LinkObstacleGeometry g = link_obstacle_geometry(r_a, r_b, ob);
+  s = g.s;
+  return link_penetrates(r_a, r_b, ob, g);
 }
 
 ExactDelta solve_exact(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,

@@ -13,6 +13,7 @@
 
 #include <vector>
 
+#include "pathsafe/constraints.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/obstacle.hpp"
 #include "pathsafe/robot.hpp"
@@ -46,8 +47,11 @@ class CertifiedExact {
   /// piece a full budget can make.
   explicit CertifiedExact(int max_pairs = 0, int max_evaluations = kMaxExactEvaluations);
 
+  /// `geometry`: every pair's, as min_clearance writes it, when the caller has it (the cycle
+  /// does); null: computed here. The answer is the same either way.
   CertifiedExactResult solve(const Kinematics& kin, const PointVelocities& v_nom, const BrakingTimes& tb,
-                             ObstacleView obstacles, const CertifiedExactOptions& options = {}) noexcept;
+                             ObstacleView obstacles, const CertifiedExactOptions& options = {},
+                             const LinkObstacleGeometry* geometry = nullptr) noexcept;
   CertifiedExactResult solve(const Kinematics& kin, const PointVelocities& v_nom, const BrakingTimes& tb,
                              const Obstacle* obstacles, int obstacle_count,
                              const CertifiedExactOptions& options = {}) noexcept {
@@ -65,6 +69,9 @@ class CertifiedExact {
                     const Obstacle& obstacle, Piece& piece) noexcept;
 
  private:
+  /// bound() given the piece's link–axis distance.
+  static void bound(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
+                    const Obstacle& obstacle, Piece& piece, double distance) noexcept;
   bool push(const Piece& piece) noexcept;
   Piece pop() noexcept;
 

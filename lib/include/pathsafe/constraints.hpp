@@ -124,6 +124,7 @@ struct LinkObstacleGeometry {
   double clearance = 0.0;           ///< d [m]
   Vector3 r_obst = Vector3::Zero();  ///< nearest-rule obstacle point [m]
   double s = 0.0;                    ///< link parameter of the closest point
+  double axis_distance = 0.0;        ///< link–axis (or link–point) distance, d + ρ before rounding [m]
 };
 LinkObstacleGeometry link_obstacle_geometry(const Vector3& r_a, const Vector3& r_b,
                                             const Obstacle& obstacle) noexcept;
@@ -144,7 +145,9 @@ inline void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, const O
   assemble_rows(kin, tb, ObstacleView(obstacles, obstacle_count), rule, rows);
 }
 
-/// The smallest link–obstacle clearance and where it is (+inf with no obstacles).
-Clearance min_clearance(const Kinematics& kin, ObstacleView obstacles) noexcept;
+/// The smallest link–obstacle clearance and where it is (+inf with no obstacles). With `each`,
+/// also every pair's geometry, link-major (pair (i, o) at (i − 1) · count + o), so that an
+/// `exact` solve and its re-check need not compute the distances again.
+Clearance min_clearance(const Kinematics& kin, ObstacleView obstacles, LinkObstacleGeometry* each = nullptr) noexcept;
 
 }  // namespace pathsafe

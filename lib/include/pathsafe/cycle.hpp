@@ -115,6 +115,7 @@ class SafetyCycle {
   std::unique_ptr<ExactRefinement> refinement_;  ///< with Criterion::Exact
   std::vector<Obstacle> seen_;                   ///< per link, with human motion or link radii (link-major)
   std::vector<double> row_nominal_;              ///< eq14: each row at q̇_nom
+  std::vector<LinkObstacleGeometry> geometry_;   ///< exact: each pair's, shared by the solve and the re-check
 };
 
 /// Validation at the edge: throws std::invalid_argument naming the field.

@@ -8,6 +8,7 @@
 // eq. (1) between the link's end points. This is the checking function used by the tests and
 // the case study; it is not on the eq. 14 cycle path.
 
+#include "pathsafe/constraints.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/obstacle.hpp"
 #include "pathsafe/robot.hpp"
@@ -39,9 +40,11 @@ inline ExactMargin exact_criterion_margin(const Kinematics& kin, const PointVelo
 /// The cycle's re-check of an `exact` answer: as exact_criterion_margin, but a pair whose
 /// `sound` rows hold at these velocities is proven safe (conventions.md, Capsule rules) and not sampled. The margin
 /// is the worst over the sampled pairs (+inf when every pair is proven), so `holds()` answers
-/// the same question at a fraction of the cost.
+/// the same question at a fraction of the cost. `geometry`: every pair's, as min_clearance
+/// writes it (distances do not depend on q̇), or null to compute them here.
 ExactMargin exact_criterion_check(const Kinematics& kin, const PointVelocities& v, const BrakingTimes& tb,
-                                  ObstacleView obstacles, int samples = 64) noexcept;
+                                  ObstacleView obstacles, int samples = 64,
+                                  const LinkObstacleGeometry* geometry = nullptr) noexcept;
 
 }  // namespace pathsafe
 
@@ -73,6 +76,9 @@ inline ExactDelta solve_exact(const Kinematics& kin, const PointVelocities& v_no
 /// Whether an obstacle penetrates link [r_a, r_b]: the closed-form link–axis distance below ρ
 /// by more than its rounding (a distance within rounding of ρ is contact). `s`: where.
 bool link_penetrates(const Vector3& r_a, const Vector3& r_b, const Obstacle& obstacle, double& s) noexcept;
+/// The same test on the pair's geometry (link_obstacle_geometry of [r_a, r_b] and `obstacle`).
+bool link_penetrates(const Vector3& r_a, const Vector3& r_b, const Obstacle& obstacle,
+                     const LinkObstacleGeometry& geometry) noexcept;
 
 /// min over the capsule axis u ∈ [0, 1] of N/D at one link point (r_s, v_s); +inf where D ≤ 0
 /// everywhere; −inf when the point lies inside the obstacle (N < 0 somewhere with D ≤ 0 or

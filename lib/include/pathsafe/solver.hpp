@@ -29,6 +29,9 @@ struct Problem {
   const BrakingTimes* braking_times = nullptr;
   const ConstraintSet* rows = nullptr;
   ObstacleView obstacles;                ///< as each link sees them (grown by human motion and by its radius); for `exact`
+  /// exact: every link–obstacle pair's geometry (min_clearance's `each`, link-major) when the
+  /// caller computed it (the cycle does, once); nullptr: a backend computes what it needs.
+  const LinkObstacleGeometry* pair_geometry = nullptr;
   // eq14 / exact
   const JointVector* qdot_nom = nullptr;      ///< q̇_nom [rad/s]
   const PointVelocities* v_nom = nullptr;     ///< J_P q̇_nom at every chain point [m/s]

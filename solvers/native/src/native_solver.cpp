@@ -218,7 +218,7 @@ void NativeSolver::Impl::solve_exact(const Problem& pb, Solution& out) noexcept 
     out.stop(n, Status::Failed, "native: exact needs q'_nom, braking times and obstacles");
     return;
   }
-  const CertifiedExactResult r = certified.solve(*pb.kin, *pb.v_nom, *pb.braking_times, pb.obstacles, pb.exact);
+  const CertifiedExactResult r = certified.solve(*pb.kin, *pb.v_nom, *pb.braking_times, pb.obstacles, pb.exact, pb.pair_geometry);
   out.certificate = Certificate{true, r.upper, r.gap, r.evaluations, r.budget_spent};
   if (r.status != Status::Optimal || !std::isfinite(r.delta)) {
     out.stop(n, r.status == Status::Optimal ? Status::Failed : r.status,
