@@ -8,6 +8,7 @@ Environment:
   PATHSAFE_BIN           the pathsafe executable (default: $PATHSAFE_BUILD_DIR/tools/pathsafe)
   PATHSAFE_NOTEBOOK_OUT  folder for the data the notebooks write (default: $PATHSAFE_BUILD_DIR/notebooks)
   PATHSAFE_FIGURES_DIR   when set, key figures are also written there as PNG (docs/figures)
+  PATHSAFE_BENCH_JSON    benchmarks.ipynb: draw this saved `pathsafe-bench --json` run instead of running one
   CI                     set (and not "false"/"0"): small sizes, so the notebooks run in seconds
 """
 
