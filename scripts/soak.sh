@@ -5,7 +5,7 @@
 #   eq11 native vs glpk-simplex        CrossValSoak.DISABLED_Eq11NativeAgreesWithGlpkSimplex
 #   certified exact vs brute force     CertifiedExact.NeverAboveBruteForceAndWithinTolerance
 # Each prints its states, disagreements and unsafe answers (δ above the safe value) and fails
-# on any; a pair's states are split into PATHSAFE_SOAK_JOBS consecutive ranges (default: the
+# on any, then per program the agreement and what was not compared, and why; a pair's states are split into PATHSAFE_SOAK_JOBS consecutive ranges (default: the
 # cores) run side by side (PATHSAFE_TEST_FIRST), so together they cover cases 0 … N−1 of the
 # one seeded stream. This script adds the wall time and writes every range's figures to
 # results/soak.txt (the README's "Reliability" quotes the last run).
@@ -57,6 +57,7 @@ for pair in "${pairs[@]}"; do
     failures=$(grep -c 'Failure$' "$log" || true)
     figures=$(grep -E '^\[ (soak|info) ' "$log" | head -1 | sed -E 's/^\[ (soak|info) +\] //')
     printf '%s: %s; %s gtest failures\n' "$pair" "$figures" "$failures" | tee -a "$out"
+    grep -E '^  [a-z0-9]+/[a-z]+: ' "$log" | sed 's/^/  /' >> "$out" || true  # per program: agreement, not compared and why
     if grep -q 'Failure$' "$log"; then  # keep the range's log: each finding and its state
       kept="results/soak-$pair-$(grep -oE 'states from [0-9]+' "$log" | head -1 | grep -oE '[0-9]+$').log"
       cp "$log" "$kept"

@@ -467,6 +467,12 @@ std::string answer_defect(const Instance& in, Formulation f, const Solution& s, 
   return why.str();
 }
 
+/// Why the reference cannot referee ("" when it can): its stop's reason, or the check it fails.
+std::string referee_defect(const Instance& in, Formulation f, const Solution& g, const Solver& reference) {
+  if (g.status == Status::Failed) return std::string("failed: ") + g.reason;
+  return answer_defect(in, f, g, reference.tolerance()).empty() ? std::string() : "its answer fails the check";
+}
+
 /// Open backend defects this suite found, as counted at the default seed and count (the
 /// cross-validation section of docs/formulations.md describes each class). At the default run a
 /// test may show at most this many failing cases (plus a fifth, for run-to-run variation of the
@@ -519,7 +525,12 @@ class Ledger {
   }
   void status(const std::string& program, Status s) { ++entries_[program].statuses[std::string(to_string(s))]; }
   void within_shift(const std::string& program) { ++entries_[program].within_shift; }
-  void reference_defect(const std::string& program) { ++entries_[program].reference_defect; }
+  /// A program the reference cannot referee, and why (its stop's reason, or the check it fails).
+  void reference_defect(const std::string& program, const std::string& why) {
+    Entry& e = entries_[program];
+    ++e.reference_defect;
+    ++e.reference_reasons[why];
+  }
   void singular_policy(const std::string& program) { ++entries_[program].singular_policy; }
   int failures() const { return failures_; }
   std::string summary() const {
@@ -527,7 +538,11 @@ class Ledger {
     for (const auto& [program, e] : entries_) {
       out << "  " << program << ": " << e.count << " agree, worst |Δδ| " << e.worst << "; " << e.within_shift
           << " agree only within ±1e-9 m² of the rows;";
-      if (e.reference_defect) out << " " << e.reference_defect << " not compared (the reference failed or its answer fails its check);";
+      if (e.reference_defect) {
+        out << " " << e.reference_defect << " not compared (the reference failed or its answer fails its check:";
+        for (const auto& [why, c] : e.reference_reasons) out << " " << c << " × " << why << ";";
+        out << ")";
+      }
       if (e.singular_policy)
         out << " " << e.singular_policy << " differ at a singular J by design (no task authority for σ < 1e-6; answer checked);";
       for (const auto& [s, c] : e.statuses) out << " " << s << " " << c;
@@ -542,6 +557,7 @@ class Ledger {
     int count = 0;
     int within_shift = 0;
     int reference_defect = 0;
+    std::map<std::string, int> reference_reasons;
     int singular_policy = 0;
     double worst = 0.0;
     std::map<std::string, int> statuses;
@@ -623,8 +639,8 @@ TEST_P(CrossValBackend, AgreesWithGlpkSimplexOnStatusAndDelta) {
         if (b.name == glpk->name && s.status == Status::Failed &&
             std::string_view(s.reason).find("too large to check") == std::string_view::npos)
           ledger.fail(in, std::string(b.name) + " " + program + ": failed (" + s.reason + ")");
-        if (g.status == Status::Failed || !answer_defect(in, f, g, reference->tolerance()).empty()) {
-          ledger.reference_defect(program);
+        if (const std::string why = referee_defect(in, f, g, *reference); !why.empty()) {
+          ledger.reference_defect(program, why);
           continue;
         }
         std::ostringstream got;
@@ -730,7 +746,7 @@ TEST_P(CrossValBackend, Eq11EqualsEq12ForSquareJ) {
         continue;
       }
       if (s12.status == Status::Failed && ref->name != b.name) {  // the reference's own failure
-        ledger.reference_defect(program);
+        ledger.reference_defect(program, std::string("failed: ") + s12.reason);
         continue;
       }
       bool within_limits = true;
@@ -933,9 +949,10 @@ void soak_state(Instance& in, const Backend& b, const Backend& glpk, Formulation
     }
     const bool true_norm_vs_l1 = rule == CapsuleRule::Sound && in.has_capsule() && f != Formulation::Eq14 &&
                                  b.sound_model(f) != glpk.sound_model(f);
-    if (true_norm_vs_l1 || g.status == Status::Failed || !answer_defect(in, f, g, reference->tolerance()).empty()) {
+    const std::string why = true_norm_vs_l1 ? std::string("another norm model") : referee_defect(in, f, g, *reference);
+    if (!why.empty()) {
       ++n.not_compared;
-      ledger.reference_defect(program);
+      ledger.reference_defect(program, why);
       continue;
     }
     const Verdict v = compare(s, g, *reference, in, f, b.delta_tolerance);
