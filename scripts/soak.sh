@@ -5,8 +5,8 @@
 #   eq11 native vs glpk-simplex        CrossValSoak.DISABLED_Eq11NativeAgreesWithGlpkSimplex
 #   certified exact vs brute force     CertifiedExact.NeverAboveBruteForceAndWithinTolerance
 # Each prints its states, disagreements and unsafe answers (δ above the safe value) and fails
-# on any, then per program the agreement and what was not compared, and why; a pair's states are split into PATHSAFE_SOAK_JOBS consecutive ranges (default: the
-# cores) run side by side (PATHSAFE_TEST_FIRST), so together they cover cases 0 … N−1 of the
+# on any, then per program the agreement and what it could not compare, and why. A pair's
+# states are split into PATHSAFE_SOAK_JOBS consecutive ranges (default: the cores) run side by side (PATHSAFE_TEST_FIRST), so together they cover cases 0 … N−1 of the
 # one seeded stream. This script adds the wall time and writes every range's figures to
 # results/soak.txt (the README's "Reliability" quotes the last run).
 #   scripts/soak.sh [pair...]        pairs: eq14 eq11 certified (default: all three)
