@@ -246,6 +246,7 @@ void expect_no_allocation_in_cycle(Solver& solver, const CycleCase& cc, int step
     cycle.update(in, out);
   }
   int stops = 0, scaled = 0, full = 0;
+  long rows_read = 0;
   const allocation::Counts c = allocation::count([&] {
     for (int step = 0; step < steps; ++step) {
       for (int j = 0; j < 6; ++j) {
@@ -257,6 +258,7 @@ void expect_no_allocation_in_cycle(Solver& solver, const CycleCase& cc, int step
       in.obstacle_age = 0.001 * (step % 33);
       in.obstacle_count = step % 100 == 50 ? 0 : static_cast<int>(scene.obstacles.size());
       cycle.update(in, out);
+      if (step % 7 == 0) rows_read += cycle.rows().size();  // rows on request (eq14) allocate nothing either
       if (out.status != Status::Optimal || out.delta == 0.0) {
         ++stops;
       } else if (out.delta < 1.0) {
@@ -272,6 +274,9 @@ void expect_no_allocation_in_cycle(Solver& solver, const CycleCase& cc, int step
   EXPECT_GT(stops, 0) << case_name(cc);
   EXPECT_GT(scaled, 0) << case_name(cc);
   EXPECT_GT(full, 0) << case_name(cc);
+  if (cc.formulation != Formulation::Exact) {
+    EXPECT_GT(rows_read, 0) << case_name(cc);
+  }
 }
 
 TEST(Allocation, ClosedFormCycleUpdateAllocatesNothing) {

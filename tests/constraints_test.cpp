@@ -6,8 +6,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "pathsafe/constraints.hpp"
+#include "pathsafe/eq14.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "support/print.hpp"
 #include "support/randomizer.hpp"
@@ -418,6 +420,73 @@ TEST(Constraints, RowsNeededBoundsEveryAssemblyAndOverflowIsReported) {
       // Re-assembling into the same set clears the flag.
       assemble_rows(st.kin, braking_times(st.robot, 0, 0), st.obstacles.data(), m, rule, rows);
       EXPECT_FALSE(rows.overflowed());
+    }
+  }
+}
+
+// evaluate_rows (and assemble_rows' values) fold each pair's rows into one: re-derived here
+// from the stored rows, row by row.
+TEST(Constraints, EvaluatedPairsAreTheLargestOfTheirRows) {
+  const int count = test::test_count(200);
+  for (int c = 0; c < count; ++c) {
+    test::Randomizer rnd("Constraints.EvaluatedPairsAreTheLargestOfTheirRows", c);
+    const test::RandomState st = test::random_state(rnd, mixed_options(c % 2 == 0));
+    const int m = static_cast<int>(st.obstacles.size()), pairs = st.kin.link_count() * m;
+    const BrakingTimes tb = braking_times(st.robot, 0.01, 0.02);
+    PointVelocities v = st.point_velocities();
+    const int nan_link = c % 5 == 4 ? rnd.integer(1, st.kin.link_count()) : 0;  // a NaN point velocity
+    if (nan_link > 0) v[static_cast<size_t>(nan_link)].x() = std::numeric_limits<double>::quiet_NaN();
+    for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
+      ConstraintSet rows(rows_needed(st.kin.link_count(), m, rule));
+      std::vector<EvaluatedRow> stored(static_cast<size_t>(pairs)), evaluated(static_cast<size_t>(pairs));
+      assemble_rows(st.kin, tb, ObstacleView(st.obstacles.data(), m), rule, rows, RowValues{&v, stored.data(), pairs});
+      const RowEvaluation e =
+          evaluate_rows(st.kin, tb, ObstacleView(st.obstacles.data(), m), rule, v, evaluated.data(), pairs);
+      ASSERT_EQ(e.count, pairs) << st.describe(rnd);
+      EXPECT_FALSE(e.overflowed);
+      EXPECT_EQ(e.clearance.min_clearance, rows.clearance.min_clearance);
+      EXPECT_EQ(e.clearance.link, rows.clearance.link);
+      EXPECT_EQ(e.clearance.obstacle, rows.clearance.obstacle);
+      int k = 0;
+      for (int p = 0; p < pairs; ++p) {
+        const int link = p / m + 1, obstacle = p % m;
+        double largest = -std::numeric_limits<double>::infinity();
+        int first = k, at = -1;
+        bool nan = false;
+        for (; k < rows.size() && rows[k].link == link && rows[k].obstacle == obstacle; ++k) {
+          const double lhs = rows[k].lhs(v);
+          EXPECT_EQ(rows[k].f, rows[first].f) << "the rows of a pair share f";
+          if (std::isnan(lhs)) nan = true;
+          if (lhs > largest || at < 0) largest = lhs, at = k;
+        }
+        ASSERT_GT(k, first) << "pair " << p << " has rows";
+        for (const std::vector<EvaluatedRow>* out : {&stored, &evaluated}) {
+          const EvaluatedRow& r = (*out)[static_cast<size_t>(p)];
+          EXPECT_EQ(r.link, link);
+          EXPECT_EQ(r.obstacle, obstacle);
+          EXPECT_EQ(r.f, rows[first].f);
+          if (nan) {
+            EXPECT_TRUE(std::isnan(r.lhs)) << "pair " << p << ": a NaN row must reach the pair\n" << st.describe(rnd);
+            continue;
+          }
+          EXPECT_EQ(r.lhs, largest) << "pair " << p << "\n" << st.describe(rnd);
+          ASSERT_GE(r.row, first);
+          ASSERT_LT(r.row, k);
+          EXPECT_EQ(rows[r.row].lhs(v), largest);
+        }
+      }
+      EXPECT_EQ(k, rows.size());
+      // δ of the pairs is δ of the rows.
+      if (nan_link == 0) {
+        const OneVariableLp::Result from_rows = solve_eq14(rows, v), from_pairs = solve_eq14(EvaluatedRows{evaluated.data(), pairs});
+        EXPECT_EQ(from_pairs.status, from_rows.status) << st.describe(rnd);
+        EXPECT_EQ(from_pairs.delta, from_rows.delta) << st.describe(rnd);
+      }
+      // Fewer entries than pairs: overflowed, never out of bounds.
+      const RowEvaluation small =
+          evaluate_rows(st.kin, tb, ObstacleView(st.obstacles.data(), m), rule, v, evaluated.data(), pairs - 1);
+      EXPECT_TRUE(small.overflowed);
+      EXPECT_EQ(small.count, pairs - 1);
     }
   }
 }

@@ -59,42 +59,120 @@ void set_row(ConstraintRow& row, int link, int obstacle, RowKind kind, double t_
   row.f = f;
 }
 
-// The paper's two rows of eq. (9) for obstacle point r_obst, and their values at `at.v` (if any),
-// t_b gᵀv_a and t_b [(r_a − r_b)ᵀ v_a + gᵀ v_b], as ConstraintRow::linear computes them.
-void push_paper_rows(int link, int obstacle, double t_b, const Vector3& r_a, const Vector3& r_b,
-                     const Vector3& r_obst, double f, const RowValues& at, ConstraintSet& rows) noexcept {
-  const Vector3 g = r_obst - r_a, back = r_a - r_b;
-  if (at.v != nullptr && rows.size() + 2 <= rows.capacity()) {
-    const Vector3 &v_a = (*at.v)[static_cast<size_t>(link - 1)], &v_b = (*at.v)[static_cast<size_t>(link)];
-    at.values[rows.size()] = t_b * (g.dot(v_a) + 0.0);
-    at.values[rows.size() + 1] = t_b * (back.dot(v_a) + g.dot(v_b));
-  }
-  if (ConstraintRow* row = rows.append()) set_row(*row, link, obstacle, RowKind::Start, t_b, g, Vector3::Zero(), f);
-  if (ConstraintRow* row = rows.append()) set_row(*row, link, obstacle, RowKind::End, t_b, back, g, f);
+// Rows are written through an emitter: `slot(local)` gives the storage for the next row (its
+// own, or the caller's local one), which is filled in place, and `done(row, first)` receives
+// it (`first`: the first row of its pair).
+
+// The paper's two rows of eq. (9) for obstacle point r_obst.
+template <class Emit>
+void paper_rows(int link, int obstacle, double t_b, const Vector3& r_a, const Vector3& r_b, const Vector3& r_obst,
+                double f, Emit& emit) noexcept {
+  const Vector3 g = r_obst - r_a;
+  ConstraintRow local;
+  ConstraintRow& start = emit.slot(local);
+  set_row(start, link, obstacle, RowKind::Start, t_b, g, Vector3::Zero(), f);
+  emit.done(start, true);
+  ConstraintRow& end = emit.slot(local);
+  set_row(end, link, obstacle, RowKind::End, t_b, r_a - r_b, g, f);
+  emit.done(end, false);
 }
 
 // The `sound` corner rows t_b [(c_k − r_e)ᵀ v_e + ρ ‖v_e‖] ≤ f_s.
-void push_sound_rows(int link, int obstacle_index, double t_b, const Vector3& r_a, const Vector3& r_b,
-                     const Obstacle& obstacle, double f, const RowValues& at, ConstraintSet& rows) noexcept {
-  ConstraintRow row;
-  row.link = link;
-  row.obstacle = obstacle_index;
-  row.kind = RowKind::Corner;
-  row.braking_time = t_b;
-  row.cone_weight = t_b * obstacle.radius;
-  row.f = f;
+template <class Emit>
+void sound_rows(int link, int obstacle_index, double t_b, const Vector3& r_a, const Vector3& r_b,
+                const Obstacle& obstacle, double f, Emit& emit) noexcept {
   for (int k = 0; k < 2; ++k) {
     const Vector3& c = k == 0 ? obstacle.c0 : obstacle.c1;
     for (int e = 0; e < 2; ++e) {
+      ConstraintRow local;
+      ConstraintRow& row = emit.slot(local);
+      set_row(row, link, obstacle_index, RowKind::Corner, t_b, e == 0 ? Vector3(c - r_a) : Vector3::Zero(),
+              e == 1 ? Vector3(c - r_b) : Vector3::Zero(), f);
       row.corner = 2 * k + e;
+      row.cone_weight = t_b * obstacle.radius;
       row.cone_s = e;
-      row.g_a = e == 0 ? Vector3(c - r_a) : Vector3::Zero();
-      row.g_b = e == 1 ? Vector3(c - r_b) : Vector3::Zero();
-      if (!rows.push(row)) continue;
-      if (at.v != nullptr) at.values[rows.size() - 1] = row.lhs(*at.v);
+      emit.done(row, k == 0 && e == 0);
     }
   }
 }
+
+// Every row for every link against every obstacle (eqs. 8–9), in one fixed order, to emit(row);
+// returns the smallest clearance. The one place that says which rows a pair has, so that the
+// stored rows and the evaluated ones (evaluate_rows) are the same rows.
+template <class Emit>
+Clearance for_each_row(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
+                       Emit& emit) noexcept {
+  Clearance clearance{std::numeric_limits<double>::infinity(), 0, -1};
+  for (int i = 1; i <= kin.link_count(); ++i) {
+    const Vector3& r_a = kin.point[i - 1];
+    const Vector3& r_b = kin.point[i];
+    const double t_b = tb.link[i];
+    for (int o = 0; o < obstacles.count(); ++o) {
+      const Obstacle& obstacle = obstacles(i, o);
+      const LinkObstacleGeometry g = link_obstacle_geometry(r_a, r_b, obstacle);
+      if (g.clearance < clearance.min_clearance) clearance = Clearance{g.clearance, i, o};
+      const double d = g.clearance > 0.0 ? g.clearance : 0.0;
+      if (rule == CapsuleRule::Sound && !obstacle.is_point()) {
+        // f_s = min over link and axis of ‖c(u) − r_s‖² − ρ² = (d + ρ)² − ρ² (conventions.md, Capsule rules).
+        sound_rows(i, o, t_b, r_a, r_b, obstacle, d * (d + 2.0 * obstacle.radius), emit);
+      } else {
+        paper_rows(i, o, t_b, r_a, r_b, g.r_obst, d * d, emit);
+      }
+    }
+  }
+  return clearance;
+}
+
+// Folds the rows, as they are emitted, into one EvaluatedRow per pair.
+class PairEvaluator {
+ public:
+  PairEvaluator(const PointVelocities* v, EvaluatedRow* out, int capacity) noexcept
+      : v_(v), out_(out), capacity_(capacity) {}
+  void add(const ConstraintRow& row, bool first_of_pair) noexcept {
+    const int index = row_++;
+    const double lhs = row.lhs(*v_);
+    if (first_of_pair) {
+      if (count_ == capacity_) overflowed_ = true;
+      else out_[count_++] = EvaluatedRow{lhs, row.f, index, row.link, row.obstacle};
+      return;
+    }
+    if (overflowed_) return;
+    EvaluatedRow& pair = out_[count_ - 1];
+    if (lhs > pair.lhs || (lhs != lhs && pair.lhs == pair.lhs)) {  // NaN stays
+      pair.lhs = lhs;
+      pair.row = index;
+    }
+  }
+  int count() const noexcept { return count_; }
+  bool overflowed() const noexcept { return overflowed_; }
+
+ private:
+  const PointVelocities* v_;
+  EvaluatedRow* out_;
+  int capacity_;
+  int count_ = 0;
+  int row_ = 0;
+  bool overflowed_ = false;
+};
+
+// Emitters (see above): into a ConstraintSet, optionally evaluating; or evaluating only.
+struct StoringEmitter {
+  ConstraintSet& rows;
+  PairEvaluator* values;  // or nullptr
+  ConstraintRow& slot(ConstraintRow& local) noexcept {
+    ConstraintRow* next = rows.append();
+    return next != nullptr ? *next : local;
+  }
+  void done(const ConstraintRow& row, bool first) noexcept {
+    if (values != nullptr) values->add(row, first);
+  }
+};
+
+struct EvaluatingEmitter {
+  PairEvaluator& values;
+  ConstraintRow& slot(ConstraintRow& local) noexcept { return local; }
+  void done(const ConstraintRow& row, bool first) noexcept { values.add(row, first); }
+};
 
 }  // namespace
 
@@ -112,25 +190,20 @@ Clearance min_clearance(const Kinematics& kin, ObstacleView obstacles, LinkObsta
 void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
                    ConstraintSet& rows, const RowValues& at) noexcept {
   rows.clear();
-  rows.clearance = Clearance{std::numeric_limits<double>::infinity(), 0, -1};
-  const int links = kin.link_count();
-  for (int i = 1; i <= links; ++i) {
-    const Vector3& r_a = kin.point[i - 1];
-    const Vector3& r_b = kin.point[i];
-    const double t_b = tb.link[i];
-    for (int o = 0; o < obstacles.count(); ++o) {
-      const Obstacle& obstacle = obstacles(i, o);
-      const LinkObstacleGeometry g = link_obstacle_geometry(r_a, r_b, obstacle);
-      if (g.clearance < rows.clearance.min_clearance) rows.clearance = Clearance{g.clearance, i, o};
-      const double d = g.clearance > 0.0 ? g.clearance : 0.0;
-      if (rule == CapsuleRule::Sound && !obstacle.is_point()) {
-        // f_s = min over link and axis of ‖c(u) − r_s‖² − ρ² = (d + ρ)² − ρ² (conventions.md, Capsule rules).
-        push_sound_rows(i, o, t_b, r_a, r_b, obstacle, d * (d + 2.0 * obstacle.radius), at, rows);
-      } else {
-        push_paper_rows(i, o, t_b, r_a, r_b, g.r_obst, d * d, at, rows);
-      }
-    }
-  }
+  PairEvaluator values(at.v, at.values, at.capacity);
+  StoringEmitter store{rows, at.v != nullptr ? &values : nullptr};
+  rows.clearance = for_each_row(kin, tb, obstacles, rule, store);
+}
+
+RowEvaluation evaluate_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
+                            const PointVelocities& v, EvaluatedRow* values, int capacity) noexcept {
+  PairEvaluator pairs(&v, values, capacity);
+  EvaluatingEmitter evaluate{pairs};
+  RowEvaluation out;
+  out.clearance = for_each_row(kin, tb, obstacles, rule, evaluate);
+  out.count = pairs.count();
+  out.overflowed = pairs.overflowed();
+  return out;
 }
 
 }  // namespace pathsafe

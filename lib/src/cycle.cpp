@@ -173,12 +173,16 @@ SafetyCycle::SafetyCycle(Robot robot, CycleOptions options, Solver& solver)
     capacity = std::max(capacity, refinement_->max_rows());
   }
   rows_.reserve(capacity);
-  if (options_.formulation == Formulation::Eq14) row_nominal_.resize(static_cast<size_t>(capacity));
+  if (options_.formulation == Formulation::Eq14) {
+    row_nominal_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));
+  }
   if (options_.formulation == Formulation::Exact) {
     geometry_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));
   }
   if (options_.human_motion.grows() || !robot_.link_radius.empty()) {
     seen_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));
+  } else if (!stores_rows()) {
+    obstacles_.resize(static_cast<size_t>(options_.max_obstacles));
   }
   solver_->prepare(robot_, capacity);
   solution_.qdot = JointVector::Zero(robot_.dof());
@@ -197,11 +201,12 @@ void SafetyCycle::stop(CycleOutput& out, Status status, const char* reason) cons
 
 double SafetyCycle::check_answer(const Problem& problem, const Solution& sol, double delta) noexcept {
   double worst = 0.0;
-  if (problem.row_nominal != nullptr) {
+  if (problem.row_nominal.data != nullptr) {
     // eq14: the answer is q̇ = δ q̇_nom (accept() commands exactly that), and every row is
     // positively homogeneous in q̇, so row(q̇) = δ row(q̇_nom), evaluated once this cycle.
-    for (int k = 0; k < rows_.size(); ++k) {
-      const double excess = delta * problem.row_nominal[k] - rows_[k].f;
+    for (int k = 0; k < problem.row_nominal.count; ++k) {
+      const EvaluatedRow& row = problem.row_nominal.data[k];
+      const double excess = delta * row.lhs - row.f;
       if (!(excess <= worst)) worst = excess;  // NaN propagates as a violation
     }
     return worst;
@@ -257,10 +262,59 @@ void SafetyCycle::accept(const Problem& problem, const CycleInput& in, CycleOutp
   } else {
     out.status = Status::Optimal;
     out.delta = delta;
-    if (problem.row_nominal != nullptr) out.qdot = delta * in.qdot_nom;  // what check_answer checked
+    if (problem.row_nominal.data != nullptr) out.qdot = delta * in.qdot_nom;  // what check_answer checked
     else out.qdot = solution_.qdot;
     out.binding_row = solution_.binding_row;
   }
+}
+
+bool SafetyCycle::stores_rows() const noexcept {
+  return options_.formulation != Formulation::Eq14 || solver_->reads_rows(Formulation::Eq14);
+}
+
+// This cycle's rows against `seen`: stored (rows_), and for eq14 evaluated at q̇_nom once
+// (row_nominal_) for the solve and the re-check, or only evaluated when the backend reads no
+// rows, rows() then assembling them on request. Returns whether the workspace overflowed.
+bool SafetyCycle::build_rows(const CycleInput& in, ObstacleView seen) noexcept {
+  rows_pending_ = false;
+  pair_count_ = 0;
+  const int capacity = static_cast<int>(row_nominal_.size());
+  if (options_.formulation == Formulation::Exact) {  // eq. (2) itself: no rows to assemble
+    rows_.clear();
+    rows_.clearance = min_clearance(kin_, seen, geometry_.data());
+    return false;
+  }
+  if (options_.formulation != Formulation::Eq14) {
+    assemble_rows(kin_, braking_times_, seen, options_.capsule_rule, rows_);
+    return rows_.overflowed();
+  }
+  if (stores_rows()) {
+    assemble_rows(kin_, braking_times_, seen, options_.capsule_rule, rows_,
+                  RowValues{&v_nom_, row_nominal_.data(), capacity});
+    pair_count_ = std::min(capacity, kin_.link_count() * seen.count());  // one per pair
+    return rows_.overflowed();
+  }
+  const RowEvaluation e =
+      evaluate_rows(kin_, braking_times_, seen, options_.capsule_rule, v_nom_, row_nominal_.data(), capacity);
+  rows_.clear();
+  rows_.clearance = e.clearance;
+  pair_count_ = e.count;
+  if (seen.per_link()) {
+    rows_obstacles_ = seen;  // seen_, kept until the next update
+  } else {
+    std::copy_n(in.obstacles, in.obstacle_count, obstacles_.begin());
+    rows_obstacles_ = ObstacleView(obstacles_.data(), in.obstacle_count);
+  }
+  rows_pending_ = true;
+  return e.overflowed;
+}
+
+const ConstraintSet& SafetyCycle::rows() const noexcept {
+  if (rows_pending_) {
+    assemble_rows(kin_, braking_times_, rows_obstacles_, options_.capsule_rule, rows_);
+    rows_pending_ = false;
+  }
+  return rows_;
 }
 
 void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
@@ -288,22 +342,14 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
 
   forward_kinematics(robot_, in.q, kin_);
   const ObstacleView seen = obstacles_seen(in);
-  // eq14: each row at q̇_nom, written during the assembly, shared by the solve and the re-check.
-  const bool rows_at_nominal = options_.formulation == Formulation::Eq14;
   if (!task_based) point_velocities(kin_, in.qdot_nom, v_nom_);
-  if (options_.formulation == Formulation::Exact) {  // eq. (2) itself: no rows to assemble
-    rows_.clear();
-    rows_.clearance = min_clearance(kin_, seen, geometry_.data());
-  } else {
-    assemble_rows(kin_, braking_times_, seen, options_.capsule_rule, rows_,
-                  rows_at_nominal ? RowValues{&v_nom_, row_nominal_.data()} : RowValues{});
-  }
+  const bool overflowed = build_rows(in, seen);
   // The clearance to the person as sensed; the rows' own is to the grown obstacles.
   out.row_clearance = rows_.clearance.min_clearance;
   out.min_clearance = options_.human_motion.grows()
                           ? min_clearance(robot_, kin_, in.obstacles, in.obstacle_count).min_clearance
                           : out.row_clearance;
-  if (rows_.overflowed()) {  // cannot happen within max_obstacles; a stop if it ever does
+  if (overflowed) {  // cannot happen within max_obstacles; a stop if it ever does
     stop(out, Status::Failed, "constraint workspace overflowed");
     finish();
     return;
@@ -322,7 +368,7 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
     problem.qdot_nom = &in.qdot_nom;
     problem.v_nom = &v_nom_;
     if (options_.formulation == Formulation::Exact) problem.pair_geometry = geometry_.data();
-    if (rows_at_nominal) problem.row_nominal = row_nominal_.data();
+    if (options_.formulation == Formulation::Eq14) problem.row_nominal = EvaluatedRows{row_nominal_.data(), pair_count_};
   }
 
   reset(solution_, n);
@@ -334,7 +380,16 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
   out.certificate = solution_.certificate;
 
   accept(problem, in, out);
-  if (out.binding_row >= 0 && out.binding_row < rows_.size()) {
+  if (problem.row_nominal.data != nullptr) {
+    // The pairs' binding rows increase with the pair (assembly order).
+    const EvaluatedRow *first = problem.row_nominal.data, *last = first + problem.row_nominal.count;
+    const EvaluatedRow* pair = std::lower_bound(
+        first, last, out.binding_row, [](const EvaluatedRow& p, int row) noexcept { return p.row < row; });
+    if (out.binding_row >= 0 && pair != last && pair->row == out.binding_row) {
+      out.binding_link = pair->link;
+      out.binding_obstacle = pair->obstacle;
+    }
+  } else if (out.binding_row >= 0 && out.binding_row < rows_.size()) {
     out.binding_link = rows_[out.binding_row].link;
     out.binding_obstacle = rows_[out.binding_row].obstacle;
   }

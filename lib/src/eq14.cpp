@@ -2,10 +2,15 @@
 
 namespace pathsafe {
 
-OneVariableLp::Result solve_eq14(const ConstraintSet& rows, const PointVelocities& v_nom,
-                                 const double* row_nominal) noexcept {
+OneVariableLp::Result solve_eq14(const ConstraintSet& rows, const PointVelocities& v_nom) noexcept {
   OneVariableLp lp;
-  for (int k = 0; k < rows.size(); ++k) lp.add(row_nominal != nullptr ? row_nominal[k] : rows[k].lhs(v_nom), rows[k].f, k);
+  for (int k = 0; k < rows.size(); ++k) lp.add(rows[k].lhs(v_nom), rows[k].f, k);
+  return lp.solve();
+}
+
+OneVariableLp::Result solve_eq14(EvaluatedRows rows) noexcept {
+  OneVariableLp lp;
+  for (int k = 0; k < rows.count; ++k) lp.add(rows.data[k].lhs, rows.data[k].f, rows.data[k].row);
   return lp.solve();
 }
 

@@ -129,11 +129,28 @@ struct LinkObstacleGeometry {
 LinkObstacleGeometry link_obstacle_geometry(const Vector3& r_a, const Vector3& r_b,
                                             const Obstacle& obstacle) noexcept;
 
-/// Optionally, every row's value row(q̇) at the chain's point velocities v, written while the
-/// row is assembled (eq14's a_k = row(q̇_nom)): `values` holds capacity() entries.
+/// The rows of one link–obstacle pair evaluated at one joint velocity. They share their bound
+/// f, so at δ ≥ 0 they hold together exactly when the largest does: max_k row_k(q̇) ≤ f.
+struct EvaluatedRow {
+  double lhs = 0.0;  ///< max over the pair's rows of row(q̇) [m²] (NaN if any is)
+  double f = 0.0;    ///< the pair's bound [m²]
+  int row = -1;      ///< index (in assembly order) of the row attaining lhs: the binding row
+  int link = 0;      ///< as ConstraintRow::link
+  int obstacle = 0;  ///< as ConstraintRow::obstacle
+};
+
+/// A read-only list of evaluated pairs; `data == nullptr` means none was given.
+struct EvaluatedRows {
+  const EvaluatedRow* data = nullptr;
+  int count = 0;
+};
+
+/// Optionally, every pair's rows evaluated at the chain's point velocities v while they are
+/// assembled (eq14's a_k = row(q̇_nom)): `values` holds `capacity` pairs.
 struct RowValues {
   const PointVelocities* v = nullptr;
-  double* values = nullptr;
+  EvaluatedRow* values = nullptr;
+  int capacity = 0;
 };
 
 /// Assembles every row for every link against every obstacle (eqs. 8–9, conventions.md rules).
@@ -144,6 +161,17 @@ inline void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, const O
                           int obstacle_count, CapsuleRule rule, ConstraintSet& rows) noexcept {
   assemble_rows(kin, tb, ObstacleView(obstacles, obstacle_count), rule, rows);
 }
+
+struct RowEvaluation {
+  Clearance clearance;      ///< as ConstraintSet::clearance
+  int count = 0;            ///< pairs written
+  bool overflowed = false;  ///< more rows than `capacity`
+};
+
+/// The rows of assemble_rows, pair by pair in its order, evaluated at v without being stored:
+/// what a formulation that needs only row values (eq14) reads.
+RowEvaluation evaluate_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
+                            const PointVelocities& v, EvaluatedRow* values, int capacity) noexcept;
 
 /// The smallest link–obstacle clearance and where it is (+inf with no obstacles). With `each`,
 /// also every pair's geometry, link-major (pair (i, o) at (i − 1) · count + o), so that an

@@ -90,13 +90,17 @@ class SafetyCycle {
   const BrakingTimes& braking_times() const noexcept { return braking_times_; }
   const Kinematics& kinematics() const noexcept { return kin_; }
   /// This cycle's rows (eqs. 8–9); empty for `exact`, whose constraint is eq. (2) itself.
-  const ConstraintSet& rows() const noexcept { return rows_; }
+  /// When the backend reads only their values (Solver::reads_rows), they are assembled here,
+  /// on the first call after an update, from that update's state.
+  const ConstraintSet& rows() const noexcept;
   const PointVelocities& nominal_point_velocities() const noexcept { return v_nom_; }
 
  private:
   void stop(CycleOutput& out, Status status, const char* reason) const noexcept;
   double check_answer(const Problem& problem, const Solution& sol, double delta) noexcept;
   ObstacleView obstacles_seen(const CycleInput& in) noexcept;
+  bool stores_rows() const noexcept;
+  bool build_rows(const CycleInput& in, ObstacleView seen) noexcept;
   void accept(const Problem& problem, const CycleInput& in, CycleOutput& out) noexcept;
 
   Robot robot_;
@@ -107,14 +111,18 @@ class SafetyCycle {
   Kinematics kin_;
   PointVelocities v_nom_{};
   PointVelocities v_check_{};
-  ConstraintSet rows_;
+  mutable ConstraintSet rows_;        ///< assembled in rows() while rows_pending_
+  mutable bool rows_pending_ = false;
+  ObstacleView rows_obstacles_;       ///< what rows() assembles against
+  std::vector<Obstacle> obstacles_;   ///< the input's, for rows() when no per-link list is kept
   TaskJacobian J_;
   TaskVector xdot_;
   TaskVector feedback_;
   Solution solution_;
   std::unique_ptr<ExactRefinement> refinement_;  ///< with Criterion::Exact
   std::vector<Obstacle> seen_;                   ///< per link, with human motion or link radii (link-major)
-  std::vector<double> row_nominal_;              ///< eq14: each row at q̇_nom
+  std::vector<EvaluatedRow> row_nominal_;        ///< eq14: each pair's rows at q̇_nom
+  int pair_count_ = 0;                           ///< entries of row_nominal_ this cycle
   std::vector<LinkObstacleGeometry> geometry_;   ///< exact: each pair's, shared by the solve and the re-check
 };
 

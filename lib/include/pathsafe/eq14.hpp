@@ -8,13 +8,20 @@
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/one_variable_lp.hpp"
+#include "pathsafe/solver.hpp"
 
 namespace pathsafe {
 
-/// δ of eq. (15) for rows assembled at the current state, given v = J q̇_nom at every point, or
-/// the rows already evaluated there (`row_nominal`, one value per row; nullptr: from v_nom).
+/// δ of eq. (15) for rows assembled at the current state, given v = J q̇_nom at every point.
 /// `binding` is the index of the row that set δ, −1 when δ = 1 by the bound.
-OneVariableLp::Result solve_eq14(const ConstraintSet& rows, const PointVelocities& v_nom,
-                                 const double* row_nominal = nullptr) noexcept;
+OneVariableLp::Result solve_eq14(const ConstraintSet& rows, const PointVelocities& v_nom) noexcept;
+/// The same for the pairs' rows evaluated at q̇_nom (a = lhs; evaluate_rows or assemble_rows):
+/// the same δ as the rows themselves give.
+OneVariableLp::Result solve_eq14(EvaluatedRows rows) noexcept;
+/// A backend's eq14: from problem.row_nominal when given, else its rows at v_nom.
+inline OneVariableLp::Result solve_eq14(const Problem& problem) noexcept {
+  return problem.row_nominal.data != nullptr ? solve_eq14(problem.row_nominal)
+                                             : solve_eq14(*problem.rows, *problem.v_nom);
+}
 
 }  // namespace pathsafe

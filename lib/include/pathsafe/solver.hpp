@@ -35,9 +35,9 @@ struct Problem {
   // eq14 / exact
   const JointVector* qdot_nom = nullptr;      ///< q̇_nom [rad/s]
   const PointVelocities* v_nom = nullptr;     ///< J_P q̇_nom at every chain point [m/s]
-  /// eq14: row k at q̇_nom, `rows->size()` values, when the caller evaluated them (the cycle does,
-  /// once, for the solve and its re-check); nullptr: evaluate from v_nom.
-  const double* row_nominal = nullptr;
+  /// eq14: every row at q̇_nom, when the caller evaluated them (the cycle does, once, for the
+  /// solve and its re-check); no data: evaluate `rows` from v_nom.
+  EvaluatedRows row_nominal;
   // eq11 / eq12
   const TaskJacobian* J = nullptr;            ///< task Jacobian (6×n or 3×n)
   const TaskVector* xdot = nullptr;           ///< x'
@@ -86,6 +86,12 @@ class Solver {
   virtual bool exact_norm_rows(Formulation f) const noexcept {
     (void)f;
     return false;
+  }
+  /// Whether solve() of formulation f reads Problem::rows. When it does not (eq14 from
+  /// row_nominal alone), the cycle evaluates the rows without storing them.
+  virtual bool reads_rows(Formulation f) const noexcept {
+    (void)f;
+    return true;
   }
   /// Largest row violation [m²] an answer of this backend may show and still be accepted.
   virtual double tolerance() const noexcept { return kRowCheckTolerance; }

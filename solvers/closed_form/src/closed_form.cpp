@@ -13,7 +13,7 @@ void ClosedFormSolver::solve(const Problem& problem, Solution& out) noexcept {
   const int n = problem.robot->dof();
   OneVariableLp::Result r;
   if (problem.formulation == Formulation::Eq14) {
-    r = solve_eq14(*problem.rows, *problem.v_nom, problem.row_nominal);
+    r = solve_eq14(problem);
     if (r.status == Status::Optimal) out.qdot = r.delta * *problem.qdot_nom;
   } else if (problem.formulation == Formulation::Eq12) {
     if (eq12_line(*problem.J, *problem.xdot, *problem.feedback, u_, w_) != Status::Optimal) {

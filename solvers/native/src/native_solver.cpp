@@ -191,7 +191,7 @@ void NativeSolver::Impl::solve_eq14(const Problem& pb, Solution& out) noexcept {
     out.stop(n, Status::Failed, "native: eq14 needs the nominal joint velocity");
     return;
   }
-  const OneVariableLp::Result r = pathsafe::solve_eq14(*pb.rows, *pb.v_nom, pb.row_nominal);
+  const OneVariableLp::Result r = pathsafe::solve_eq14(pb);
   if (take_line_result(r, n, out)) out.qdot = r.delta * *pb.qdot_nom;
 }
 

@@ -16,6 +16,8 @@ class ClosedFormSolver final : public Solver {
   bool supports(Formulation f, CapsuleRule rule) const noexcept override;
   /// eq12's norm rows as their exact convex interval.
   bool exact_norm_rows(Formulation) const noexcept override { return true; }
+  /// eq14 reads the rows' values at q̇_nom when given them.
+  bool reads_rows(Formulation f) const noexcept override { return f != Formulation::Eq14; }
   void solve(const Problem& problem, Solution& out) noexcept override;
 
  private:
