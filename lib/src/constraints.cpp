@@ -1,5 +1,6 @@
 #include "pathsafe/constraints.hpp"
 
+#include <algorithm>
 #include <limits>
 
 #include "pathsafe/geometry.hpp"
@@ -59,22 +60,17 @@ void set_row(ConstraintRow& row, int link, int obstacle, RowKind kind, double t_
   row.f = f;
 }
 
-// Rows are written through an emitter: `slot(local)` gives the storage for the next row (its
-// own, or the caller's local one), which is filled in place, and `done(row, first)` receives
-// it (`first`: the first row of its pair).
+// Rows are written through an emitter: `paper(...)` receives a pair's two paper rows by their
+// coefficients; for every other row, `slot(local)` gives the storage for it (its own, or the
+// caller's local one), which is filled in place, and `done(row, first)` receives it (`first`:
+// the first row of its pair).
 
-// The paper's two rows of eq. (9) for obstacle point r_obst.
+// The paper's two rows of eq. (9) for obstacle point r_obst: Start (g_a = r_obst − r_a, g_b = 0)
+// and End (g_a = r_a − r_b, g_b = r_obst − r_a).
 template <class Emit>
 void paper_rows(int link, int obstacle, double t_b, const Vector3& r_a, const Vector3& r_b, const Vector3& r_obst,
                 double f, Emit& emit) noexcept {
-  const Vector3 g = r_obst - r_a;
-  ConstraintRow local;
-  ConstraintRow& start = emit.slot(local);
-  set_row(start, link, obstacle, RowKind::Start, t_b, g, Vector3::Zero(), f);
-  emit.done(start, true);
-  ConstraintRow& end = emit.slot(local);
-  set_row(end, link, obstacle, RowKind::End, t_b, r_a - r_b, g, f);
-  emit.done(end, false);
+  emit.paper(link, obstacle, t_b, Vector3(r_obst - r_a), Vector3(r_a - r_b), f);
 }
 
 // The `sound` corner rows t_b [(c_k − r_e)ᵀ v_e + ρ ‖v_e‖] ≤ f_s.
@@ -102,21 +98,30 @@ void sound_rows(int link, int obstacle_index, double t_b, const Vector3& r_a, co
 template <class Emit>
 Clearance for_each_row(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
                        Emit& emit) noexcept {
+  // An evaluating emitter takes the distances of a few pairs first, then their rows: that row
+  // loop makes no call, so the link's points and velocities stay in registers.
+  constexpr int kChunk = Emit::kChunk;
   Clearance clearance{std::numeric_limits<double>::infinity(), 0, -1};
   for (int i = 1; i <= kin.link_count(); ++i) {
     const Vector3& r_a = kin.point[i - 1];
     const Vector3& r_b = kin.point[i];
     const double t_b = tb.link[i];
-    for (int o = 0; o < obstacles.count(); ++o) {
-      const Obstacle& obstacle = obstacles(i, o);
-      const LinkObstacleGeometry g = link_obstacle_geometry(r_a, r_b, obstacle);
-      if (g.clearance < clearance.min_clearance) clearance = Clearance{g.clearance, i, o};
-      const double d = g.clearance > 0.0 ? g.clearance : 0.0;
-      if (rule == CapsuleRule::Sound && !obstacle.is_point()) {
-        // f_s = min over link and axis of ‖c(u) − r_s‖² − ρ² = (d + ρ)² − ρ² (conventions.md, Capsule rules).
-        sound_rows(i, o, t_b, r_a, r_b, obstacle, d * (d + 2.0 * obstacle.radius), emit);
-      } else {
-        paper_rows(i, o, t_b, r_a, r_b, g.r_obst, d * d, emit);
+    for (int first = 0; first < obstacles.count(); first += kChunk) {
+      const int n = std::min(kChunk, obstacles.count() - first);
+      LinkObstacleGeometry chunk[kChunk];
+      for (int j = 0; j < n; ++j) chunk[j] = link_obstacle_geometry(r_a, r_b, obstacles(i, first + j));
+      for (int j = 0; j < n; ++j) {
+        const int o = first + j;
+        const Obstacle& obstacle = obstacles(i, o);
+        const LinkObstacleGeometry& g = chunk[j];
+        if (g.clearance < clearance.min_clearance) clearance = Clearance{g.clearance, i, o};
+        const double d = g.clearance > 0.0 ? g.clearance : 0.0;
+        if (rule == CapsuleRule::Sound && !obstacle.is_point()) {
+          // f_s = min over link and axis of ‖c(u) − r_s‖² − ρ² = (d + ρ)² − ρ² (conventions.md, Capsule rules).
+          sound_rows(i, o, t_b, r_a, r_b, obstacle, d * (d + 2.0 * obstacle.radius), emit);
+        } else {
+          paper_rows(i, o, t_b, r_a, r_b, g.r_obst, d * d, emit);
+        }
       }
     }
   }
@@ -136,17 +141,38 @@ class PairEvaluator {
       else out_[count_++] = EvaluatedRow{lhs, row.f, index, row.link, row.obstacle};
       return;
     }
-    if (overflowed_) return;
-    EvaluatedRow& pair = out_[count_ - 1];
-    if (lhs > pair.lhs || (lhs != lhs && pair.lhs == pair.lhs)) {  // NaN stays
-      pair.lhs = lhs;
-      pair.row = index;
+    if (!overflowed_) fold(out_[count_ - 1], lhs, index);
+  }
+  // The paper rows of paper_rows(), evaluated as ConstraintRow::linear does (the Start row
+  // without its zero g_b term), without building them.
+  void add_paper(int link, int obstacle, double t_b, const Vector3& g, const Vector3& back, double f) noexcept {
+    const int index = row_;
+    row_ += 2;
+    if (count_ == capacity_) {
+      overflowed_ = true;
+      return;
     }
+    const Vector3 &v_a = (*v_)[static_cast<size_t>(link - 1)], &v_b = (*v_)[static_cast<size_t>(link)];
+    EvaluatedRow& pair = out_[count_++];
+    pair = EvaluatedRow{t_b * g.dot(v_a), f, index, link, obstacle};
+    fold(pair, t_b * (back.dot(v_a) + g.dot(v_b)), index + 1);
   }
   int count() const noexcept { return count_; }
   bool overflowed() const noexcept { return overflowed_; }
 
  private:
+  // The pair keeps the larger row, selected without a branch (which one is data-dependent);
+  // a NaN stays.
+  static void fold(EvaluatedRow& pair, double lhs, int index) noexcept {
+    const bool larger = lhs > pair.lhs;
+    pair.lhs = larger ? lhs : pair.lhs;
+    pair.row = larger ? index : pair.row;
+    if (lhs != lhs) {
+      pair.lhs = lhs;
+      pair.row = index;
+    }
+  }
+
   const PointVelocities* v_;
   EvaluatedRow* out_;
   int capacity_;
@@ -157,6 +183,7 @@ class PairEvaluator {
 
 // Emitters (see above): into a ConstraintSet, optionally evaluating; or evaluating only.
 struct StoringEmitter {
+  static constexpr int kChunk = 1;
   ConstraintSet& rows;
   PairEvaluator* values;  // or nullptr
   ConstraintRow& slot(ConstraintRow& local) noexcept {
@@ -166,12 +193,25 @@ struct StoringEmitter {
   void done(const ConstraintRow& row, bool first) noexcept {
     if (values != nullptr) values->add(row, first);
   }
+  void paper(int link, int obstacle, double t_b, const Vector3& g, const Vector3& back, double f) noexcept {
+    ConstraintRow local;
+    ConstraintRow& start = slot(local);
+    set_row(start, link, obstacle, RowKind::Start, t_b, g, Vector3::Zero(), f);
+    done(start, true);
+    ConstraintRow& end = slot(local);
+    set_row(end, link, obstacle, RowKind::End, t_b, back, g, f);
+    done(end, false);
+  }
 };
 
 struct EvaluatingEmitter {
+  static constexpr int kChunk = 8;
   PairEvaluator& values;
   ConstraintRow& slot(ConstraintRow& local) noexcept { return local; }
   void done(const ConstraintRow& row, bool first) noexcept { values.add(row, first); }
+  void paper(int link, int obstacle, double t_b, const Vector3& g, const Vector3& back, double f) noexcept {
+    values.add_paper(link, obstacle, t_b, g, back, f);
+  }
 };
 
 }  // namespace

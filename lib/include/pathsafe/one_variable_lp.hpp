@@ -25,18 +25,24 @@ class OneVariableLp {
       non_finite_ = true;
       return;
     }
+    // upper_ ≤ 1 and lower_ ≥ 0 throughout, so b / a can only set a bound when b < a (a > 0;
+    // rounding is monotone) or b < 0 (a < 0): most rows then need no division.
     if (a > kZeroRowCoefficient) {
-      const double r = b / a;
-      if (r < upper_) {
-        upper_ = r;
-        upper_a_ = a;
-        binding_ = index;
+      if (b < a) {
+        const double r = b / a;
+        if (r < upper_) {
+          upper_ = r;
+          upper_a_ = a;
+          binding_ = index;
+        }
       }
     } else if (a < -kZeroRowCoefficient) {
-      const double r = b / a;
-      if (r > lower_) {
-        lower_ = r;
-        lower_binding_ = index;
+      if (b < 0.0) {
+        const double r = b / a;
+        if (r > lower_) {
+          lower_ = r;
+          lower_binding_ = index;
+        }
       }
     } else if (b < -kRowSlack) {
       infeasible_ = true;
