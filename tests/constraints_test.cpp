@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "pathsafe/constraints.hpp"
+#include "pathsafe/eq12.hpp"
 #include "pathsafe/eq14.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "support/print.hpp"
@@ -464,12 +465,12 @@ TEST(Constraints, EvaluatedPairsAreTheLargestOfTheirRows) {
           const EvaluatedRow& r = (*out)[static_cast<size_t>(p)];
           EXPECT_EQ(r.link, link);
           EXPECT_EQ(r.obstacle, obstacle);
-          EXPECT_EQ(r.f, rows[first].f);
+          EXPECT_EQ(r.b, rows[first].f);
           if (nan) {
-            EXPECT_TRUE(std::isnan(r.lhs)) << "pair " << p << ": a NaN row must reach the pair\n" << st.describe(rnd);
+            EXPECT_TRUE(std::isnan(r.a)) << "pair " << p << ": a NaN row must reach the pair\n" << st.describe(rnd);
             continue;
           }
-          EXPECT_EQ(r.lhs, largest) << "pair " << p << "\n" << st.describe(rnd);
+          EXPECT_EQ(r.a, largest) << "pair " << p << "\n" << st.describe(rnd);
           ASSERT_GE(r.row, first);
           ASSERT_LT(r.row, k);
           EXPECT_EQ(rows[r.row].lhs(v), largest);
@@ -478,7 +479,7 @@ TEST(Constraints, EvaluatedPairsAreTheLargestOfTheirRows) {
       EXPECT_EQ(k, rows.size());
       // δ of the pairs is δ of the rows.
       if (nan_link == 0) {
-        const OneVariableLp::Result from_rows = solve_eq14(rows, v), from_pairs = solve_eq14(EvaluatedRows{evaluated.data(), pairs});
+        const OneVariableLp::Result from_rows = solve_eq14(rows, v), from_pairs = solve_line(EvaluatedRows{evaluated.data(), pairs});
         EXPECT_EQ(from_pairs.status, from_rows.status) << st.describe(rnd);
         EXPECT_EQ(from_pairs.delta, from_rows.delta) << st.describe(rnd);
       }
@@ -487,6 +488,53 @@ TEST(Constraints, EvaluatedPairsAreTheLargestOfTheirRows) {
           evaluate_rows(st.kin, tb, ObstacleView(st.obstacles.data(), m), rule, v, evaluated.data(), pairs - 1);
       EXPECT_TRUE(small.overflowed);
       EXPECT_EQ(small.count, pairs - 1);
+    }
+  }
+}
+
+// evaluate_rows_on_line gives each linear row on the line δ u + w: re-derived here row by row.
+TEST(Constraints, RowsOnALineAreTheRowsAtItsTwoVelocities) {
+  const int count = test::test_count(200);
+  for (int c = 0; c < count; ++c) {
+    test::Randomizer rnd("Constraints.RowsOnALineAreTheRowsAtItsTwoVelocities", c);
+    const test::RandomState st = test::random_state(rnd, mixed_options(c % 2 == 0));
+    const int m = static_cast<int>(st.obstacles.size());
+    const BrakingTimes tb = braking_times(st.robot, 0.01, 0.02);
+    JointVector u(st.robot.dof()), w(st.robot.dof());
+    for (int j = 0; j < st.robot.dof(); ++j) u[j] = rnd.uniform(-2.0, 2.0), w[j] = rnd.uniform(-0.5, 0.5);
+    PointVelocities v_u{}, v_w{};
+    point_velocities(st.kin, u, v_u);
+    point_velocities(st.kin, w, v_w);
+    ConstraintSet rows(rows_needed(st.kin.link_count(), m, CapsuleRule::Nearest));
+    assemble_rows(st.kin, tb, ObstacleView(st.obstacles.data(), m), CapsuleRule::Nearest, rows);
+    std::vector<EvaluatedRow> line(static_cast<size_t>(rows.size()));
+    const ObstacleView view(st.obstacles.data(), m);
+    const RowEvaluation e = evaluate_rows_on_line(st.kin, tb, view, CapsuleRule::Nearest, v_u, v_w, line.data(), rows.size());
+    ASSERT_EQ(e.count, rows.size()) << st.describe(rnd);
+    EXPECT_FALSE(e.overflowed);
+    EXPECT_EQ(e.clearance.min_clearance, rows.clearance.min_clearance);
+    for (int k = 0; k < rows.size(); ++k) {
+      const ConstraintRow& row = rows[k];
+      const EvaluatedRow& r = line[static_cast<size_t>(k)];
+      const Vector3 &ua = v_u[row.link - 1], &ub = v_u[row.link], &wa = v_w[row.link - 1], &wb = v_w[row.link];
+      EXPECT_EQ(r.a, row.linear(ua, ub)) << "row " << k << "\n" << st.describe(rnd);
+      EXPECT_EQ(r.b, row.f - row.linear(wa, wb)) << "row " << k << "\n" << st.describe(rnd);
+      EXPECT_EQ(r.row, k);
+      EXPECT_EQ(r.link, row.link);
+      EXPECT_EQ(r.obstacle, row.obstacle);
+    }
+    // δ on the line is eq. (12)'s δ from the rows.
+    const OneVariableLp::Result from_rows = solve_eq12(rows, v_u, v_w), from_line = solve_line(EvaluatedRows{line.data(), e.count});
+    EXPECT_EQ(from_line.status, from_rows.status) << st.describe(rnd);
+    EXPECT_EQ(from_line.delta, from_rows.delta) << st.describe(rnd);
+    EXPECT_EQ(from_line.binding, from_rows.binding) << st.describe(rnd);
+    // Norm rows are not linear in δ; too little room: both refused, never out of bounds.
+    EXPECT_TRUE(evaluate_rows_on_line(st.kin, tb, view, CapsuleRule::Sound, v_u, v_w, line.data(), rows.size()).overflowed);
+    if (rows.size() > 0) {
+      const RowEvaluation small =
+          evaluate_rows_on_line(st.kin, tb, view, CapsuleRule::Nearest, v_u, v_w, line.data(), rows.size() - 1);
+      EXPECT_TRUE(small.overflowed);
+      EXPECT_LE(small.count, rows.size() - 1);
     }
   }
 }

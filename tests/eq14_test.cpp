@@ -19,6 +19,7 @@
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/one_variable_lp.hpp"
 #include "pathsafe/solvers/closed_form.hpp"
+#include "pathsafe/task.hpp"
 #include "support/print.hpp"
 #include "support/randomizer.hpp"
 #include "support/reference.hpp"
@@ -707,64 +708,76 @@ class RowReadingClosedForm final : public Solver {
   ClosedFormSolver inner_;
 };
 
-// A backend that reads only the rows' values (closed-form, Solver::reads_rows) gets them
-// without the rows being stored; rows() then assembles them on request. Both are the rows of
-// the update, even after the caller has reused its obstacle storage, and every output is the
-// one of a cycle that stores its rows.
-TEST(Eq14Cycle, RowsOnRequestAreTheRowsOfTheUpdate) {
+// A backend that solves from the rows on the formulation's line (closed-form: eq14, and eq12
+// under `nearest`; Solver::reads_rows) gets them without the rows being stored; rows() then
+// assembles them on request. Both are the rows of the update, even after the caller has reused
+// its obstacle storage, and every output is the one of a cycle that stores its rows.
+TEST(CycleOnALine, RowsOnRequestAreTheRowsOfTheUpdate) {
   const int count = test::test_count(150);
   for (int c = 0; c < count; ++c) {
-    test::Randomizer rnd("Eq14Cycle.RowsOnRequestAreTheRowsOfTheUpdate", c);
+    test::Randomizer rnd("CycleOnALine.RowsOnRequestAreTheRowsOfTheUpdate", c);
     const test::RandomState st = test::random_state(rnd, test::alternating_robots(c, true));
     const int variant = c % 3;  // the input list, per-link lists from link radii, or from human motion
-    for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
-      Robot robot = st.robot;
-      if (variant == 1) robot.link_radius.assign(static_cast<size_t>(robot.link_count()), 0.03);
-      CycleOptions options;
-      options.capsule_rule = rule;
-      options.t_react = st.t_react;
-      options.t_comm = st.t_comm;
-      if (variant == 2) options.human_motion.model = HumanMotion::WorstCase;
-      ClosedFormSolver values_only;
-      RowReadingClosedForm storing;
-      ASSERT_FALSE(values_only.reads_rows(Formulation::Eq14));
-      ASSERT_TRUE(storing.reads_rows(Formulation::Eq14));
-      SafetyCycle lazy(robot, options, values_only), stored(robot, options, storing);
-      std::vector<Obstacle> obstacles = st.obstacles;
-      CycleInput in = st.cycle_input();
-      in.obstacles = obstacles.data();
-      CycleOutput a, b;
-      lazy.update(in, a);
-      stored.update(in, b);
-      for (Obstacle& o : obstacles) o.c0.x() += 1.0, o.c1.x() += 1.0;  // the caller reuses its storage
-      const std::string where = st.describe(rnd) + (variant == 1 ? " link radii" : variant == 2 ? " worst-case" : "");
-      ASSERT_EQ(a.status, b.status) << where;
-      EXPECT_EQ(a.delta, b.delta) << where;
-      EXPECT_EQ(a.qdot, b.qdot) << where;
-      EXPECT_EQ(a.binding_row, b.binding_row) << where;
-      EXPECT_EQ(a.binding_link, b.binding_link) << where;
-      EXPECT_EQ(a.binding_obstacle, b.binding_obstacle) << where;
-      EXPECT_EQ(a.max_row_violation, b.max_row_violation) << where;
-      EXPECT_EQ(a.min_clearance, b.min_clearance) << where;
-      EXPECT_EQ(a.row_clearance, b.row_clearance) << where;
-      const ConstraintSet &x = lazy.rows(), &y = stored.rows();
-      ASSERT_EQ(x.size(), y.size()) << where;
-      EXPECT_EQ(x.clearance.min_clearance, y.clearance.min_clearance) << where;
-      for (int k = 0; k < x.size(); ++k) {
-        EXPECT_EQ(x[k].link, y[k].link) << "row " << k << where;
-        EXPECT_EQ(x[k].obstacle, y[k].obstacle) << "row " << k << where;
-        EXPECT_EQ(x[k].kind, y[k].kind) << "row " << k << where;
-        EXPECT_EQ(x[k].corner, y[k].corner) << "row " << k << where;
-        EXPECT_EQ(x[k].g_a, y[k].g_a) << "row " << k << where;
-        EXPECT_EQ(x[k].g_b, y[k].g_b) << "row " << k << where;
-        EXPECT_EQ(x[k].cone_weight, y[k].cone_weight) << "row " << k << where;
-        EXPECT_EQ(x[k].f, y[k].f) << "row " << k << where;
+    // eq12's task: x' = J q̇_nom and a desired pose 1 cm off (J singular or not square on some chains).
+    Task task;
+    task.K = TaskVector::Constant(6, 5.0);
+    task.x_des = DesiredPose{st.kin.tcp() + Vector3(0.01, 0.0, 0.0), Eigen::Quaterniond(st.kin.tcp_rotation)};
+    TaskJacobian J;
+    task_jacobian(st.kin, false, J);
+    task.xdot = J * st.qdot;
+    for (Formulation formulation : {Formulation::Eq14, Formulation::Eq12})
+      for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
+        Robot robot = st.robot;
+        if (variant == 1) robot.link_radius.assign(static_cast<size_t>(robot.link_count()), 0.03);
+        CycleOptions options;
+        options.formulation = formulation;
+        options.capsule_rule = rule;
+        options.t_react = st.t_react;
+        options.t_comm = st.t_comm;
+        if (variant == 2) options.human_motion.model = HumanMotion::WorstCase;
+        ClosedFormSolver values_only;
+        RowReadingClosedForm storing;
+        ASSERT_EQ(values_only.reads_rows(formulation, rule), formulation == Formulation::Eq12 && rule == CapsuleRule::Sound);
+        ASSERT_TRUE(storing.reads_rows(formulation, rule));
+        SafetyCycle lazy(robot, options, values_only), stored(robot, options, storing);
+        std::vector<Obstacle> obstacles = st.obstacles;
+        CycleInput in = st.cycle_input();
+        in.obstacles = obstacles.data();
+        if (formulation == Formulation::Eq12) in.task = &task;
+        CycleOutput a, b;
+        lazy.update(in, a);
+        stored.update(in, b);
+        for (Obstacle& o : obstacles) o.c0.x() += 1.0, o.c1.x() += 1.0;  // the caller reuses its storage
+        const std::string where = st.describe(rnd) + " " + std::string(to_string(formulation)) +
+                                  (variant == 1 ? " link radii" : variant == 2 ? " worst-case" : "");
+        ASSERT_EQ(a.status, b.status) << where;
+        EXPECT_EQ(a.delta, b.delta) << where;
+        EXPECT_EQ(a.qdot, b.qdot) << where;
+        EXPECT_EQ(a.binding_row, b.binding_row) << where;
+        EXPECT_EQ(a.binding_link, b.binding_link) << where;
+        EXPECT_EQ(a.binding_obstacle, b.binding_obstacle) << where;
+        // eq12's stored rows are re-checked at q̇ itself, its line rows as δ a − b: equal to rounding.
+        EXPECT_NEAR(a.max_row_violation, b.max_row_violation, formulation == Formulation::Eq12 ? 1e-12 : 0.0) << where;
+        EXPECT_EQ(a.min_clearance, b.min_clearance) << where;
+        EXPECT_EQ(a.row_clearance, b.row_clearance) << where;
+        const ConstraintSet &x = lazy.rows(), &y = stored.rows();
+        ASSERT_EQ(x.size(), y.size()) << where;
+        EXPECT_EQ(x.clearance.min_clearance, y.clearance.min_clearance) << where;
+        for (int k = 0; k < x.size(); ++k) {
+          EXPECT_EQ(x[k].link, y[k].link) << "row " << k << where;
+          EXPECT_EQ(x[k].obstacle, y[k].obstacle) << "row " << k << where;
+          EXPECT_EQ(x[k].kind, y[k].kind) << "row " << k << where;
+          EXPECT_EQ(x[k].corner, y[k].corner) << "row " << k << where;
+          EXPECT_EQ(x[k].g_a, y[k].g_a) << "row " << k << where;
+          EXPECT_EQ(x[k].g_b, y[k].g_b) << "row " << k << where;
+          EXPECT_EQ(x[k].cone_weight, y[k].cone_weight) << "row " << k << where;
+          EXPECT_EQ(x[k].f, y[k].f) << "row " << k << where;
+        }
+        if (a.binding_row >= 0) {
+          EXPECT_EQ(x[a.binding_row].link, a.binding_link) << where;
+          EXPECT_EQ(x[a.binding_row].obstacle, a.binding_obstacle) << where;
+        }
       }
-      if (a.binding_row >= 0) {
-        EXPECT_EQ(x[a.binding_row].link, a.binding_link) << where;
-        EXPECT_EQ(x[a.binding_row].obstacle, a.binding_obstacle) << where;
-      }
-    }
   }
 }
 

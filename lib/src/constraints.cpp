@@ -128,20 +128,21 @@ Clearance for_each_row(const Kinematics& kin, const BrakingTimes& tb, ObstacleVi
   return clearance;
 }
 
-// Folds the rows, as they are emitted, into one EvaluatedRow per pair.
+// Folds the rows, as they are emitted, into one EvaluatedRow per pair on the line δ q̇_nom
+// (b = f, shared by the pair; a = the largest row).
 class PairEvaluator {
  public:
   PairEvaluator(const PointVelocities* v, EvaluatedRow* out, int capacity) noexcept
       : v_(v), out_(out), capacity_(capacity) {}
   void add(const ConstraintRow& row, bool first_of_pair) noexcept {
     const int index = row_++;
-    const double lhs = row.lhs(*v_);
+    const double a = row.lhs(*v_);
     if (first_of_pair) {
       if (count_ == capacity_) overflowed_ = true;
-      else out_[count_++] = EvaluatedRow{lhs, row.f, index, row.link, row.obstacle};
+      else out_[count_++] = EvaluatedRow{a, row.f, index, row.link, row.obstacle};
       return;
     }
-    if (!overflowed_) fold(out_[count_ - 1], lhs, index);
+    if (!overflowed_) fold(out_[count_ - 1], a, index);
   }
   // The paper rows of paper_rows(), evaluated as ConstraintRow::linear does (the Start row
   // without its zero g_b term), without building them.
@@ -163,17 +164,60 @@ class PairEvaluator {
  private:
   // The pair keeps the larger row, selected without a branch (which one is data-dependent);
   // a NaN stays.
-  static void fold(EvaluatedRow& pair, double lhs, int index) noexcept {
-    const bool larger = lhs > pair.lhs;
-    pair.lhs = larger ? lhs : pair.lhs;
+  static void fold(EvaluatedRow& pair, double a, int index) noexcept {
+    const bool larger = a > pair.a;
+    pair.a = larger ? a : pair.a;
     pair.row = larger ? index : pair.row;
-    if (lhs != lhs) {
-      pair.lhs = lhs;
+    if (a != a) {
+      pair.a = a;
       pair.row = index;
     }
   }
 
   const PointVelocities* v_;
+  EvaluatedRow* out_;
+  int capacity_;
+  int count_ = 0;
+  int row_ = 0;
+  bool overflowed_ = false;
+};
+
+// Each linear row, as it is emitted, as one EvaluatedRow on the line δ u + w:
+// a = row(u), b = f − row(w). A norm row is not linear in δ: it marks the evaluation overflowed.
+class LineEvaluator {
+ public:
+  LineEvaluator(const PointVelocities& v_u, const PointVelocities& v_w, EvaluatedRow* out, int capacity) noexcept
+      : v_u_(v_u), v_w_(v_w), out_(out), capacity_(capacity) {}
+  void add(const ConstraintRow& row, bool) noexcept {
+    const int index = row_++;
+    if (row.has_cone() || count_ == capacity_) {
+      overflowed_ = true;
+      return;
+    }
+    const size_t a = static_cast<size_t>(row.link - 1), b = static_cast<size_t>(row.link);
+    out_[count_++] =
+        EvaluatedRow{row.linear(v_u_[a], v_u_[b]), row.f - row.linear(v_w_[a], v_w_[b]), index, row.link, row.obstacle};
+  }
+  // The paper rows of paper_rows() on the line, as ConstraintRow::linear evaluates them (the
+  // Start row without its zero g_b term), without building them.
+  void add_paper(int link, int obstacle, double t_b, const Vector3& g, const Vector3& back, double f) noexcept {
+    const int index = row_;
+    row_ += 2;
+    if (count_ + 2 > capacity_) {
+      overflowed_ = true;
+      return;
+    }
+    const size_t a = static_cast<size_t>(link - 1), b = static_cast<size_t>(link);
+    out_[count_++] = EvaluatedRow{t_b * g.dot(v_u_[a]), f - t_b * g.dot(v_w_[a]), index, link, obstacle};
+    out_[count_++] = EvaluatedRow{t_b * (back.dot(v_u_[a]) + g.dot(v_u_[b])),
+                                  f - t_b * (back.dot(v_w_[a]) + g.dot(v_w_[b])), index + 1, link, obstacle};
+  }
+  int count() const noexcept { return count_; }
+  bool overflowed() const noexcept { return overflowed_; }
+
+ private:
+  const PointVelocities& v_u_;
+  const PointVelocities& v_w_;
   EvaluatedRow* out_;
   int capacity_;
   int count_ = 0;
@@ -204,9 +248,10 @@ struct StoringEmitter {
   }
 };
 
+template <class Evaluator>
 struct EvaluatingEmitter {
   static constexpr int kChunk = 8;
-  PairEvaluator& values;
+  Evaluator& values;
   ConstraintRow& slot(ConstraintRow& local) noexcept { return local; }
   void done(const ConstraintRow& row, bool first) noexcept { values.add(row, first); }
   void paper(int link, int obstacle, double t_b, const Vector3& g, const Vector3& back, double f) noexcept {
@@ -235,15 +280,38 @@ void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView o
   rows.clearance = for_each_row(kin, tb, obstacles, rule, store);
 }
 
+namespace {
+
+// Rows from for_each_row into `values`, with the assembly's clearance.
+template <class Evaluator>
+RowEvaluation evaluate_with(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
+                            Evaluator& values) noexcept {
+  EvaluatingEmitter<Evaluator> evaluate{values};
+  RowEvaluation out;
+  out.clearance = for_each_row(kin, tb, obstacles, rule, evaluate);
+  out.count = values.count();
+  out.overflowed = values.overflowed();
+  return out;
+}
+
+}  // namespace
+
 RowEvaluation evaluate_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
                             const PointVelocities& v, EvaluatedRow* values, int capacity) noexcept {
   PairEvaluator pairs(&v, values, capacity);
-  EvaluatingEmitter evaluate{pairs};
-  RowEvaluation out;
-  out.clearance = for_each_row(kin, tb, obstacles, rule, evaluate);
-  out.count = pairs.count();
-  out.overflowed = pairs.overflowed();
-  return out;
+  return evaluate_with(kin, tb, obstacles, rule, pairs);
+}
+
+RowEvaluation evaluate_rows_on_line(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles,
+                                    CapsuleRule rule, const PointVelocities& v_u, const PointVelocities& v_w,
+                                    EvaluatedRow* values, int capacity) noexcept {
+  if (rule != CapsuleRule::Nearest) {
+    RowEvaluation out;
+    out.overflowed = true;
+    return out;
+  }
+  LineEvaluator line(v_u, v_w, values, capacity);
+  return evaluate_with(kin, tb, obstacles, rule, line);
 }
 
 }  // namespace pathsafe

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "pathsafe/eq12.hpp"
 #include "pathsafe/exact_criterion.hpp"
 #include "pathsafe/link_obstacles.hpp"
 #include "pathsafe/tolerances.hpp"
@@ -174,8 +175,9 @@ SafetyCycle::SafetyCycle(Robot robot, CycleOptions options, Solver& solver)
   }
   rows_.reserve(capacity);
   if (options_.formulation == Formulation::Eq14) {
-    row_nominal_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));
+    line_rows_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));  // one per pair
   }
+  if (options_.formulation == Formulation::Eq12 && !stores_rows()) line_rows_.resize(static_cast<size_t>(capacity));
   if (options_.formulation == Formulation::Exact) {
     geometry_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));
   }
@@ -201,12 +203,12 @@ void SafetyCycle::stop(CycleOutput& out, Status status, const char* reason) cons
 
 double SafetyCycle::check_answer(const Problem& problem, const Solution& sol, double delta) noexcept {
   double worst = 0.0;
-  if (problem.row_nominal.data != nullptr) {
-    // eq14: the answer is q̇ = δ q̇_nom (accept() commands exactly that), and every row is
-    // positively homogeneous in q̇, so row(q̇) = δ row(q̇_nom), evaluated once this cycle.
-    for (int k = 0; k < problem.row_nominal.count; ++k) {
-      const EvaluatedRow& row = problem.row_nominal.data[k];
-      const double excess = delta * row.lhs - row.f;
+  if (problem.line_rows.data != nullptr) {
+    // eq14, eq12: the answer is q̇ = δ u + w (accept() commands exactly that), and every row on
+    // that line is a δ ≤ b, evaluated once this cycle.
+    for (int k = 0; k < problem.line_rows.count; ++k) {
+      const EvaluatedRow& row = problem.line_rows.data[k];
+      const double excess = delta * row.a - row.b;
       if (!(excess <= worst)) worst = excess;  // NaN propagates as a violation
     }
     return worst;
@@ -262,43 +264,61 @@ void SafetyCycle::accept(const Problem& problem, const CycleInput& in, CycleOutp
   } else {
     out.status = Status::Optimal;
     out.delta = delta;
-    if (problem.row_nominal.data != nullptr) out.qdot = delta * in.qdot_nom;  // what check_answer checked
+    if (problem.line_rows.data != nullptr) {  // what check_answer checked
+      out.qdot = problem.line_w != nullptr ? JointVector(delta * *problem.line_u + *problem.line_w) : JointVector(delta * in.qdot_nom);
+    }
     else out.qdot = solution_.qdot;
     out.binding_row = solution_.binding_row;
   }
 }
 
 bool SafetyCycle::stores_rows() const noexcept {
-  return options_.formulation != Formulation::Eq14 || solver_->reads_rows(Formulation::Eq14);
+  const bool on_line = options_.formulation == Formulation::Eq14 || options_.formulation == Formulation::Eq12;
+  return !on_line || refinement_ != nullptr || solver_->reads_rows(options_.formulation, options_.capsule_rule);
+}
+
+// eq12's line q̇(δ) = δ u + w and its point velocities, when J is regular (else the backend
+// reports it singular).
+void SafetyCycle::set_eq12_line() noexcept {
+  line_regular_ = eq12_line(J_, xdot_, feedback_, u_, w_) == Status::Optimal;
+  if (!line_regular_) return;
+  point_velocities(kin_, u_, v_u_);
+  point_velocities(kin_, w_, v_w_);
 }
 
 // This cycle's rows against `seen`: stored (rows_), and for eq14 evaluated at q̇_nom once
-// (row_nominal_) for the solve and the re-check, or only evaluated when the backend reads no
-// rows, rows() then assembling them on request. Returns whether the workspace overflowed.
+// (line_rows_) for the solve and the re-check; or, when the backend reads no rows, only
+// evaluated on the formulation's line (eq14: δ q̇_nom; eq12: δ u + w, u and w set by
+// set_eq12_line), rows() then assembling them on request. Returns whether the workspace
+// overflowed.
 bool SafetyCycle::build_rows(const CycleInput& in, ObstacleView seen) noexcept {
   rows_pending_ = false;
-  pair_count_ = 0;
-  const int capacity = static_cast<int>(row_nominal_.size());
+  line_count_ = 0;
+  const int capacity = static_cast<int>(line_rows_.size());
   if (options_.formulation == Formulation::Exact) {  // eq. (2) itself: no rows to assemble
     rows_.clear();
     rows_.clearance = min_clearance(kin_, seen, geometry_.data());
     return false;
   }
-  if (options_.formulation != Formulation::Eq14) {
-    assemble_rows(kin_, braking_times_, seen, options_.capsule_rule, rows_);
-    return rows_.overflowed();
-  }
   if (stores_rows()) {
+    const bool eq14 = options_.formulation == Formulation::Eq14;
     assemble_rows(kin_, braking_times_, seen, options_.capsule_rule, rows_,
-                  RowValues{&v_nom_, row_nominal_.data(), capacity});
-    pair_count_ = std::min(capacity, kin_.link_count() * seen.count());  // one per pair
+                  eq14 ? RowValues{&v_nom_, line_rows_.data(), capacity} : RowValues{});
+    if (eq14) line_count_ = std::min(capacity, kin_.link_count() * seen.count());  // one per pair
     return rows_.overflowed();
   }
-  const RowEvaluation e =
-      evaluate_rows(kin_, braking_times_, seen, options_.capsule_rule, v_nom_, row_nominal_.data(), capacity);
+  RowEvaluation e;
+  if (options_.formulation == Formulation::Eq14) {
+    e = evaluate_rows(kin_, braking_times_, seen, options_.capsule_rule, v_nom_, line_rows_.data(), capacity);
+  } else if (line_regular_) {
+    e = evaluate_rows_on_line(kin_, braking_times_, seen, options_.capsule_rule, v_u_, v_w_, line_rows_.data(),
+                              capacity);
+  } else {  // eq12 with a singular J: the backend says so; no rows to evaluate
+    e.clearance = min_clearance(kin_, seen);
+  }
   rows_.clear();
   rows_.clearance = e.clearance;
-  pair_count_ = e.count;
+  line_count_ = e.count;
   if (seen.per_link()) {
     rows_obstacles_ = seen;  // seen_, kept until the next update
   } else {
@@ -342,7 +362,15 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
 
   forward_kinematics(robot_, in.q, kin_);
   const ObstacleView seen = obstacles_seen(in);
-  if (!task_based) point_velocities(kin_, in.qdot_nom, v_nom_);
+  if (task_based) {
+    const Task& task = *in.task;
+    task_jacobian(kin_, task.position_only(), J_);
+    xdot_ = task.xdot;
+    feedback_ = task.K.cwiseProduct(task_error(task, kin_));
+    if (options_.formulation == Formulation::Eq12 && !stores_rows()) set_eq12_line();
+  } else {
+    point_velocities(kin_, in.qdot_nom, v_nom_);
+  }
   const bool overflowed = build_rows(in, seen);
   // The clearance to the person as sensed; the rows' own is to the grown obstacles.
   out.row_clearance = rows_.clearance.min_clearance;
@@ -357,18 +385,19 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
 
   Problem problem = base_problem(options_, robot_, kin_, braking_times_, rows_, seen);
   if (task_based) {
-    const Task& task = *in.task;
-    task_jacobian(kin_, task.position_only(), J_);
-    xdot_ = task.xdot;
-    feedback_ = task.K.cwiseProduct(task_error(task, kin_));
     problem.J = &J_;
     problem.xdot = &xdot_;
     problem.feedback = &feedback_;
+    if (options_.formulation == Formulation::Eq12 && !stores_rows() && line_regular_) {
+      problem.line_rows = EvaluatedRows{line_rows_.data(), line_count_};
+      problem.line_u = &u_;
+      problem.line_w = &w_;
+    }
   } else {
     problem.qdot_nom = &in.qdot_nom;
     problem.v_nom = &v_nom_;
     if (options_.formulation == Formulation::Exact) problem.pair_geometry = geometry_.data();
-    if (options_.formulation == Formulation::Eq14) problem.row_nominal = EvaluatedRows{row_nominal_.data(), pair_count_};
+    if (options_.formulation == Formulation::Eq14) problem.line_rows = EvaluatedRows{line_rows_.data(), line_count_};
   }
 
   reset(solution_, n);
@@ -380,14 +409,14 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
   out.certificate = solution_.certificate;
 
   accept(problem, in, out);
-  if (problem.row_nominal.data != nullptr) {
-    // The pairs' binding rows increase with the pair (assembly order).
-    const EvaluatedRow *first = problem.row_nominal.data, *last = first + problem.row_nominal.count;
-    const EvaluatedRow* pair = std::lower_bound(
-        first, last, out.binding_row, [](const EvaluatedRow& p, int row) noexcept { return p.row < row; });
-    if (out.binding_row >= 0 && pair != last && pair->row == out.binding_row) {
-      out.binding_link = pair->link;
-      out.binding_obstacle = pair->obstacle;
+  if (problem.line_rows.data != nullptr) {
+    // The entries' rows increase with the entry (assembly order).
+    const EvaluatedRow *first = problem.line_rows.data, *last = first + problem.line_rows.count;
+    const EvaluatedRow* entry = std::lower_bound(
+        first, last, out.binding_row, [](const EvaluatedRow& e, int row) noexcept { return e.row < row; });
+    if (out.binding_row >= 0 && entry != last && entry->row == out.binding_row) {
+      out.binding_link = entry->link;
+      out.binding_obstacle = entry->obstacle;
     }
   } else if (out.binding_row >= 0 && out.binding_row < rows_.size()) {
     out.binding_link = rows_[out.binding_row].link;

@@ -34,4 +34,11 @@ OneVariableLp::Result solve_eq12(const ConstraintSet& rows, const PointVelocitie
   return lp.solve();
 }
 
+bool solve_eq12_on_line(const Problem& problem, OneVariableLp::Result& result, JointVector& qdot) noexcept {
+  if (problem.line_rows.data == nullptr || problem.line_u == nullptr || problem.line_w == nullptr) return false;
+  result = solve_line(problem.line_rows);
+  if (result.status == Status::Optimal) qdot = result.delta * *problem.line_u + *problem.line_w;
+  return true;
+}
+
 }  // namespace pathsafe

@@ -8,10 +8,4 @@ OneVariableLp::Result solve_eq14(const ConstraintSet& rows, const PointVelocitie
   return lp.solve();
 }
 
-OneVariableLp::Result solve_eq14(EvaluatedRows rows) noexcept {
-  OneVariableLp lp;
-  for (int k = 0; k < rows.count; ++k) lp.add(rows.data[k].lhs, rows.data[k].f, rows.data[k].row);
-  return lp.solve();
-}
-
 }  // namespace pathsafe

@@ -16,6 +16,7 @@
 
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/obstacle.hpp"
+#include "pathsafe/one_variable_lp.hpp"
 #include "pathsafe/robot.hpp"
 #include "pathsafe/types.hpp"
 
@@ -129,24 +130,8 @@ struct LinkObstacleGeometry {
 LinkObstacleGeometry link_obstacle_geometry(const Vector3& r_a, const Vector3& r_b,
                                             const Obstacle& obstacle) noexcept;
 
-/// The rows of one link–obstacle pair evaluated at one joint velocity. They share their bound
-/// f, so at δ ≥ 0 they hold together exactly when the largest does: max_k row_k(q̇) ≤ f.
-struct EvaluatedRow {
-  double lhs = 0.0;  ///< max over the pair's rows of row(q̇) [m²] (NaN if any is)
-  double f = 0.0;    ///< the pair's bound [m²]
-  int row = -1;      ///< index (in assembly order) of the row attaining lhs: the binding row
-  int link = 0;      ///< as ConstraintRow::link
-  int obstacle = 0;  ///< as ConstraintRow::obstacle
-};
-
-/// A read-only list of evaluated pairs; `data == nullptr` means none was given.
-struct EvaluatedRows {
-  const EvaluatedRow* data = nullptr;
-  int count = 0;
-};
-
 /// Optionally, every pair's rows evaluated at the chain's point velocities v while they are
-/// assembled (eq14's a_k = row(q̇_nom)): `values` holds `capacity` pairs.
+/// assembled, as evaluate_rows does: `values` holds `capacity` pairs.
 struct RowValues {
   const PointVelocities* v = nullptr;
   EvaluatedRow* values = nullptr;
@@ -164,14 +149,22 @@ inline void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, const O
 
 struct RowEvaluation {
   Clearance clearance;      ///< as ConstraintSet::clearance
-  int count = 0;            ///< pairs written
+  int count = 0;            ///< entries written
   bool overflowed = false;  ///< more rows than `capacity`
 };
 
-/// The rows of assemble_rows, pair by pair in its order, evaluated at v without being stored:
-/// what a formulation that needs only row values (eq14) reads.
+/// The rows of assemble_rows, in its order, on the line q̇(δ) = δ q̇_nom (eq14) without being
+/// stored: v = J_P q̇_nom. A pair's rows share b = f, so at δ ≥ 0 they hold together exactly
+/// when the largest does: one entry per pair, a = max_k row_k(q̇_nom) (NaN if any is).
 RowEvaluation evaluate_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
                             const PointVelocities& v, EvaluatedRow* values, int capacity) noexcept;
+
+/// The rows of assemble_rows, in its order, on the line q̇(δ) = δ u + w (eq12) without being
+/// stored: v_u = J_P u, v_w = J_P w, one entry per row. Only for linear rows (`nearest`): under
+/// `sound` nothing is written and the result is marked overflowed.
+RowEvaluation evaluate_rows_on_line(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles,
+                                    CapsuleRule rule, const PointVelocities& v_u, const PointVelocities& v_w,
+                                    EvaluatedRow* values, int capacity) noexcept;
 
 /// The smallest link–obstacle clearance and where it is (+inf with no obstacles). With `each`,
 /// also every pair's geometry, link-major (pair (i, o) at (i − 1) · count + o), so that an

@@ -101,6 +101,7 @@ class SafetyCycle {
   ObstacleView obstacles_seen(const CycleInput& in) noexcept;
   bool stores_rows() const noexcept;
   bool build_rows(const CycleInput& in, ObstacleView seen) noexcept;
+  void set_eq12_line() noexcept;
   void accept(const Problem& problem, const CycleInput& in, CycleOutput& out) noexcept;
 
   Robot robot_;
@@ -121,8 +122,11 @@ class SafetyCycle {
   Solution solution_;
   std::unique_ptr<ExactRefinement> refinement_;  ///< with Criterion::Exact
   std::vector<Obstacle> seen_;                   ///< per link, with human motion or link radii (link-major)
-  std::vector<EvaluatedRow> row_nominal_;        ///< eq14: each pair's rows at q̇_nom
-  int pair_count_ = 0;                           ///< entries of row_nominal_ this cycle
+  std::vector<EvaluatedRow> line_rows_;          ///< eq14, eq12: the rows on the formulation's line
+  int line_count_ = 0;                           ///< entries of line_rows_ this cycle
+  JointVector u_, w_;                            ///< eq12's line, when its rows are only evaluated
+  PointVelocities v_u_{}, v_w_{};
+  bool line_regular_ = false;                    ///< eq12: J was regular this cycle
   std::vector<LinkObstacleGeometry> geometry_;   ///< exact: each pair's, shared by the solve and the re-check
 };
 

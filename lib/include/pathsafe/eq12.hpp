@@ -10,6 +10,7 @@
 #include "pathsafe/constraints.hpp"
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/one_variable_lp.hpp"
+#include "pathsafe/solver.hpp"
 #include "pathsafe/types.hpp"
 
 namespace pathsafe {
@@ -22,5 +23,9 @@ Status eq12_line(const TaskJacobian& J, const TaskVector& xdot, const TaskVector
 /// δ of eq. (12) given point velocities v_u = J_P u and v_w = J_P w.
 OneVariableLp::Result solve_eq12(const ConstraintSet& rows, const PointVelocities& v_u,
                                  const PointVelocities& v_w) noexcept;
+
+/// A backend's eq12 from the caller's line (problem.line_rows, line_u, line_w): the result, and
+/// q̇ = δ u + w when it is Optimal. False, nothing written, when the problem has no line.
+bool solve_eq12_on_line(const Problem& problem, OneVariableLp::Result& result, JointVector& qdot) noexcept;
 
 }  // namespace pathsafe

@@ -15,13 +15,10 @@ namespace pathsafe {
 /// δ of eq. (15) for rows assembled at the current state, given v = J q̇_nom at every point.
 /// `binding` is the index of the row that set δ, −1 when δ = 1 by the bound.
 OneVariableLp::Result solve_eq14(const ConstraintSet& rows, const PointVelocities& v_nom) noexcept;
-/// The same for the pairs' rows evaluated at q̇_nom (a = lhs; evaluate_rows or assemble_rows):
-/// the same δ as the rows themselves give.
-OneVariableLp::Result solve_eq14(EvaluatedRows rows) noexcept;
-/// A backend's eq14: from problem.row_nominal when given, else its rows at v_nom.
+/// A backend's eq14: from problem.line_rows when given (the same δ as the rows give), else
+/// its rows at v_nom.
 inline OneVariableLp::Result solve_eq14(const Problem& problem) noexcept {
-  return problem.row_nominal.data != nullptr ? solve_eq14(problem.row_nominal)
-                                             : solve_eq14(*problem.rows, *problem.v_nom);
+  return problem.line_rows.data != nullptr ? solve_line(problem.line_rows) : solve_eq14(*problem.rows, *problem.v_nom);
 }
 
 }  // namespace pathsafe

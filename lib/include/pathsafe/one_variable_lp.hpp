@@ -98,4 +98,27 @@ class OneVariableLp {
   bool non_finite_ = false;
 };
 
+/// A safety row on the line q̇(δ) = δ u + w of eqs. (12) and (14): row(q̇(δ)) ≤ f is a δ ≤ b
+/// with a = row(u), b = f − row(w) (eq14: u = q̇_nom, w = 0; constraints.hpp evaluates them).
+struct EvaluatedRow {
+  double a = 0.0;    ///< [m²]
+  double b = 0.0;    ///< [m²]
+  int row = -1;      ///< index of the row in assembly order (eq14: the pair's largest, its binding row)
+  int link = 0;      ///< as ConstraintRow::link
+  int obstacle = 0;  ///< as ConstraintRow::obstacle
+};
+
+/// A read-only list of rows on a line; `data == nullptr` means none was given.
+struct EvaluatedRows {
+  const EvaluatedRow* data = nullptr;
+  int count = 0;
+};
+
+/// δ* of the rows on their line; `binding` is the binding entry's `row`.
+inline OneVariableLp::Result solve_line(EvaluatedRows rows) noexcept {
+  OneVariableLp lp;
+  for (int k = 0; k < rows.count; ++k) lp.add(rows.data[k].a, rows.data[k].b, rows.data[k].row);
+  return lp.solve();
+}
+
 }  // namespace pathsafe

@@ -35,9 +35,12 @@ struct Problem {
   // eq14 / exact
   const JointVector* qdot_nom = nullptr;      ///< q̇_nom [rad/s]
   const PointVelocities* v_nom = nullptr;     ///< J_P q̇_nom at every chain point [m/s]
-  /// eq14: every row at q̇_nom, when the caller evaluated them (the cycle does, once, for the
-  /// solve and its re-check); no data: evaluate `rows` from v_nom.
-  EvaluatedRows row_nominal;
+  /// eq14, eq12: the rows on the formulation's line q̇(δ) = δ u + w when the caller evaluated
+  /// them (the cycle does, once, for the solve and its re-check; constraints.hpp); no data:
+  /// evaluate `rows`. For eq12 with them, `line_u` and `line_w` (u = J⁻¹ x', w = J⁻¹ K ε).
+  EvaluatedRows line_rows;
+  const JointVector* line_u = nullptr;
+  const JointVector* line_w = nullptr;
   // eq11 / eq12
   const TaskJacobian* J = nullptr;            ///< task Jacobian (6×n or 3×n)
   const TaskVector* xdot = nullptr;           ///< x'
@@ -87,10 +90,11 @@ class Solver {
     (void)f;
     return false;
   }
-  /// Whether solve() of formulation f reads Problem::rows. When it does not (eq14 from
-  /// row_nominal alone), the cycle evaluates the rows without storing them.
-  virtual bool reads_rows(Formulation f) const noexcept {
+  /// Whether solve() of formulation f under `rule` reads Problem::rows. When it does not (it
+  /// solves from line_rows alone), the cycle evaluates the rows without storing them.
+  virtual bool reads_rows(Formulation f, CapsuleRule rule) const noexcept {
     (void)f;
+    (void)rule;
     return true;
   }
   /// Largest row violation [m²] an answer of this backend may show and still be accepted.

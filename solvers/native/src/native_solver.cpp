@@ -201,6 +201,11 @@ void NativeSolver::Impl::solve_eq12(const Problem& pb, Solution& out) noexcept {
     out.stop(n, Status::Failed, "native: eq12 needs J, x' and K eps");
     return;
   }
+  OneVariableLp::Result on_line;
+  if (solve_eq12_on_line(pb, on_line, out.qdot)) {  // the caller's u, w and rows on their line
+    take_line_result(on_line, n, out);
+    return;
+  }
   if (eq12_line(*pb.J, *pb.xdot, *pb.feedback, u, w) != Status::Optimal) {
     out.stop(n, Status::Singular, "J is not square or is singular (smallest singular value below 1e-6)");
     return;

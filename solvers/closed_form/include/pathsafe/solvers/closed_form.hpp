@@ -16,8 +16,10 @@ class ClosedFormSolver final : public Solver {
   bool supports(Formulation f, CapsuleRule rule) const noexcept override;
   /// eq12's norm rows as their exact convex interval.
   bool exact_norm_rows(Formulation) const noexcept override { return true; }
-  /// eq14 reads the rows' values at q̇_nom when given them.
-  bool reads_rows(Formulation f) const noexcept override { return f != Formulation::Eq14; }
+  /// eq14, and eq12 under `nearest`, solve from the rows on their line when given them.
+  bool reads_rows(Formulation f, CapsuleRule rule) const noexcept override {
+    return !(f == Formulation::Eq14 || (f == Formulation::Eq12 && rule == CapsuleRule::Nearest));
+  }
   void solve(const Problem& problem, Solution& out) noexcept override;
 
  private:

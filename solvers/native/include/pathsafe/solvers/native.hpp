@@ -43,8 +43,10 @@ class NativeSolver final : public Solver {
   bool supports(Formulation f, CapsuleRule rule) const noexcept override;
   /// Exact in eq12 and eq14; eq11 takes norm rows through their ℓ1 bound.
   bool exact_norm_rows(Formulation f) const noexcept override { return f != Formulation::Eq11; }
-  /// eq14 reads the rows' values at q̇_nom when given them.
-  bool reads_rows(Formulation f) const noexcept override { return f != Formulation::Eq14; }
+  /// eq14, and eq12 under `nearest`, solve from the rows on their line when given them.
+  bool reads_rows(Formulation f, CapsuleRule rule) const noexcept override {
+    return !(f == Formulation::Eq14 || (f == Formulation::Eq12 && rule == CapsuleRule::Nearest));
+  }
   double tolerance() const noexcept override { return kRowCheckTolerance; }
   /// Sizes every workspace for `robot` and `max_rows` safety rows (allocates).
   void prepare(const Robot& robot, int max_rows) override;
