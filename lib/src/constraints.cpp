@@ -154,9 +154,13 @@ class PairEvaluator {
       return;
     }
     const Vector3 &v_a = (*v_)[static_cast<size_t>(link - 1)], &v_b = (*v_)[static_cast<size_t>(link)];
-    EvaluatedRow& pair = out_[count_++];
-    pair = EvaluatedRow{t_b * g.dot(v_a), f, index, link, obstacle};
-    fold(pair, t_b * (back.dot(v_a) + g.dot(v_b)), index + 1);
+    if (link != link_) {  // the End row's (r_a − r_b)ᵀ v_a term, once per link
+      link_ = link;
+      back_v_ = back.dot(v_a);
+    }
+    EvaluatedRow pair{t_b * g.dot(v_a), f, index, link, obstacle};
+    fold(pair, t_b * (back_v_ + g.dot(v_b)), index + 1);
+    out_[count_++] = pair;
   }
   int count() const noexcept { return count_; }
   bool overflowed() const noexcept { return overflowed_; }
@@ -180,6 +184,8 @@ class PairEvaluator {
   int count_ = 0;
   int row_ = 0;
   bool overflowed_ = false;
+  int link_ = 0;  // the link whose End-row term back_v_ holds
+  double back_v_ = 0.0;
 };
 
 // Each linear row, as it is emitted, as one EvaluatedRow on the line δ u + w:
@@ -208,9 +214,16 @@ class LineEvaluator {
       return;
     }
     const size_t a = static_cast<size_t>(link - 1), b = static_cast<size_t>(link);
-    out_[count_++] = EvaluatedRow{t_b * g.dot(v_u_[a]), f - t_b * g.dot(v_w_[a]), index, link, obstacle};
-    out_[count_++] = EvaluatedRow{t_b * (back.dot(v_u_[a]) + g.dot(v_u_[b])),
-                                  f - t_b * (back.dot(v_w_[a]) + g.dot(v_w_[b])), index + 1, link, obstacle};
+    if (link != link_) {  // the End row's (r_a − r_b)ᵀ v_a terms, once per link
+      link_ = link;
+      back_u_ = back.dot(v_u_[a]);
+      back_w_ = back.dot(v_w_[a]);
+    }
+    const int at = count_;
+    count_ = at + 2;
+    out_[at] = EvaluatedRow{t_b * g.dot(v_u_[a]), f - t_b * g.dot(v_w_[a]), index, link, obstacle};
+    out_[at + 1] = EvaluatedRow{t_b * (back_u_ + g.dot(v_u_[b])), f - t_b * (back_w_ + g.dot(v_w_[b])), index + 1,
+                                link, obstacle};
   }
   int count() const noexcept { return count_; }
   bool overflowed() const noexcept { return overflowed_; }
@@ -223,6 +236,8 @@ class LineEvaluator {
   int count_ = 0;
   int row_ = 0;
   bool overflowed_ = false;
+  int link_ = 0;  // the link whose End-row terms back_u_, back_w_ hold
+  double back_u_ = 0.0, back_w_ = 0.0;
 };
 
 // Emitters (see above): into a ConstraintSet, optionally evaluating; or evaluating only.

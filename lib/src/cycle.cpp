@@ -108,6 +108,22 @@ void validate_chain(const Robot& robot) {
   }
 }
 
+// max(0, excess(0), …, excess(count − 1)), NaN if any excess is NaN (a violation). Four running
+// maxima, so that the loop is not one chain of dependent compares.
+template <class Excess>
+double worst_excess(int count, const Excess& excess) noexcept {
+  double worst[4] = {0.0, 0.0, 0.0, 0.0};
+  bool nan = false;
+  for (int k = 0; k < count; ++k) {
+    const double e = excess(k);
+    nan |= e != e;
+    double& w = worst[k & 3];
+    w = e > w ? e : w;
+  }
+  if (nan) return std::numeric_limits<double>::quiet_NaN();
+  return std::max(std::max(worst[0], worst[1]), std::max(worst[2], worst[3]));
+}
+
 }  // namespace
 
 void validate(const Robot& robot) {
@@ -202,16 +218,11 @@ void SafetyCycle::stop(CycleOutput& out, Status status, const char* reason) cons
 }
 
 double SafetyCycle::check_answer(const Problem& problem, const Solution& sol, double delta) noexcept {
-  double worst = 0.0;
   if (problem.line_rows.data != nullptr) {
     // eq14, eq12: the answer is q̇ = δ u + w (accept() commands exactly that), and every row on
     // that line is a δ ≤ b, evaluated once this cycle.
-    for (int k = 0; k < problem.line_rows.count; ++k) {
-      const EvaluatedRow& row = problem.line_rows.data[k];
-      const double excess = delta * row.a - row.b;
-      if (!(excess <= worst)) worst = excess;  // NaN propagates as a violation
-    }
-    return worst;
+    const EvaluatedRow* rows = problem.line_rows.data;
+    return worst_excess(problem.line_rows.count, [&](int k) noexcept { return delta * rows[k].a - rows[k].b; });
   }
   // Rows at the answer's own q̇ (for every formulation but `exact`, whose constraint is eq. 2).
   point_velocities(kin_, sol.qdot, v_check_);
@@ -220,11 +231,7 @@ double SafetyCycle::check_answer(const Problem& problem, const Solution& sol, do
                                                 problem.pair_geometry);
     return m.margin < -kCycleExactMargin ? -m.margin : 0.0;
   }
-  for (const ConstraintRow& row : rows_) {
-    const double excess = row.lhs(v_check_) - row.f;
-    if (!(excess <= worst)) worst = excess;  // NaN propagates as a violation
-  }
-  return worst;
+  return worst_excess(rows_.size(), [&](int k) noexcept { return rows_[k].lhs(v_check_) - rows_[k].f; });
 }
 
 ObstacleView SafetyCycle::obstacles_seen(const CycleInput& in) noexcept {
