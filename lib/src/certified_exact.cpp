@@ -181,7 +181,7 @@ CertifiedExactResult CertifiedExact::solve(const Kinematics& kin, const PointVel
   for (int i = 1; i <= kin.link_count(); ++i) {
     for (int o = 0; o < obstacles.count(); ++o) {
       const Obstacle& ob = obstacles(i, o);
-      const LinkObstacleGeometry g = geometry != nullptr ? geometry[(i - 1) * obstacles.count() + o]
+      const LinkObstacleGeometry g = geometry != nullptr ? geometry[pair_index(i, o, obstacles.count())]
                                                          : link_obstacle_geometry(kin.point[i - 1], kin.point[i], ob);
       if (link_penetrates(kin.point[i - 1], kin.point[i], ob, g)) {
         out.status = Status::Infeasible;

@@ -281,7 +281,7 @@ Clearance min_clearance(const Kinematics& kin, ObstacleView obstacles, LinkObsta
   for (int i = 1; i <= kin.link_count(); ++i)
     for (int o = 0; o < obstacles.count(); ++o) {
       const LinkObstacleGeometry g = link_obstacle_geometry(kin.point[i - 1], kin.point[i], obstacles(i, o));
-      if (each != nullptr) each[(i - 1) * obstacles.count() + o] = g;
+      if (each != nullptr) each[pair_index(i, o, obstacles.count())] = g;
       if (g.clearance < out.min_clearance) out = Clearance{g.clearance, i, o};
     }
   return out;

@@ -190,16 +190,18 @@ SafetyCycle::SafetyCycle(Robot robot, CycleOptions options, Solver& solver)
     capacity = std::max(capacity, refinement_->max_rows());
   }
   rows_.reserve(capacity);
+  const bool on_line = options_.formulation == Formulation::Eq14 || options_.formulation == Formulation::Eq12;
+  stores_rows_ = !on_line || refinement_ != nullptr || solver_->reads_rows(options_.formulation, options_.capsule_rule);
   if (options_.formulation == Formulation::Eq14) {
     line_rows_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));  // one per pair
   }
-  if (options_.formulation == Formulation::Eq12 && !stores_rows()) line_rows_.resize(static_cast<size_t>(capacity));
+  if (options_.formulation == Formulation::Eq12 && !stores_rows_) line_rows_.resize(static_cast<size_t>(capacity));
   if (options_.formulation == Formulation::Exact) {
     geometry_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));
   }
   if (options_.human_motion.grows() || !robot_.link_radius.empty()) {
     seen_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));
-  } else if (!stores_rows()) {
+  } else if (!stores_rows_) {
     obstacles_.resize(static_cast<size_t>(options_.max_obstacles));
   }
   solver_->prepare(robot_, capacity);
@@ -279,11 +281,6 @@ void SafetyCycle::accept(const Problem& problem, const CycleInput& in, CycleOutp
   }
 }
 
-bool SafetyCycle::stores_rows() const noexcept {
-  const bool on_line = options_.formulation == Formulation::Eq14 || options_.formulation == Formulation::Eq12;
-  return !on_line || refinement_ != nullptr || solver_->reads_rows(options_.formulation, options_.capsule_rule);
-}
-
 // eq12's line q̇(δ) = δ u + w and its point velocities, when J is regular (else the backend
 // reports it singular).
 void SafetyCycle::set_eq12_line() noexcept {
@@ -307,7 +304,7 @@ bool SafetyCycle::build_rows(const CycleInput& in, ObstacleView seen) noexcept {
     rows_.clearance = min_clearance(kin_, seen, geometry_.data());
     return false;
   }
-  if (stores_rows()) {
+  if (stores_rows_) {
     const bool eq14 = options_.formulation == Formulation::Eq14;
     assemble_rows(kin_, braking_times_, seen, options_.capsule_rule, rows_,
                   eq14 ? RowValues{&v_nom_, line_rows_.data(), capacity} : RowValues{});
@@ -374,7 +371,7 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
     task_jacobian(kin_, task.position_only(), J_);
     xdot_ = task.xdot;
     feedback_ = task.K.cwiseProduct(task_error(task, kin_));
-    if (options_.formulation == Formulation::Eq12 && !stores_rows()) set_eq12_line();
+    if (options_.formulation == Formulation::Eq12 && !stores_rows_) set_eq12_line();
   } else {
     point_velocities(kin_, in.qdot_nom, v_nom_);
   }
@@ -395,7 +392,7 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
     problem.J = &J_;
     problem.xdot = &xdot_;
     problem.feedback = &feedback_;
-    if (options_.formulation == Formulation::Eq12 && !stores_rows() && line_regular_) {
+    if (options_.formulation == Formulation::Eq12 && !stores_rows_ && line_regular_) {
       problem.line_rows = EvaluatedRows{line_rows_.data(), line_count_};
       problem.line_u = &u_;
       problem.line_w = &w_;

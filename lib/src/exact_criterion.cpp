@@ -91,7 +91,7 @@ ExactMargin exact_criterion_check(const Kinematics& kin, const PointVelocities& 
                                   ObstacleView obstacles, int samples, const LinkObstacleGeometry* geometry) noexcept {
   const auto proven = [&](int i, int o, const Vector3& r_a, const Vector3& r_b, const Vector3& v_a, const Vector3& v_b,
                           double t_b, const Obstacle& ob) {
-    const double dist = geometry != nullptr ? geometry[(i - 1) * obstacles.count() + o].axis_distance
+    const double dist = geometry != nullptr ? geometry[pair_index(i, o, obstacles.count())].axis_distance
                                             : link_obstacle_geometry(r_a, r_b, ob).axis_distance;
     return sound_rows_hold(r_a, r_b, v_a, v_b, t_b, ob, dist);
   };

@@ -130,6 +130,10 @@ struct LinkObstacleGeometry {
 LinkObstacleGeometry link_obstacle_geometry(const Vector3& r_a, const Vector3& r_b,
                                             const Obstacle& obstacle) noexcept;
 
+/// Where pair (link i, obstacle o) of `count` obstacles sits in a link-major list (min_clearance's
+/// `each`): (i − 1) · count + o.
+constexpr int pair_index(int link, int obstacle, int count) noexcept { return (link - 1) * count + obstacle; }
+
 /// Optionally, every pair's rows evaluated at the chain's point velocities v while they are
 /// assembled, as evaluate_rows does: `values` holds `capacity` pairs.
 struct RowValues {
@@ -167,7 +171,7 @@ RowEvaluation evaluate_rows_on_line(const Kinematics& kin, const BrakingTimes& t
                                     EvaluatedRow* values, int capacity) noexcept;
 
 /// The smallest link–obstacle clearance and where it is (+inf with no obstacles). With `each`,
-/// also every pair's geometry, link-major (pair (i, o) at (i − 1) · count + o), so that an
+/// also every pair's geometry, link-major (at pair_index), so that an
 /// `exact` solve and its re-check need not compute the distances again.
 Clearance min_clearance(const Kinematics& kin, ObstacleView obstacles, LinkObstacleGeometry* each = nullptr) noexcept;
 

@@ -99,7 +99,6 @@ class SafetyCycle {
   void stop(CycleOutput& out, Status status, const char* reason) const noexcept;
   double check_answer(const Problem& problem, const Solution& sol, double delta) noexcept;
   ObstacleView obstacles_seen(const CycleInput& in) noexcept;
-  bool stores_rows() const noexcept;
   bool build_rows(const CycleInput& in, ObstacleView seen) noexcept;
   void set_eq12_line() noexcept;
   void accept(const Problem& problem, const CycleInput& in, CycleOutput& out) noexcept;
@@ -114,6 +113,7 @@ class SafetyCycle {
   PointVelocities v_check_{};
   mutable ConstraintSet rows_;        ///< assembled in rows() while rows_pending_
   mutable bool rows_pending_ = false;
+  bool stores_rows_ = true;           ///< the backend reads rows_ (Solver::reads_rows), or the refinement does
   ObstacleView rows_obstacles_;       ///< what rows() assembles against
   std::vector<Obstacle> obstacles_;   ///< the input's, for rows() when no per-link list is kept
   TaskJacobian J_;
