@@ -781,6 +781,53 @@ TEST(CycleOnALine, RowsOnRequestAreTheRowsOfTheUpdate) {
   }
 }
 
+// A backend that reads no rows but answers without its line (here eq12 on the 7-joint iiwa,
+// whose 6 × 7 J has no eq. 12 line: q̇ = J⁺(x' + K ε) at δ = 1) is re-checked against the rows
+// themselves, assembled for the check: the answer drives a link into an obstacle and is a stop.
+class LineIgnoringBackend final : public Solver {
+ public:
+  std::string_view name() const noexcept override { return "ignores its line"; }
+  bool supports(Formulation, CapsuleRule) const noexcept override { return true; }
+  bool reads_rows(Formulation, CapsuleRule) const noexcept override { return false; }
+  void solve(const Problem& problem, Solution& out) noexcept override {
+    const Eigen::MatrixXd J = *problem.J;
+    const Eigen::VectorXd target = *problem.xdot + *problem.feedback;
+    out.qdot = J.completeOrthogonalDecomposition().solve(target);
+    out.delta = 1.0;
+    out.status = Status::Optimal;
+  }
+};
+
+TEST(CycleOnALine, AnAnswerWithoutItsLineIsCheckedAgainstTheRows) {
+  const double tb[7] = {0.3, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3};
+  const Robot robot = test::iiwa_dh("iiwa", tb, false);
+  CycleOptions options;
+  options.formulation = Formulation::Eq12;
+  LineIgnoringBackend backend;
+  SafetyCycle cycle(robot, options, backend);
+  CycleInput in;
+  in.q = test::joints_deg({10, 30, 0, -60, 0, 40, 0});
+  in.qdot_nom = JointVector::Zero(7);
+  Kinematics kin;
+  forward_kinematics(robot, in.q, kin);
+  TaskJacobian J;
+  task_jacobian(kin, false, J);
+  Task task;
+  task.xdot = TaskVector::Zero(6);
+  task.xdot.head(3) = Vector3(0.0, 0.0, -1.0);  // the flange down at 1 m/s, onto the obstacle below it
+  task.K = TaskVector::Zero(6);
+  in.task = &task;
+  const std::vector<Obstacle> obstacles{Obstacle::point(kin.tcp() + Vector3(0.0, 0.0, -0.05))};
+  in.obstacles = obstacles.data();
+  in.obstacle_count = 1;
+  CycleOutput out;
+  cycle.update(in, out);
+  EXPECT_EQ(out.status, Status::Failed) << out.reason;
+  EXPECT_EQ(out.delta, 0.0);
+  EXPECT_GT(out.max_row_violation, 1e-3);
+  EXPECT_GT(cycle.rows().size(), 0);
+}
+
 TEST(Eq14Cycle, Fig3StateMatchesIndependentReference) {
   // data/scenarios/fig3.json, rebuilt in code. Its notes record values computed while
   // authoring with an independent Python script (nearest rule, eq. 15): min clearance

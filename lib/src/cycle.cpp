@@ -233,7 +233,10 @@ double SafetyCycle::check_answer(const Problem& problem, const Solution& sol, do
                                                 problem.pair_geometry);
     return m.margin < -kCycleExactMargin ? -m.margin : 0.0;
   }
-  return worst_excess(rows_.size(), [&](int k) noexcept { return rows_[k].lhs(v_check_) - rows_[k].f; });
+  // rows(): a backend that was not given its line (eq12 with a singular J) is checked against
+  // the rows themselves, assembled now if they were not stored, never against none.
+  const ConstraintSet& rows = this->rows();
+  return worst_excess(rows.size(), [&](int k) noexcept { return rows[k].lhs(v_check_) - rows[k].f; });
 }
 
 ObstacleView SafetyCycle::obstacles_seen(const CycleInput& in) noexcept {
@@ -422,7 +425,7 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
       out.binding_link = entry->link;
       out.binding_obstacle = entry->obstacle;
     }
-  } else if (out.binding_row >= 0 && out.binding_row < rows_.size()) {
+  } else if (out.binding_row >= 0 && out.binding_row < rows().size()) {
     out.binding_link = rows_[out.binding_row].link;
     out.binding_obstacle = rows_[out.binding_row].obstacle;
   }
