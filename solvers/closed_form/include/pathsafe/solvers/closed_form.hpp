@@ -3,6 +3,7 @@
 //   eq14: eq. (15), δ = min(1, min over rows with a_k > 0 of f_k / a_k), a_k = t_b E_k q̇_nom.
 //   eq12: q̇(δ) = δ u + w with u = J⁻¹ x', w = J⁻¹ K ε; linear rows by the one-variable rule,
 //         `sound` rows by the exact convex interval (convex_row.hpp).
+// eq14 and `nearest` eq12 read the rows on their line when the caller gives them (Problem::line_rows).
 // Exact to rounding; allocates nothing; tolerance kRowCheckTolerance.
 
 #include "pathsafe/kinematics.hpp"
