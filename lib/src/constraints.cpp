@@ -128,6 +128,16 @@ Clearance for_each_row(const Kinematics& kin, const BrakingTimes& tb, ObstacleVi
   return clearance;
 }
 
+// The paper rows of paper_rows() at one velocity field, as ConstraintRow::linear evaluates them
+// (the Start row without its zero g_b term), without building them.
+struct PaperValues {
+  double start, end;
+};
+PaperValues paper_values(double t_b, const Vector3& g, double end_term, const Vector3& v_a,
+                         const Vector3& v_b) noexcept {
+  return {t_b * g.dot(v_a), t_b * (end_term + g.dot(v_b))};
+}
+
 // Folds the rows, as they are emitted, into one EvaluatedRow per pair on the line δ q̇_nom
 // (b = f, shared by the pair; a = the largest row).
 class PairEvaluator {
@@ -144,8 +154,6 @@ class PairEvaluator {
     }
     if (!overflowed_) fold(out_[count_ - 1], a, index);
   }
-  // The paper rows of paper_rows(), evaluated as ConstraintRow::linear does (the Start row
-  // without its zero g_b term), without building them.
   void add_paper(int link, int obstacle, double t_b, const Vector3& g, const Vector3& back, double f) noexcept {
     const int index = row_;
     row_ += 2;
@@ -154,12 +162,13 @@ class PairEvaluator {
       return;
     }
     const Vector3 &v_a = (*v_)[static_cast<size_t>(link - 1)], &v_b = (*v_)[static_cast<size_t>(link)];
-    if (link != link_) {  // the End row's (r_a − r_b)ᵀ v_a term, once per link
+    if (link != link_) {  // the End row's (r_a − r_b)ᵀ v_a, once per link
       link_ = link;
-      back_v_ = back.dot(v_a);
+      end_v_ = back.dot(v_a);
     }
-    EvaluatedRow pair{t_b * g.dot(v_a), f, index, link, obstacle};
-    fold(pair, t_b * (back_v_ + g.dot(v_b)), index + 1);
+    const PaperValues at = paper_values(t_b, g, end_v_, v_a, v_b);
+    EvaluatedRow pair{at.start, f, index, link, obstacle};
+    fold(pair, at.end, index + 1);
     out_[count_++] = pair;
   }
   int count() const noexcept { return count_; }
@@ -184,28 +193,20 @@ class PairEvaluator {
   int count_ = 0;
   int row_ = 0;
   bool overflowed_ = false;
-  int link_ = 0;  // the link whose End-row term back_v_ holds
-  double back_v_ = 0.0;
+  int link_ = 0;  // the link whose End-row term end_v_ holds
+  double end_v_ = 0.0;
 };
 
-// Each linear row, as it is emitted, as one EvaluatedRow on the line δ u + w:
-// a = row(u), b = f − row(w). A norm row is not linear in δ: it marks the evaluation overflowed.
+// The paper rows, as they are emitted, as EvaluatedRows on the line δ u + w: a = row(u),
+// b = f − row(w). The only rows it takes are paper rows (evaluate_rows_on_line asks for `nearest`).
 class LineEvaluator {
  public:
   LineEvaluator(const PointVelocities& v_u, const PointVelocities& v_w, EvaluatedRow* out, int capacity) noexcept
       : v_u_(v_u), v_w_(v_w), out_(out), capacity_(capacity) {}
-  void add(const ConstraintRow& row, bool) noexcept {
-    const int index = row_++;
-    if (row.has_cone() || count_ == capacity_) {
-      overflowed_ = true;
-      return;
-    }
-    const size_t a = static_cast<size_t>(row.link - 1), b = static_cast<size_t>(row.link);
-    out_[count_++] =
-        EvaluatedRow{row.linear(v_u_[a], v_u_[b]), row.f - row.linear(v_w_[a], v_w_[b]), index, row.link, row.obstacle};
+  void add(const ConstraintRow&, bool) noexcept {  // a norm row is not linear in δ
+    ++row_;
+    overflowed_ = true;
   }
-  // The paper rows of paper_rows() on the line, as ConstraintRow::linear evaluates them (the
-  // Start row without its zero g_b term), without building them.
   void add_paper(int link, int obstacle, double t_b, const Vector3& g, const Vector3& back, double f) noexcept {
     const int index = row_;
     row_ += 2;
@@ -214,16 +215,15 @@ class LineEvaluator {
       return;
     }
     const size_t a = static_cast<size_t>(link - 1), b = static_cast<size_t>(link);
-    if (link != link_) {  // the End row's (r_a − r_b)ᵀ v_a terms, once per link
+    if (link != link_) {  // the End row's (r_a − r_b)ᵀ v_a at u and at w, once per link
       link_ = link;
-      back_u_ = back.dot(v_u_[a]);
-      back_w_ = back.dot(v_w_[a]);
+      end_u_ = back.dot(v_u_[a]);
+      end_w_ = back.dot(v_w_[a]);
     }
-    const int at = count_;
-    count_ = at + 2;
-    out_[at] = EvaluatedRow{t_b * g.dot(v_u_[a]), f - t_b * g.dot(v_w_[a]), index, link, obstacle};
-    out_[at + 1] = EvaluatedRow{t_b * (back_u_ + g.dot(v_u_[b])), f - t_b * (back_w_ + g.dot(v_w_[b])), index + 1,
-                                link, obstacle};
+    const PaperValues u = paper_values(t_b, g, end_u_, v_u_[a], v_u_[b]);
+    const PaperValues w = paper_values(t_b, g, end_w_, v_w_[a], v_w_[b]);
+    out_[count_++] = EvaluatedRow{u.start, f - w.start, index, link, obstacle};
+    out_[count_++] = EvaluatedRow{u.end, f - w.end, index + 1, link, obstacle};
   }
   int count() const noexcept { return count_; }
   bool overflowed() const noexcept { return overflowed_; }
@@ -236,8 +236,8 @@ class LineEvaluator {
   int count_ = 0;
   int row_ = 0;
   bool overflowed_ = false;
-  int link_ = 0;  // the link whose End-row terms back_u_, back_w_ hold
-  double back_u_ = 0.0, back_w_ = 0.0;
+  int link_ = 0;  // the link whose End-row terms end_u_, end_w_ hold
+  double end_u_ = 0.0, end_w_ = 0.0;
 };
 
 // Emitters (see above): into a ConstraintSet, optionally evaluating; or evaluating only.

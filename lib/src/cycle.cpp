@@ -190,8 +190,8 @@ SafetyCycle::SafetyCycle(Robot robot, CycleOptions options, Solver& solver)
     capacity = std::max(capacity, refinement_->max_rows());
   }
   rows_.reserve(capacity);
-  const bool on_line = options_.formulation == Formulation::Eq14 || options_.formulation == Formulation::Eq12;
-  stores_rows_ = !on_line || refinement_ != nullptr || solver_->reads_rows(options_.formulation, options_.capsule_rule);
+  stores_rows_ = !rows_on_a_line(options_.formulation, options_.capsule_rule) || refinement_ != nullptr ||
+                 solver_->reads_rows(options_.formulation, options_.capsule_rule);
   if (options_.formulation == Formulation::Eq14) {
     line_rows_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));  // one per pair
   }
@@ -276,10 +276,13 @@ void SafetyCycle::accept(const Problem& problem, const CycleInput& in, CycleOutp
   } else {
     out.status = Status::Optimal;
     out.delta = delta;
-    if (problem.line_rows.data != nullptr) {  // what check_answer checked
-      out.qdot = problem.line_w != nullptr ? JointVector(delta * *problem.line_u + *problem.line_w) : JointVector(delta * in.qdot_nom);
+    if (problem.line_rows.data == nullptr) {
+      out.qdot = solution_.qdot;
+    } else if (problem.line_w != nullptr) {  // what check_answer checked: δ u + w, or δ q̇_nom
+      out.qdot = delta * *problem.line_u + *problem.line_w;
+    } else {
+      out.qdot = delta * in.qdot_nom;
     }
-    else out.qdot = solution_.qdot;
     out.binding_row = solution_.binding_row;
   }
 }

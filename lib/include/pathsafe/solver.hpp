@@ -20,6 +20,12 @@
 
 namespace pathsafe {
 
+/// Whether formulation f under `rule` is one-variable on a line q̇(δ) = δ u + w, so that the cycle
+/// can give its rows as Problem::line_rows: eq14 always, eq12 with linear (`nearest`) rows.
+constexpr bool rows_on_a_line(Formulation f, CapsuleRule rule) noexcept {
+  return f == Formulation::Eq14 || (f == Formulation::Eq12 && rule == CapsuleRule::Nearest);
+}
+
 /// Everything a backend may read for one cycle; all references stay valid during `solve`.
 struct Problem {
   Formulation formulation = Formulation::Eq14;

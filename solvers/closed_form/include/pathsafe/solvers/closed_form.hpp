@@ -18,9 +18,7 @@ class ClosedFormSolver final : public Solver {
   /// eq12's norm rows as their exact convex interval.
   bool exact_norm_rows(Formulation) const noexcept override { return true; }
   /// eq14, and eq12 under `nearest`, solve from the rows on their line when given them.
-  bool reads_rows(Formulation f, CapsuleRule rule) const noexcept override {
-    return !(f == Formulation::Eq14 || (f == Formulation::Eq12 && rule == CapsuleRule::Nearest));
-  }
+  bool reads_rows(Formulation f, CapsuleRule rule) const noexcept override { return !rows_on_a_line(f, rule); }
   void solve(const Problem& problem, Solution& out) noexcept override;
 
  private:

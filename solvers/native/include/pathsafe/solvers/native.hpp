@@ -44,9 +44,7 @@ class NativeSolver final : public Solver {
   /// Exact in eq12 and eq14; eq11 takes norm rows through their ℓ1 bound.
   bool exact_norm_rows(Formulation f) const noexcept override { return f != Formulation::Eq11; }
   /// eq14, and eq12 under `nearest`, solve from the rows on their line when given them.
-  bool reads_rows(Formulation f, CapsuleRule rule) const noexcept override {
-    return !(f == Formulation::Eq14 || (f == Formulation::Eq12 && rule == CapsuleRule::Nearest));
-  }
+  bool reads_rows(Formulation f, CapsuleRule rule) const noexcept override { return !rows_on_a_line(f, rule); }
   double tolerance() const noexcept override { return kRowCheckTolerance; }
   /// Sizes every workspace for `robot` and `max_rows` safety rows (allocates).
   void prepare(const Robot& robot, int max_rows) override;
