@@ -23,25 +23,93 @@ int authority_rank(const double* sigma, int count) noexcept {
   return rank;
 }
 
+namespace {
+
+// Whether σ_min ≥ 1 / ‖X‖_F, X = A⁻¹ or R⁻¹ (σ(R) = σ(A)), clears both rank rules with
+// kCertifiedRankMargin to spare; a_norm2 = ‖A‖_F² ≥ σ_1².
+bool clears_rank_rules(double inverse_norm, double a_norm2) noexcept {
+  const double floor = std::max(kSingularValueMin, kRankRelativeTolerance * std::sqrt(a_norm2));
+  return std::isfinite(inverse_norm) && inverse_norm > 0.0 && 1.0 / inverse_norm >= kCertifiedRankMargin * floor;
+}
+
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+
+// X = A⁻¹ by Gauss–Jordan elimination with partial pivoting, at a fixed size so that every
+// loop is unrolled; false (X unspecified) at a zero pivot. Its rounding, like R⁻¹'s, is a small
+// multiple of κ ε relative (tolerances.hpp, kCertifiedRankMargin).
+bool inverse_by_elimination(Matrix6 a, Matrix6& X) noexcept {
+  X.setIdentity();
+  for (int k = 0; k < 6; ++k) {
+    int pivot = k;
+    double largest = std::abs(a(k, k));
+    for (int i = k + 1; i < 6; ++i) {
+      if (std::abs(a(i, k)) > largest) {
+        largest = std::abs(a(i, k));
+        pivot = i;
+      }
+    }
+    if (!(largest > 0.0)) return false;
+    if (pivot != k) {
+      a.row(pivot).swap(a.row(k));
+      X.row(pivot).swap(X.row(k));
+    }
+    const double inverse_pivot = 1.0 / a(k, k);
+    a.row(k) *= inverse_pivot;
+    X.row(k) *= inverse_pivot;
+    for (int i = 0; i < 6; ++i) {
+      if (i == k) continue;
+      const double factor = a(i, k);
+      a.row(i) -= factor * a.row(k);
+      X.row(i) -= factor * X.row(k);
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+// A 6 × 6 A: A⁻¹ into Rinv_, and whether 1 / ‖A⁻¹‖_F clears both rank rules.
+template <int MaxCols>
+bool SvdNullSpace<MaxCols>::certified_inverse(const Input& A) noexcept {
+  const Matrix6 a = A;
+  Matrix6 X;
+  if (!inverse_by_elimination(a, X)) return false;
+  Rinv_ = X;
+  return clears_rank_rules(X.norm(), a.squaredNorm());
+}
+
+// Full rank and full authority, proven without the SVD: rank = authority = q; null(A) = span(Q2)
+// (set by the caller for a non-square A), as the SVD would give it.
+template <int MaxCols>
+void SvdNullSpace<MaxCols>::set_certified(int q) noexcept {
+  has_svd_ = false;
+  rank_ = authority_ = q;
+  sigma_.setConstant(q, std::numeric_limits<double>::quiet_NaN());  // not computed
+  V_.resize(p_, p_);
+  U_.resize(m_, m_);
+}
+
 // R⁻¹ of the upper-triangular q × q factor by back substitution, and whether 1 / ‖R⁻¹‖_F
 // (≤ σ_min) clears both rank rules with kCertifiedRankMargin to spare.
 template <int MaxCols>
 bool SvdNullSpace<MaxCols>::certified_full_rank() noexcept {
   const int q = wide_ ? m_ : p_;
-  const auto R = T_.topRows(q);
+  const int ld = static_cast<int>(T_.rows());  // R(i, k) = T_(i, k), column-major
+  const double* R = T_.data();
   Rinv_.setZero(q, q);
+  double* X = Rinv_.data();  // q × q, column-major
+  double inverse_diagonal[6];  // independent divisions, off the substitution's dependency chain
+  for (int i = 0; i < q; ++i) inverse_diagonal[i] = 1.0 / R[i + i * ld];
   for (int j = 0; j < q; ++j) {
     for (int i = j; i >= 0; --i) {
       double x = i == j ? 1.0 : 0.0;
-      for (int k = i + 1; k <= j; ++k) x -= R(i, k) * Rinv_(k, j);
-      Rinv_(i, j) = x / R(i, i);
+      for (int k = i + 1; k <= j; ++k) x -= R[i + k * ld] * X[k + j * q];
+      X[i + j * q] = x * inverse_diagonal[i];
     }
   }
   double r_norm2 = 0.0;  // ‖R‖_F = ‖A‖_F ≥ σ_1
-  for (int j = 0; j < q; ++j) r_norm2 += R.col(j).head(j + 1).squaredNorm();
-  const double inverse_norm = Rinv_.norm();
-  const double floor = std::max(kSingularValueMin, kRankRelativeTolerance * std::sqrt(r_norm2));
-  return std::isfinite(inverse_norm) && inverse_norm > 0.0 && 1.0 / inverse_norm >= kCertifiedRankMargin * floor;
+  for (int j = 0; j < q; ++j) r_norm2 += detail::dot(R + j * ld, R + j * ld, 0, j + 1);
+  return clears_rank_rules(Rinv_.norm(), r_norm2);
 }
 
 template <int MaxCols>
@@ -52,34 +120,41 @@ void SvdNullSpace<MaxCols>::compute(const Input& A, bool certify) noexcept {
   const bool wide = m <= n;  // QR of Aᵀ (n × m); else of A (m × n)
   wide_ = wide;
   const int p = wide ? n : m, q = wide ? m : n;
+  // 6 × 6: certified by A⁻¹ or not at all (1 / ‖R⁻¹‖_F = 1 / ‖A⁻¹‖_F would decide the same).
+  const bool square6 = m == 6 && n == 6;
+  inverse_ = certify && square6 && certified_inverse(A);
+  if (inverse_) {
+    set_certified(q);
+    return;
+  }
   T_.resize(p, q);
   if (wide) T_ = A.transpose();
   else T_ = A;
   H_.setZero(p, q);
-  for (int k = 0; k < q; ++k) {
-    const double alpha = T_.col(k).tail(p - k).norm();
+  for (int k = 0; k < q; ++k) {  // reflector k: unit v (entries k..p−1) mapping column k onto e_k
+    double* t = T_.col(k).data();
+    const double alpha = std::sqrt(detail::dot(t, t, k, p));
     if (alpha == 0.0) continue;
-    auto v = H_.col(k).tail(p - k);
-    v = T_.col(k).tail(p - k);
-    v[0] += v[0] >= 0.0 ? alpha : -alpha;
-    v /= v.norm();
-    for (int j = k; j < q; ++j) T_.col(j).tail(p - k) -= 2.0 * v.dot(T_.col(j).tail(p - k)) * v;
+    // v = t + sign(t_k) α e_k, so ‖v‖² = 2α(α + |t_k|): scaled once, without a second sum.
+    double* v = H_.col(k).data();
+    const double scale = 1.0 / std::sqrt(2.0 * alpha * (alpha + std::abs(t[k])));
+    for (int i = k; i < p; ++i) v[i] = t[i] * scale;
+    v[k] = (t[k] >= 0.0 ? t[k] + alpha : t[k] - alpha) * scale;
+    for (int j = k; j < q; ++j) {
+      double* c = T_.col(j).data();
+      detail::subtract(2.0 * detail::dot(v, c, k, p), v, c, k, p);
+    }
   }
   // Q = H_0 ⋯ H_{q−1} (p × p): only its last p − q columns (the null space) when certified.
-  const bool certified = certify && certified_full_rank();
+  const bool certified = certify && !square6 && certified_full_rank();
   Q_.setZero(p, p);
   for (int j = certified ? q : 0; j < p; ++j) {
     Q_(j, j) = 1.0;
     auto column = Q_.col(j);
     apply_q(column);
   }
-  if (certified) {  // rank = authority = q; null(A) = span(Q2) as below
-    has_svd_ = false;
-    rank_ = authority_ = q;
-    sigma_.setConstant(q, std::numeric_limits<double>::quiet_NaN());  // not computed
-    // Only the null columns of V (wide) and of U (tall) are set, as the SVD would set them.
-    V_.resize(n, n);
-    U_.resize(m, m);
+  if (certified) {  // only the null columns of V (wide) and of U (tall) are set
+    set_certified(q);
     if (wide) V_.rightCols(n - q) = Q_.rightCols(n - q);
     else U_.rightCols(m - q) = Q_.rightCols(m - q);
     return;

@@ -8,7 +8,9 @@
 // Why a certified mode: the Householder QR alone gives A's triangular factor R, and
 // σ_min(A) = σ_min(R) ≥ 1 / ‖R⁻¹‖_F. When that bound clears both rank rules, the rank is full
 // and the SVD's answer is known without it (null(A) = Q's last columns either way); the Jacobi
-// SVD then runs only near the thresholds. Details: docs/solvers.md.
+// SVD then runs only near the thresholds. A 6 × 6 A (a 6-joint pose task) is certified the same
+// way from A⁻¹ by Gauss–Jordan elimination, cheaper than the QR at this size. Details:
+// docs/solvers.md.
 
 #include <Eigen/Core>
 #include <Eigen/SVD>
@@ -37,7 +39,8 @@ class SvdNullSpace {
   using Values = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
 
   /// Factors A and decides its rank. noexcept, no allocation. With `certify`, the SVD of R is
-  /// skipped when 1 / ‖R⁻¹‖_F proves full rank and full authority (has_svd() is then false).
+  /// skipped when 1 / ‖R⁻¹‖_F (6 × 6: 1 / ‖A⁻¹‖_F) proves full rank and full authority
+  /// (has_svd() is then false).
   void compute(const Input& A, bool certify = false) noexcept;
 
   /// Whether U, Σ and V were computed; false when full rank was certified without them.
@@ -63,19 +66,35 @@ class SvdNullSpace {
 
  private:
   bool certified_full_rank() noexcept;
+  bool certified_inverse(const Input& A) noexcept;
+  void set_certified(int q) noexcept;
   /// x ← Q x = H_0 ⋯ H_{q−1} x (x of size p), or x ← Qᵀ x.
   template <class X>
   void apply_q(X& x, bool transpose = false) const noexcept;
 
   int m_ = 0, p_ = 0, rank_ = 0, authority_ = 0;
-  bool has_svd_ = false, wide_ = true;
-  Square6 Rinv_;  ///< R⁻¹ (upper triangular, q × q) in the certified mode
+  bool has_svd_ = false, wide_ = true, inverse_ = false;
+  Square6 Rinv_;  ///< certified: R⁻¹ (upper triangular, q × q), or A⁻¹ itself when inverse_
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxCols, 6> T_, H_;
   SquareP Q_, V_;
   Square6 R_, U_;
   Values sigma_;
   Eigen::JacobiSVD<Square6, Eigen::NoQRPreconditioner> small_;
 };
+
+namespace detail {
+// Σ_{i=from}^{to−1} a_i b_i, and b_i −= s a_i over the same range: the Householder steps on
+// contiguous columns. Plain loops: the ≤ 6-entry columns are too short for Eigen's
+// vectorised blocks, whose set-up costs more than the arithmetic here.
+inline double dot(const double* a, const double* b, int from, int to) noexcept {
+  double s = 0.0;
+  for (int i = from; i < to; ++i) s += a[i] * b[i];
+  return s;
+}
+inline void subtract(double s, const double* a, double* b, int from, int to) noexcept {
+  for (int i = from; i < to; ++i) b[i] -= s * a[i];
+}
+}  // namespace detail
 
 template <int MaxCols>
 template <class Rhs, class Out>
@@ -86,13 +105,20 @@ void SvdNullSpace<MaxCols>::solve(const Rhs& b, Out& x) const noexcept {
     return;
   }
   const int q = static_cast<int>(Rinv_.rows());
-  if (wide_) {  // A = R1ᵀ Q1ᵀ: A⁺ b = Q1 R1⁻ᵀ b = Q [R1⁻ᵀ b; 0]
-    x.head(q).noalias() = Rinv_.transpose() * b;
+  const double* Ri = Rinv_.data();  // column-major; upper triangular but when inverse_
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> t = b;
+  if (inverse_) {  // A⁻¹ b, column by column
+    for (int k = 0; k < q; ++k) detail::subtract(-t[k], Ri + k * q, x.data(), 0, q);
+  } else if (wide_) {  // A = R1ᵀ Q1ᵀ: A⁺ b = Q1 R1⁻ᵀ b = Q [R1⁻ᵀ b; 0]
+    for (int i = 0; i < q; ++i) x[i] = detail::dot(Ri + i * q, t.data(), 0, i + 1);
     apply_q(x);
   } else {      // A = Q1 R1: A⁺ b = R1⁻¹ Q1ᵀ b, Q1ᵀ b the first q entries of Qᵀ b
-    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> t = b;
     apply_q(t, true);
-    x.noalias() = Rinv_ * t.head(q);
+    for (int i = 0; i < q; ++i) {
+      double s = 0.0;
+      for (int k = i; k < q; ++k) s += Ri[i + k * q] * t[k];
+      x[i] = s;
+    }
   }
 }
 
@@ -100,10 +126,11 @@ template <int MaxCols>
 template <class X>
 void SvdNullSpace<MaxCols>::apply_q(X& x, bool transpose) const noexcept {
   const int p = static_cast<int>(H_.rows()), q = static_cast<int>(H_.cols());
+  double* xs = x.data();
   for (int i = 0; i < q; ++i) {
     const int k = transpose ? i : q - 1 - i;  // Q x: the last reflector first; Qᵀ x: the first
-    const auto v = H_.col(k).tail(p - k);
-    x.tail(p - k) -= (2.0 * v.dot(x.tail(p - k))) * v;
+    const double* v = H_.col(k).data();
+    detail::subtract(2.0 * detail::dot(v, xs, k, p), v, xs, k, p);
   }
 }
 

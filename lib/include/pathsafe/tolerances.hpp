@@ -30,10 +30,10 @@ inline constexpr double kRankRelativeTolerance = 1e-10;
 /// arms we model, so such a direction would need joint speeds 1e6 × the task speed.
 inline constexpr double kSingularValueMin = 1e-6;
 
-/// Factor by which the certified bound σ_min ≥ 1 / ‖R⁻¹‖_F must clear a rank rule before the
-/// SVD is skipped (null_space.hpp): the rounding of R and of its inverse is ~κ ε relative,
-/// 1e-10 at κ = 1e6, so 1 % more is a margin far beyond it and costs the SVD only within
-/// 1.01 √6 of the threshold.
+/// Factor by which the certified bound σ_min ≥ 1 / ‖R⁻¹‖_F (6 × 6: ‖A⁻¹‖_F) must clear a rank
+/// rule before the SVD is skipped (null_space.hpp): the rounding of R and of its inverse, or of
+/// A⁻¹ by elimination (times its pivot growth, ≤ 32), is ~κ ε relative, 1e-10 at κ = 1e6, so
+/// 1 % more is a margin far beyond it and costs the SVD only within 1.01 √6 of the threshold.
 inline constexpr double kCertifiedRankMargin = 1.01;
 
 /// ‖U_⊥ᵀ(δ x' + K ε)‖ [m/s, rad/s] up to which eq. 11's task equality counts as consistent
