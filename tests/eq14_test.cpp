@@ -19,6 +19,7 @@
 #include "pathsafe/kinematics.hpp"
 #include "pathsafe/one_variable_lp.hpp"
 #include "pathsafe/solvers/closed_form.hpp"
+#include "pathsafe/solvers/native.hpp"
 #include "pathsafe/task.hpp"
 #include "support/print.hpp"
 #include "support/randomizer.hpp"
@@ -697,19 +698,22 @@ TEST(Eq14Cycle, OutputIsDeltaTimesNominalAndBindingRowSetsDelta) {
   }
 }
 
-// closed-form, declaring that it reads the rows: the cycle then stores them at each update.
-class RowReadingClosedForm final : public Solver {
+// A backend declaring that it reads the rows: the cycle then stores them at each update.
+template <class Backend>
+class RowReading final : public Solver {
  public:
-  std::string_view name() const noexcept override { return "closed-form reading rows"; }
+  std::string_view name() const noexcept override { return "reading rows"; }
   bool supports(Formulation f, CapsuleRule rule) const noexcept override { return inner_.supports(f, rule); }
+  void prepare(const Robot& robot, int max_rows) override { inner_.prepare(robot, max_rows); }
   void solve(const Problem& problem, Solution& out) noexcept override { inner_.solve(problem, out); }
 
  private:
-  ClosedFormSolver inner_;
+  Backend inner_;
 };
 
 // A backend that solves from the rows on the formulation's line (closed-form: eq14, and eq12
-// under `nearest`; Solver::reads_rows) gets them without the rows being stored; rows() then
+// under `nearest`; native: eq11 under `nearest` too; Solver::reads_rows) gets them without the
+// rows being stored when the line exists (eq12, eq11: J square and regular); rows() then
 // assembles them on request. Both are the rows of the update, even after the caller has reused
 // its obstacle storage, and every output is the one of a cycle that stores its rows.
 TEST(CycleOnALine, RowsOnRequestAreTheRowsOfTheUpdate) {
@@ -725,7 +729,7 @@ TEST(CycleOnALine, RowsOnRequestAreTheRowsOfTheUpdate) {
     TaskJacobian J;
     task_jacobian(st.kin, false, J);
     task.xdot = J * st.qdot;
-    for (Formulation formulation : {Formulation::Eq14, Formulation::Eq12})
+    for (Formulation formulation : {Formulation::Eq14, Formulation::Eq12, Formulation::Eq11})
       for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
         Robot robot = st.robot;
         if (variant == 1) robot.link_radius.assign(static_cast<size_t>(robot.link_count()), 0.03);
@@ -735,15 +739,21 @@ TEST(CycleOnALine, RowsOnRequestAreTheRowsOfTheUpdate) {
         options.t_react = st.t_react;
         options.t_comm = st.t_comm;
         if (variant == 2) options.human_motion.model = HumanMotion::WorstCase;
-        ClosedFormSolver values_only;
-        RowReadingClosedForm storing;
-        ASSERT_EQ(values_only.reads_rows(formulation, rule), formulation == Formulation::Eq12 && rule == CapsuleRule::Sound);
+        const bool eq11 = formulation == Formulation::Eq11;  // native's; closed-form has no eq11
+        ClosedFormSolver closed_form;
+        RowReading<ClosedFormSolver> closed_form_storing;
+        NativeSolver native;
+        RowReading<NativeSolver> native_storing;
+        Solver& values_only = eq11 ? static_cast<Solver&>(native) : closed_form;
+        Solver& storing = eq11 ? static_cast<Solver&>(native_storing) : closed_form_storing;
+        ASSERT_EQ(values_only.reads_rows(formulation, rule),
+                  formulation != Formulation::Eq14 && rule == CapsuleRule::Sound);
         ASSERT_TRUE(storing.reads_rows(formulation, rule));
         SafetyCycle lazy(robot, options, values_only), stored(robot, options, storing);
         std::vector<Obstacle> obstacles = st.obstacles;
         CycleInput in = st.cycle_input();
         in.obstacles = obstacles.data();
-        if (formulation == Formulation::Eq12) in.task = &task;
+        if (formulation != Formulation::Eq14) in.task = &task;
         CycleOutput a, b;
         lazy.update(in, a);
         stored.update(in, b);
@@ -756,8 +766,9 @@ TEST(CycleOnALine, RowsOnRequestAreTheRowsOfTheUpdate) {
         EXPECT_EQ(a.binding_row, b.binding_row) << where;
         EXPECT_EQ(a.binding_link, b.binding_link) << where;
         EXPECT_EQ(a.binding_obstacle, b.binding_obstacle) << where;
-        // eq12's stored rows are re-checked at q̇ itself, its line rows as δ a − b: equal to rounding.
-        EXPECT_NEAR(a.max_row_violation, b.max_row_violation, formulation == Formulation::Eq12 ? 1e-12 : 0.0) << where;
+        // eq12's and eq11's stored rows are re-checked at q̇ itself, their line rows as δ a − b:
+        // equal to rounding.
+        EXPECT_NEAR(a.max_row_violation, b.max_row_violation, formulation != Formulation::Eq14 ? 1e-12 : 0.0) << where;
         EXPECT_EQ(a.min_clearance, b.min_clearance) << where;
         EXPECT_EQ(a.row_clearance, b.row_clearance) << where;
         const ConstraintSet &x = lazy.rows(), &y = stored.rows();

@@ -195,7 +195,7 @@ SafetyCycle::SafetyCycle(Robot robot, CycleOptions options, Solver& solver)
   if (options_.formulation == Formulation::Eq14) {
     line_rows_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));  // one per pair
   }
-  if (options_.formulation == Formulation::Eq12 && !stores_rows_) line_rows_.resize(static_cast<size_t>(capacity));
+  if (needs_task(options_.formulation) && !stores_rows_) line_rows_.resize(static_cast<size_t>(capacity));
   if (options_.formulation == Formulation::Exact) {
     geometry_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));
   }
@@ -233,8 +233,8 @@ double SafetyCycle::check_answer(const Problem& problem, const Solution& sol, do
                                                 problem.pair_geometry);
     return m.margin < -kCycleExactMargin ? -m.margin : 0.0;
   }
-  // rows(): a backend that was not given its line (eq12 with a singular J) is checked against
-  // the rows themselves, assembled now if they were not stored, never against none.
+  // rows(): assembled now if they were only evaluated, so that an answer is never checked
+  // against none.
   const ConstraintSet& rows = this->rows();
   return worst_excess(rows.size(), [&](int k) noexcept { return rows[k].lhs(v_check_) - rows[k].f; });
 }
@@ -287,20 +287,20 @@ void SafetyCycle::accept(const Problem& problem, const CycleInput& in, CycleOutp
   }
 }
 
-// eq12's line q̇(δ) = δ u + w and its point velocities, when J is regular (else the backend
-// reports it singular).
-void SafetyCycle::set_eq12_line() noexcept {
+// eq12's line q̇(δ) = δ u + w and its point velocities, when J is square and regular (eq11's
+// line too: there the task equality leaves no other q̇).
+void SafetyCycle::set_task_line() noexcept {
   line_regular_ = eq12_line(J_, xdot_, feedback_, u_, w_) == Status::Optimal;
   if (!line_regular_) return;
   point_velocities(kin_, u_, v_u_);
   point_velocities(kin_, w_, v_w_);
 }
 
-// This cycle's rows against `seen`: stored (rows_), and for eq14 evaluated at q̇_nom once
-// (line_rows_) for the solve and the re-check; or, when the backend reads no rows, only
-// evaluated on the formulation's line (eq14: δ q̇_nom; eq12: δ u + w, u and w set by
-// set_eq12_line), rows() then assembling them on request. Returns whether the workspace
-// overflowed.
+// This cycle's rows against `seen`: stored (rows_) when the backend reads them or has no line
+// this cycle (eq12, eq11 at a singular or non-square J), eq14's also evaluated at q̇_nom
+// (line_rows_) for the solve and the re-check; else only evaluated on the formulation's line
+// (eq14: δ q̇_nom; eq12, eq11: δ u + w from set_task_line), rows() then assembling them on
+// request. Returns whether the workspace overflowed.
 bool SafetyCycle::build_rows(const CycleInput& in, ObstacleView seen) noexcept {
   rows_pending_ = false;
   line_count_ = 0;
@@ -310,22 +310,17 @@ bool SafetyCycle::build_rows(const CycleInput& in, ObstacleView seen) noexcept {
     rows_.clearance = min_clearance(kin_, seen, geometry_.data());
     return false;
   }
-  if (stores_rows_) {
-    const bool eq14 = options_.formulation == Formulation::Eq14;
+  const bool eq14 = options_.formulation == Formulation::Eq14;
+  if (stores_rows_ || !(eq14 || line_regular_)) {
     assemble_rows(kin_, braking_times_, seen, options_.capsule_rule, rows_,
                   eq14 ? RowValues{&v_nom_, line_rows_.data(), capacity} : RowValues{});
     if (eq14) line_count_ = std::min(capacity, kin_.link_count() * seen.count());  // one per pair
     return rows_.overflowed();
   }
-  RowEvaluation e;
-  if (options_.formulation == Formulation::Eq14) {
-    e = evaluate_rows(kin_, braking_times_, seen, options_.capsule_rule, v_nom_, line_rows_.data(), capacity);
-  } else if (line_regular_) {
-    e = evaluate_rows_on_line(kin_, braking_times_, seen, options_.capsule_rule, v_u_, v_w_, line_rows_.data(),
-                              capacity);
-  } else {  // eq12 with a singular J: the backend says so; no rows to evaluate
-    e.clearance = min_clearance(kin_, seen);
-  }
+  const RowEvaluation e =
+      eq14 ? evaluate_rows(kin_, braking_times_, seen, options_.capsule_rule, v_nom_, line_rows_.data(), capacity)
+           : evaluate_rows_on_line(kin_, braking_times_, seen, options_.capsule_rule, v_u_, v_w_, line_rows_.data(),
+                                   capacity);
   rows_.clear();
   rows_.clearance = e.clearance;
   line_count_ = e.count;
@@ -377,7 +372,7 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
     task_jacobian(kin_, task.position_only(), J_);
     xdot_ = task.xdot;
     feedback_ = task.K.cwiseProduct(task_error(task, kin_));
-    if (options_.formulation == Formulation::Eq12 && !stores_rows_) set_eq12_line();
+    if (!stores_rows_) set_task_line();
   } else {
     point_velocities(kin_, in.qdot_nom, v_nom_);
   }
@@ -398,7 +393,7 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
     problem.J = &J_;
     problem.xdot = &xdot_;
     problem.feedback = &feedback_;
-    if (options_.formulation == Formulation::Eq12 && !stores_rows_ && line_regular_) {
+    if (!stores_rows_ && line_regular_) {
       problem.line_rows = EvaluatedRows{line_rows_.data(), line_count_};
       problem.line_u = &u_;
       problem.line_w = &w_;

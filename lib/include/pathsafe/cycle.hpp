@@ -100,7 +100,7 @@ class SafetyCycle {
   double check_answer(const Problem& problem, const Solution& sol, double delta) noexcept;
   ObstacleView obstacles_seen(const CycleInput& in) noexcept;
   bool build_rows(const CycleInput& in, ObstacleView seen) noexcept;
-  void set_eq12_line() noexcept;
+  void set_task_line() noexcept;
   void accept(const Problem& problem, const CycleInput& in, CycleOutput& out) noexcept;
 
   Robot robot_;
@@ -122,11 +122,11 @@ class SafetyCycle {
   Solution solution_;
   std::unique_ptr<ExactRefinement> refinement_;  ///< with Criterion::Exact
   std::vector<Obstacle> seen_;                   ///< per link, with human motion or link radii (link-major)
-  std::vector<EvaluatedRow> line_rows_;          ///< eq14, eq12: the rows on the formulation's line
+  std::vector<EvaluatedRow> line_rows_;          ///< eq14, eq12, eq11: the rows on the formulation's line
   int line_count_ = 0;                           ///< entries of line_rows_ this cycle
-  JointVector u_, w_;                            ///< eq12's line, when its rows are only evaluated
+  JointVector u_, w_;                            ///< eq12's line (eq11's too), when its rows are only evaluated
   PointVelocities v_u_{}, v_w_{};
-  bool line_regular_ = false;                    ///< eq12: J was regular this cycle
+  bool line_regular_ = false;                    ///< eq12, eq11: J was square and regular this cycle
   std::vector<LinkObstacleGeometry> geometry_;   ///< exact: each pair's, shared by the solve and the re-check
 };
 

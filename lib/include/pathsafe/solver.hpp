@@ -20,10 +20,12 @@
 
 namespace pathsafe {
 
-/// Whether formulation f under `rule` is one-variable on a line q̇(δ) = δ u + w, so that the cycle
-/// can give its rows as Problem::line_rows: eq14 always, eq12 with linear (`nearest`) rows.
+/// Whether formulation f under `rule` can be one-variable on a line q̇(δ) = δ u + w, so that the
+/// cycle can give its rows as Problem::line_rows: eq14 always; eq12, and eq11, with linear
+/// (`nearest`) rows when J is square and regular (eq. 12's line; eq. 11 adds its speed rows).
 constexpr bool rows_on_a_line(Formulation f, CapsuleRule rule) noexcept {
-  return f == Formulation::Eq14 || (f == Formulation::Eq12 && rule == CapsuleRule::Nearest);
+  return f == Formulation::Eq14 ||
+         ((f == Formulation::Eq12 || f == Formulation::Eq11) && rule == CapsuleRule::Nearest);
 }
 
 /// Everything a backend may read for one cycle; all references stay valid during `solve`.
@@ -41,9 +43,10 @@ struct Problem {
   // eq14 / exact
   const JointVector* qdot_nom = nullptr;      ///< q̇_nom [rad/s]
   const PointVelocities* v_nom = nullptr;     ///< J_P q̇_nom at every chain point [m/s]
-  /// eq14, eq12: the rows on the formulation's line q̇(δ) = δ u + w when the caller evaluated
-  /// them (the cycle does, once, for the solve and its re-check; constraints.hpp); no data:
-  /// evaluate `rows`. For eq12 with them, `line_u` and `line_w` (u = J⁻¹ x', w = J⁻¹ K ε).
+  /// eq14, eq12, eq11: the rows on the formulation's line q̇(δ) = δ u + w when the caller
+  /// evaluated them (the cycle does, once, for the solve and its re-check; constraints.hpp); no
+  /// data: evaluate `rows`. For eq12 and eq11 with them, `line_u` and `line_w` (u = J⁻¹ x',
+  /// w = J⁻¹ K ε, J square and regular).
   EvaluatedRows line_rows;
   const JointVector* line_u = nullptr;
   const JointVector* line_w = nullptr;
@@ -96,8 +99,10 @@ class Solver {
     (void)f;
     return false;
   }
-  /// Whether solve() of formulation f under `rule` reads Problem::rows. When it does not (it
-  /// solves from line_rows alone), the cycle evaluates the rows without storing them.
+  /// Whether solve() of formulation f under `rule` always reads Problem::rows. When it does not,
+  /// it solves from line_rows whenever the problem has them, and the cycle then evaluates the
+  /// rows without storing them; a problem without its line (eq12, eq11 at a singular or
+  /// non-square J) still has its rows.
   virtual bool reads_rows(Formulation f, CapsuleRule rule) const noexcept {
     (void)f;
     (void)rule;

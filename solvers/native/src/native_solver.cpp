@@ -27,6 +27,7 @@ using native::LpStatus;
 constexpr double kEqualityCheck = 0.5 * kCycleEqualityTolerance;
 // Speed-limit violation accepted by the self-check [rad/s] per (1 + q̇_max).
 constexpr double kSpeedCheck = 1e-9;
+constexpr const char* kRowDefect = "native: answer violates a safety row beyond 1e-9 m^2 (ill-conditioned)";
 // Violation [row units] per (1 + |h|) of a zero row (d ≥ 2) that still counts as satisfied.
 constexpr double kZeroRowSlack = 1e-12;
 // Null-space speed [rad/s] beyond which an eq. 11 vertex is re-checked here, and, if the check
@@ -98,10 +99,12 @@ struct NativeSolver::Impl {
   void solve_eq12(const Problem& pb, Solution& out) noexcept;
   void solve_exact(const Problem& pb, Solution& out) noexcept;
   void solve_eq11(const Problem& pb, Solution& out) noexcept;
+  void finish_eq11(const char* defect, int n, Solution& out) noexcept;
   // The steps of solve_eq11.
   bool consistent_deltas(const TaskVector& xdot, const TaskVector& fb, int rank, double& lo, double& hi) const noexcept;
   void eliminate_task(const TaskVector& xdot, const TaskVector& fb, int rank, int n) noexcept;
   bool solve_line(const Problem& pb, double lo, double hi, Solution& out) noexcept;
+  bool take_line_solution(const OneVariableLp::Result& res, int lp_rows, int n, Solution& out) noexcept;
   bool solve_simplex(const Problem& pb, int d, int m, int rank, int limited, Solution& out) noexcept;
   bool solve_boxed(const Problem& pb, int d, double lo, double hi, int rank, int boxes_to, double null_box,
                    Solution& out) noexcept;
@@ -392,6 +395,16 @@ void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
     out.stop(n, Status::Failed, "native: non-finite task");
     return;
   }
+  if (pb.line_rows.data != nullptr && pb.line_u != nullptr && pb.line_w != nullptr) {
+    // J square and regular: the task equality leaves q̇ = δ u + w, eq. 12's line, given with its
+    // rows on it; eq. 11 is then eq. 12 with the speed rows (d = 1 below, without the SVD).
+    stats.dimension = 1;
+    Mq.setZero(n, 2);
+    Mq.col(0) = *pb.line_u;
+    Mq.col(1) = *pb.line_w;
+    if (solve_line(pb, 0.0, 1.0, out)) finish_eq11(check_answer(pb, 1, false, out), n, out);
+    return;
+  }
 
   // J = U Σ Vᵀ; directions below kSingularValueMin have no task authority (null_space.hpp):
   // they join the null space, boxed, and the equality must hold without them.
@@ -421,6 +434,11 @@ void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
     y[0] = std::min(hi, std::max(lo, y[0]));
     defect = check_answer(pb, d, true, out);
   }
+  finish_eq11(defect, n, out);
+}
+
+// The checked answer y (check_answer's defect, or none): Optimal, or a stop.
+void NativeSolver::Impl::finish_eq11(const char* defect, int n, Solution& out) noexcept {
   if (defect != nullptr) {
     out.stop(n, Status::Failed, defect);
     return;
@@ -485,8 +503,6 @@ void NativeSolver::Impl::eliminate_task(const TaskVector& xdot, const TaskVector
 bool NativeSolver::Impl::solve_line(const Problem& pb, double lo, double hi, Solution& out) noexcept {
   const Kinematics& kin = *pb.kin;
   const int n = kin.dof;
-  point_velocities(kin, Mq.col(0), v_u);
-  point_velocities(kin, Mq.col(1), v_w);
   OneVariableLp lp1;
   lp1.add(1.0, hi);
   lp1.add(-1.0, -lo);
@@ -498,6 +514,15 @@ bool NativeSolver::Impl::solve_line(const Problem& pb, double lo, double hi, Sol
     lp1.add(-Mq(j, 0), *limit + Mq(j, 1));
     lp_rows += 2;
   }
+  if (pb.line_rows.data != nullptr) {  // the caller's rows on this line (solve_eq11)
+    for (int k = 0; k < pb.line_rows.count; ++k) {
+      const EvaluatedRow& row = pb.line_rows.data[k];
+      lp1.add(row.a, row.b, row.row);
+    }
+    return take_line_solution(lp1.solve(), lp_rows + pb.line_rows.count, n, out);
+  }
+  point_velocities(kin, Mq.col(0), v_u);
+  point_velocities(kin, Mq.col(1), v_w);
   const ConstraintSet& rows = *pb.rows;
   for (int k = 0; k < rows.size(); ++k) {
     const ConstraintRow& row = rows[k];
@@ -519,8 +544,13 @@ bool NativeSolver::Impl::solve_line(const Problem& pb, double lo, double hi, Sol
       lp1.add(ap, bp, k);
     }
   }
-  stats.lp_rows = lp_rows + rows.size();
-  const OneVariableLp::Result res = lp1.solve();
+  return take_line_solution(lp1.solve(), lp_rows + rows.size(), n, out);
+}
+
+// solve_line's result: y = δ, or a stop (false).
+bool NativeSolver::Impl::take_line_solution(const OneVariableLp::Result& res, int lp_rows, int n,
+                                            Solution& out) noexcept {
+  stats.lp_rows = lp_rows;
   out.binding_row = res.binding;
   if (res.status != Status::Optimal) {
     out.stop(n, res.status, res.status == Status::Infeasible ? "no delta in [0, 1] satisfies the rows"
@@ -602,11 +632,15 @@ const char* NativeSolver::Impl::check_answer(const Problem& pb, int d, bool chec
   out.qdot.noalias() = Mq.leftCols(d) * y.head(d);
   out.qdot += Mq.col(d);
   if (!out.qdot.allFinite() || !std::isfinite(y[0])) return "native: non-finite answer";
-  if (!pb.rows_rechecked || check_rows) {
+  if (pb.line_rows.data != nullptr && !pb.rows_rechecked) {  // rows on the line: δ a ≤ b
+    for (int k = 0; k < pb.line_rows.count; ++k) {
+      const EvaluatedRow& row = pb.line_rows.data[k];
+      if (!(y[0] * row.a - row.b <= kRowCheckTolerance)) return kRowDefect;
+    }
+  } else if (pb.line_rows.data == nullptr && (!pb.rows_rechecked || check_rows)) {
     point_velocities(kin, out.qdot, v_check);
     for (const ConstraintRow& row : *pb.rows)
-      if (!(row.lhs(v_check) - row.f <= kRowCheckTolerance))
-        return "native: answer violates a safety row beyond 1e-9 m^2 (ill-conditioned)";
+      if (!(row.lhs(v_check) - row.f <= kRowCheckTolerance)) return kRowDefect;
   }
   for (int j = 0; j < n; ++j) {
     const auto& limit = pb.robot->joints[static_cast<size_t>(j)].qdot_max;
