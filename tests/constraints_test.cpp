@@ -429,6 +429,7 @@ TEST(Constraints, RowsNeededBoundsEveryAssemblyAndOverflowIsReported) {
 // from the stored rows, row by row.
 TEST(Constraints, EvaluatedPairsAreTheLargestOfTheirRows) {
   const int count = test::test_count(200);
+  int dropped = 0;
   for (int c = 0; c < count; ++c) {
     test::Randomizer rnd("Constraints.EvaluatedPairsAreTheLargestOfTheirRows", c);
     const test::RandomState st = test::random_state(rnd, mixed_options(c % 2 == 0));
@@ -443,12 +444,11 @@ TEST(Constraints, EvaluatedPairsAreTheLargestOfTheirRows) {
       assemble_rows(st.kin, tb, ObstacleView(st.obstacles.data(), m), rule, rows, RowValues{&v, stored.data(), pairs});
       const RowEvaluation e =
           evaluate_rows(st.kin, tb, ObstacleView(st.obstacles.data(), m), rule, v, evaluated.data(), pairs);
-      ASSERT_EQ(e.count, pairs) << st.describe(rnd);
       EXPECT_FALSE(e.overflowed);
       EXPECT_EQ(e.clearance.min_clearance, rows.clearance.min_clearance);
       EXPECT_EQ(e.clearance.link, rows.clearance.link);
       EXPECT_EQ(e.clearance.obstacle, rows.clearance.obstacle);
-      int k = 0;
+      int k = 0, kept = 0;
       for (int p = 0; p < pairs; ++p) {
         const int link = p / m + 1, obstacle = p % m;
         double largest = -std::numeric_limits<double>::infinity();
@@ -461,8 +461,20 @@ TEST(Constraints, EvaluatedPairsAreTheLargestOfTheirRows) {
           if (lhs > largest || at < 0) largest = lhs, at = k;
         }
         ASSERT_GT(k, first) << "pair " << p << " has rows";
-        for (const std::vector<EvaluatedRow>* out : {&stored, &evaluated}) {
-          const EvaluatedRow& r = (*out)[static_cast<size_t>(p)];
+        // evaluate_rows may leave out a pair of paper rows that holds at δ = 0 and at δ = 1 (so on
+        // all of [0, 1]); assemble_rows' values keep every pair.
+        const bool paper = rows[first].kind != RowKind::Corner;
+        if (paper && !nan && 0.0 <= rows[first].f && largest <= rows[first].f &&
+            (kept == e.count || evaluated[static_cast<size_t>(kept)].link != link ||
+             evaluated[static_cast<size_t>(kept)].obstacle != obstacle)) {
+          ++dropped;
+          const EvaluatedRow& r = stored[static_cast<size_t>(p)];
+          EXPECT_EQ(r.a, largest) << "pair " << p;
+          continue;
+        }
+        ASSERT_LT(kept, e.count) << "pair " << p << " can bind and is missing\n" << st.describe(rnd);
+        for (const EvaluatedRow* r_at : {&stored[static_cast<size_t>(p)], &evaluated[static_cast<size_t>(kept++)]}) {
+          const EvaluatedRow& r = *r_at;
           EXPECT_EQ(r.link, link);
           EXPECT_EQ(r.obstacle, obstacle);
           EXPECT_EQ(r.b, rows[first].f);
@@ -477,24 +489,32 @@ TEST(Constraints, EvaluatedPairsAreTheLargestOfTheirRows) {
         }
       }
       EXPECT_EQ(k, rows.size());
-      // δ of the pairs is δ of the rows.
+      EXPECT_EQ(kept, e.count);
+      // δ of the pairs is δ of the rows, and of every pair.
       if (nan_link == 0) {
-        const OneVariableLp::Result from_rows = solve_eq14(rows, v), from_pairs = solve_line(EvaluatedRows{evaluated.data(), pairs});
+        const OneVariableLp::Result from_rows = solve_eq14(rows, v),
+                                    from_pairs = solve_line(EvaluatedRows{evaluated.data(), e.count}),
+                                    from_all = solve_line(EvaluatedRows{stored.data(), pairs});
         EXPECT_EQ(from_pairs.status, from_rows.status) << st.describe(rnd);
         EXPECT_EQ(from_pairs.delta, from_rows.delta) << st.describe(rnd);
+        EXPECT_EQ(from_pairs.binding, from_all.binding) << st.describe(rnd);
       }
-      // Fewer entries than pairs: overflowed, never out of bounds.
-      const RowEvaluation small =
-          evaluate_rows(st.kin, tb, ObstacleView(st.obstacles.data(), m), rule, v, evaluated.data(), pairs - 1);
-      EXPECT_TRUE(small.overflowed);
-      EXPECT_EQ(small.count, pairs - 1);
+      // Fewer entries than it needs: overflowed, never out of bounds.
+      if (e.count > 0) {
+        const RowEvaluation small =
+            evaluate_rows(st.kin, tb, ObstacleView(st.obstacles.data(), m), rule, v, evaluated.data(), e.count - 1);
+        EXPECT_TRUE(small.overflowed);
+        EXPECT_EQ(small.count, e.count - 1);
+      }
     }
   }
+  EXPECT_GT(dropped, 0) << "pairs that hold on all of [0, 1] are left out";
 }
 
 // evaluate_rows_on_line gives each linear row on the line δ u + w: re-derived here row by row.
 TEST(Constraints, RowsOnALineAreTheRowsAtItsTwoVelocities) {
   const int count = test::test_count(200);
+  int dropped = 0;
   for (int c = 0; c < count; ++c) {
     test::Randomizer rnd("Constraints.RowsOnALineAreTheRowsAtItsTwoVelocities", c);
     const test::RandomState st = test::random_state(rnd, mixed_options(c % 2 == 0));
@@ -510,19 +530,30 @@ TEST(Constraints, RowsOnALineAreTheRowsAtItsTwoVelocities) {
     std::vector<EvaluatedRow> line(static_cast<size_t>(rows.size()));
     const ObstacleView view(st.obstacles.data(), m);
     const RowEvaluation e = evaluate_rows_on_line(st.kin, tb, view, CapsuleRule::Nearest, v_u, v_w, line.data(), rows.size());
-    ASSERT_EQ(e.count, rows.size()) << st.describe(rnd);
     EXPECT_FALSE(e.overflowed);
     EXPECT_EQ(e.clearance.min_clearance, rows.clearance.min_clearance);
+    int kept = 0;
     for (int k = 0; k < rows.size(); ++k) {
       const ConstraintRow& row = rows[k];
-      const EvaluatedRow& r = line[static_cast<size_t>(k)];
       const Vector3 &ua = v_u[row.link - 1], &ub = v_u[row.link], &wa = v_w[row.link - 1], &wb = v_w[row.link];
-      EXPECT_EQ(r.a, row.linear(ua, ub)) << "row " << k << "\n" << st.describe(rnd);
-      EXPECT_EQ(r.b, row.f - row.linear(wa, wb)) << "row " << k << "\n" << st.describe(rnd);
+      const double a = row.linear(ua, ub), b = row.f - row.linear(wa, wb);
+      // A row that holds at δ = 0 and at δ = 1 holds on all of [0, 1]: it may be left out.
+      if (0.0 <= b && a <= b) {
+        ++dropped;
+        if (kept < e.count) {
+          EXPECT_NE(line[static_cast<size_t>(kept)].row, k) << "row " << k;
+        }
+        continue;
+      }
+      ASSERT_LT(kept, e.count) << "row " << k << " can bind and is missing\n" << st.describe(rnd);
+      const EvaluatedRow& r = line[static_cast<size_t>(kept++)];
+      EXPECT_EQ(r.a, a) << "row " << k << "\n" << st.describe(rnd);
+      EXPECT_EQ(r.b, b) << "row " << k << "\n" << st.describe(rnd);
       EXPECT_EQ(r.row, k);
       EXPECT_EQ(r.link, row.link);
       EXPECT_EQ(r.obstacle, row.obstacle);
     }
+    EXPECT_EQ(kept, e.count);
     // δ on the line is eq. (12)'s δ from the rows.
     const OneVariableLp::Result from_rows = solve_eq12(rows, v_u, v_w), from_line = solve_line(EvaluatedRows{line.data(), e.count});
     EXPECT_EQ(from_line.status, from_rows.status) << st.describe(rnd);
@@ -530,13 +561,14 @@ TEST(Constraints, RowsOnALineAreTheRowsAtItsTwoVelocities) {
     EXPECT_EQ(from_line.binding, from_rows.binding) << st.describe(rnd);
     // Norm rows are not linear in δ; too little room: both refused, never out of bounds.
     EXPECT_TRUE(evaluate_rows_on_line(st.kin, tb, view, CapsuleRule::Sound, v_u, v_w, line.data(), rows.size()).overflowed);
-    if (rows.size() > 0) {
+    if (e.count > 0) {
       const RowEvaluation small =
-          evaluate_rows_on_line(st.kin, tb, view, CapsuleRule::Nearest, v_u, v_w, line.data(), rows.size() - 1);
+          evaluate_rows_on_line(st.kin, tb, view, CapsuleRule::Nearest, v_u, v_w, line.data(), e.count - 1);
       EXPECT_TRUE(small.overflowed);
-      EXPECT_LE(small.count, rows.size() - 1);
+      EXPECT_LE(small.count, e.count - 1);
     }
   }
+  EXPECT_GT(dropped, 0) << "rows that hold on all of [0, 1] are left out";
 }
 
 }  // namespace

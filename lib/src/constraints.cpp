@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <new>
 
 #include "pathsafe/geometry.hpp"
 #include "pathsafe/tolerances.hpp"
@@ -68,9 +69,9 @@ void set_row(ConstraintRow& row, int link, int obstacle, RowKind kind, double t_
 // The paper's two rows of eq. (9) for obstacle point r_obst: Start (g_a = r_obst − r_a, g_b = 0)
 // and End (g_a = r_a − r_b, g_b = r_obst − r_a).
 template <class Emit>
-void paper_rows(int link, int obstacle, double t_b, const Vector3& r_a, const Vector3& r_b, const Vector3& r_obst,
+void paper_rows(int link, int obstacle, double t_b, const Vector3& r_a, const Vector3& back, const Vector3& r_obst,
                 double f, Emit& emit) noexcept {
-  emit.paper(link, obstacle, t_b, Vector3(r_obst - r_a), Vector3(r_a - r_b), f);
+  emit.paper(link, obstacle, t_b, Vector3(r_obst - r_a), back, f);
 }
 
 // The `sound` corner rows t_b [(c_k − r_e)ᵀ v_e + ρ ‖v_e‖] ≤ f_s.
@@ -106,10 +107,15 @@ Clearance for_each_row(const Kinematics& kin, const BrakingTimes& tb, ObstacleVi
     const Vector3& r_a = kin.point[i - 1];
     const Vector3& r_b = kin.point[i];
     const double t_b = tb.link[i];
+    const Vector3 back = r_a - r_b;  // the End row's g_a, one per link
     for (int first = 0; first < obstacles.count(); first += kChunk) {
       const int n = std::min(kChunk, obstacles.count() - first);
+      // Each pair's geometry is constructed in its slot (a returned value is then written there
+      // directly): assigning it would copy a temporary in loads wider than the stores that
+      // wrote it, a store-forwarding stall on every pair.
       LinkObstacleGeometry chunk[kChunk];
-      for (int j = 0; j < n; ++j) chunk[j] = link_obstacle_geometry(r_a, r_b, obstacles(i, first + j));
+      for (int j = 0; j < n; ++j)
+        new (&chunk[j]) LinkObstacleGeometry(link_obstacle_geometry(r_a, r_b, obstacles(i, first + j)));
       for (int j = 0; j < n; ++j) {
         const int o = first + j;
         const Obstacle& obstacle = obstacles(i, o);
@@ -120,7 +126,7 @@ Clearance for_each_row(const Kinematics& kin, const BrakingTimes& tb, ObstacleVi
           // f_s = min over link and axis of ‖c(u) − r_s‖² − ρ² = (d + ρ)² − ρ² (conventions.md, Capsule rules).
           sound_rows(i, o, t_b, r_a, r_b, obstacle, d * (d + 2.0 * obstacle.radius), emit);
         } else {
-          paper_rows(i, o, t_b, r_a, r_b, g.r_obst, d * d, emit);
+          paper_rows(i, o, t_b, r_a, back, g.r_obst, d * d, emit);
         }
       }
     }
@@ -139,7 +145,7 @@ PaperValues paper_values(double t_b, const Vector3& g, double end_term, const Ve
 }
 
 // Folds the rows, as they are emitted, into one EvaluatedRow per pair on the line δ q̇_nom
-// (b = f, shared by the pair; a = the largest row).
+// (b = f, shared by the pair; a = the largest row); a pair of paper rows only if it can_bind.
 class PairEvaluator {
  public:
   PairEvaluator(const PointVelocities* v, EvaluatedRow* out, int capacity) noexcept
@@ -167,9 +173,10 @@ class PairEvaluator {
       end_v_ = back.dot(v_a);
     }
     const PaperValues at = paper_values(t_b, g, end_v_, v_a, v_b);
-    EvaluatedRow pair{at.start, f, index, link, obstacle};
-    fold(pair, at.end, index + 1);
-    out_[count_++] = pair;
+    const bool end_binds = at.end > at.start || at.end != at.end;  // as fold(): the larger, a NaN stays
+    const double a = end_binds ? at.end : at.start;
+    out_[count_] = EvaluatedRow{a, f, index + (end_binds ? 1 : 0), link, obstacle};
+    count_ += can_bind(a, f) ? 1 : 0;  // written either way: no branch on the data
   }
   int count() const noexcept { return count_; }
   bool overflowed() const noexcept { return overflowed_; }
@@ -198,7 +205,8 @@ class PairEvaluator {
 };
 
 // The paper rows, as they are emitted, as EvaluatedRows on the line δ u + w: a = row(u),
-// b = f − row(w). The only rows it takes are paper rows (evaluate_rows_on_line asks for `nearest`).
+// b = f − row(w), each only if it can_bind. The only rows it takes are paper rows
+// (evaluate_rows_on_line asks for `nearest`).
 class LineEvaluator {
  public:
   LineEvaluator(const PointVelocities& v_u, const PointVelocities& v_w, EvaluatedRow* out, int capacity) noexcept
@@ -222,8 +230,10 @@ class LineEvaluator {
     }
     const PaperValues u = paper_values(t_b, g, end_u_, v_u_[a], v_u_[b]);
     const PaperValues w = paper_values(t_b, g, end_w_, v_w_[a], v_w_[b]);
-    out_[count_++] = EvaluatedRow{u.start, f - w.start, index, link, obstacle};
-    out_[count_++] = EvaluatedRow{u.end, f - w.end, index + 1, link, obstacle};
+    out_[count_] = EvaluatedRow{u.start, f - w.start, index, link, obstacle};
+    count_ += can_bind(u.start, f - w.start) ? 1 : 0;
+    out_[count_] = EvaluatedRow{u.end, f - w.end, index + 1, link, obstacle};
+    count_ += can_bind(u.end, f - w.end) ? 1 : 0;
   }
   int count() const noexcept { return count_; }
   bool overflowed() const noexcept { return overflowed_; }
@@ -280,8 +290,9 @@ Clearance min_clearance(const Kinematics& kin, ObstacleView obstacles, LinkObsta
   Clearance out{std::numeric_limits<double>::infinity(), 0, -1};
   for (int i = 1; i <= kin.link_count(); ++i)
     for (int o = 0; o < obstacles.count(); ++o) {
-      const LinkObstacleGeometry g = link_obstacle_geometry(kin.point[i - 1], kin.point[i], obstacles(i, o));
-      if (each != nullptr) each[pair_index(i, o, obstacles.count())] = g;
+      LinkObstacleGeometry local;  // in place, as in for_each_row
+      LinkObstacleGeometry& g = each != nullptr ? each[pair_index(i, o, obstacles.count())] : local;
+      new (&g) LinkObstacleGeometry(link_obstacle_geometry(kin.point[i - 1], kin.point[i], obstacles(i, o)));
       if (g.clearance < out.min_clearance) out = Clearance{g.clearance, i, o};
     }
   return out;

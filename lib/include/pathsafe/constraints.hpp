@@ -153,18 +153,20 @@ inline void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, const O
 
 struct RowEvaluation {
   Clearance clearance;      ///< as ConstraintSet::clearance
-  int count = 0;            ///< entries written
+  int count = 0;            ///< entries written (those that can_bind)
   bool overflowed = false;  ///< more rows than `capacity`
 };
 
 /// The rows of assemble_rows, in its order, on the line q̇(δ) = δ q̇_nom (eq14) without being
 /// stored: v = J_P q̇_nom. A pair's rows share b = f, so at δ ≥ 0 they hold together exactly
-/// when the largest does: one entry per pair, a = max_k row_k(q̇_nom) (NaN if any is).
+/// when the largest does: one entry per pair, a = max_k row_k(q̇_nom) (NaN if any is). A pair of
+/// paper rows that cannot bind on [0, 1] (can_bind) is left out: no solve or re-check reads
+/// anything there.
 RowEvaluation evaluate_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
                             const PointVelocities& v, EvaluatedRow* values, int capacity) noexcept;
 
 /// The rows of assemble_rows, in its order, on the line q̇(δ) = δ u + w (eq12) without being
-/// stored: v_u = J_P u, v_w = J_P w, one entry per row. Only for linear rows (`nearest`): under
+/// stored: v_u = J_P u, v_w = J_P w, one entry per row that can_bind. Only for linear rows (`nearest`): under
 /// `sound` nothing is written and the result is marked overflowed.
 RowEvaluation evaluate_rows_on_line(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles,
                                     CapsuleRule rule, const PointVelocities& v_u, const PointVelocities& v_w,

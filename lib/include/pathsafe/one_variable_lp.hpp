@@ -108,6 +108,10 @@ struct EvaluatedRow {
   int obstacle = 0;  ///< as ConstraintRow::obstacle
 };
 
+/// Whether a δ ≤ b can bind or be violated at some δ ∈ [0, 1]: not when b ≥ max(a, 0), for then
+/// δ a − b ≤ 0 on all of [0, 1], also as rounded (δ a ≤ a for a ≥ 0). A NaN can.
+constexpr bool can_bind(double a, double b) noexcept { return !(b >= a && b >= 0.0); }
+
 /// A read-only list of rows on a line; `data == nullptr` means none was given.
 struct EvaluatedRows {
   const EvaluatedRow* data = nullptr;
