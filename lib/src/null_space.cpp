@@ -36,33 +36,35 @@ using Matrix6 = Eigen::Matrix<double, 6, 6>;
 
 // X = A⁻¹ by Gauss–Jordan elimination with partial pivoting, at a fixed size so that every
 // loop is unrolled; false (X unspecified) at a zero pivot. Its rounding, like R⁻¹'s, is a small
-// multiple of κ ε relative (tolerances.hpp, kCertifiedRankMargin).
-bool inverse_by_elimination(Matrix6 a, Matrix6& X) noexcept {
-  X.setIdentity();
+// multiple of κ ε relative (tolerances.hpp, kCertifiedRankMargin). The row operations on A run
+// as column operations on t = Aᵀ, whose columns are contiguous; they turn the identity into Xᵀ.
+bool inverse_by_elimination(const Matrix6& A, Matrix6& X) noexcept {
+  Matrix6 t = A.transpose(), y = Matrix6::Identity();  // column i of t, y: row i of A, X
   for (int k = 0; k < 6; ++k) {
     int pivot = k;
-    double largest = std::abs(a(k, k));
+    double largest = std::abs(t(k, k));
     for (int i = k + 1; i < 6; ++i) {
-      if (std::abs(a(i, k)) > largest) {
-        largest = std::abs(a(i, k));
+      if (std::abs(t(k, i)) > largest) {
+        largest = std::abs(t(k, i));
         pivot = i;
       }
     }
     if (!(largest > 0.0)) return false;
     if (pivot != k) {
-      a.row(pivot).swap(a.row(k));
-      X.row(pivot).swap(X.row(k));
+      t.col(pivot).swap(t.col(k));
+      y.col(pivot).swap(y.col(k));
     }
-    const double inverse_pivot = 1.0 / a(k, k);
-    a.row(k) *= inverse_pivot;
-    X.row(k) *= inverse_pivot;
+    const double inverse_pivot = 1.0 / t(k, k);
+    t.col(k) *= inverse_pivot;
+    y.col(k) *= inverse_pivot;
     for (int i = 0; i < 6; ++i) {
       if (i == k) continue;
-      const double factor = a(i, k);
-      a.row(i) -= factor * a.row(k);
-      X.row(i) -= factor * X.row(k);
+      const double factor = t(k, i);
+      t.col(i) -= factor * t.col(k);
+      y.col(i) -= factor * y.col(k);
     }
   }
+  X = y.transpose();
   return true;
 }
 
