@@ -5,6 +5,7 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <vector>
 
 #include "dual_simplex.hpp"
 #include "pathsafe/eq12.hpp"
@@ -90,6 +91,10 @@ struct NativeSolver::Impl {
   Eigen::VectorXi source;  // LP row → ConstraintSet index (−1: a bound row)
   native::SmallVector y;
   TaskVector target;
+  // d = 1: the rows on the line δ u + w (the caller's, or own_line when no row has a norm term),
+  // which check_answer reads as δ a ≤ b; none: it checks the rows at q̇.
+  EvaluatedRows line;
+  std::vector<EvaluatedRow> own_line;
   // warm start
   bool have_basis = false;
   Signature basis_signature;
@@ -142,6 +147,7 @@ void NativeSolver::prepare(const Robot& robot, int max_rows) {
   s.Mq.setZero(n, kMaxDim + 1);
   s.omega.setZero(3, kMaxDim + 1);
   s.lp.reserve(cap);
+  s.own_line.resize(static_cast<size_t>(s.max_rows));
   s.simplex.reserve(cap);
   s.source.setConstant(cap, -1);
   s.y.setZero(kMaxDim);
@@ -381,6 +387,7 @@ int NativeSolver::Impl::add_safety_rows(const ConstraintSet& rows, int d, int m)
 
 void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
   const int n = pb.kin->dof;
+  line = EvaluatedRows{};
   if (pb.J == nullptr || pb.xdot == nullptr || pb.feedback == nullptr) {
     out.stop(n, Status::Failed, "native: eq11 needs J, x' and K eps");
     return;
@@ -515,6 +522,7 @@ bool NativeSolver::Impl::solve_line(const Problem& pb, double lo, double hi, Sol
     lp_rows += 2;
   }
   if (pb.line_rows.data != nullptr) {  // the caller's rows on this line (solve_eq11)
+    line = pb.line_rows;
     for (int k = 0; k < pb.line_rows.count; ++k) {
       const EvaluatedRow& row = pb.line_rows.data[k];
       lp1.add(row.a, row.b, row.row);
@@ -524,6 +532,7 @@ bool NativeSolver::Impl::solve_line(const Problem& pb, double lo, double hi, Sol
   point_velocities(kin, Mq.col(0), v_u);
   point_velocities(kin, Mq.col(1), v_w);
   const ConstraintSet& rows = *pb.rows;
+  bool linear = true;
   for (int k = 0; k < rows.size(); ++k) {
     const ConstraintRow& row = rows[k];
     const Vector3 &ua = v_u[row.link - 1], &ub = v_u[row.link];
@@ -531,8 +540,10 @@ bool NativeSolver::Impl::solve_line(const Problem& pb, double lo, double hi, Sol
     const double a = row.linear(ua, ub), b = row.f - row.linear(wa, wb);
     if (!row.has_cone()) {
       lp1.add(a, b, k);
+      own_line[static_cast<size_t>(k)] = EvaluatedRow{a, b, k, row.link, row.obstacle};
       continue;
     }
+    linear = false;
     const Vector3 cu = row.cone_velocity(ua, ub), cw = row.cone_velocity(wa, wb);
     for (int pattern = 0; pattern < 8; ++pattern) {
       double ap = a, bp = b;
@@ -544,6 +555,7 @@ bool NativeSolver::Impl::solve_line(const Problem& pb, double lo, double hi, Sol
       lp1.add(ap, bp, k);
     }
   }
+  if (linear) line = EvaluatedRows{own_line.data(), rows.size()};
   return take_line_solution(lp1.solve(), lp_rows + rows.size(), n, out);
 }
 
@@ -632,12 +644,12 @@ const char* NativeSolver::Impl::check_answer(const Problem& pb, int d, bool chec
   out.qdot.noalias() = Mq.leftCols(d) * y.head(d);
   out.qdot += Mq.col(d);
   if (!out.qdot.allFinite() || !std::isfinite(y[0])) return "native: non-finite answer";
-  if (pb.line_rows.data != nullptr && !pb.rows_rechecked) {  // rows on the line: δ a ≤ b
-    for (int k = 0; k < pb.line_rows.count; ++k) {
-      const EvaluatedRow& row = pb.line_rows.data[k];
-      if (!(y[0] * row.a - row.b <= kRowCheckTolerance)) return kRowDefect;
+  if (line.data != nullptr) {  // d = 1, rows on the line: δ a ≤ b, as the cycle checks a line
+    if (!pb.rows_rechecked) {
+      for (int k = 0; k < line.count; ++k)
+        if (!(y[0] * line.data[k].a - line.data[k].b <= kRowCheckTolerance)) return kRowDefect;
     }
-  } else if (pb.line_rows.data == nullptr && (!pb.rows_rechecked || check_rows)) {
+  } else if (!pb.rows_rechecked || check_rows) {
     point_velocities(kin, out.qdot, v_check);
     for (const ConstraintRow& row : *pb.rows)
       if (!(row.lhs(v_check) - row.f <= kRowCheckTolerance)) return kRowDefect;
