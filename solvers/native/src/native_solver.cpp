@@ -533,14 +533,17 @@ bool NativeSolver::Impl::solve_line(const Problem& pb, double lo, double hi, Sol
   point_velocities(kin, Mq.col(1), v_w);
   const ConstraintSet& rows = *pb.rows;
   bool linear = true;
+  int kept = 0;  // own_line's entries: the rows that can_bind (no other can bind or fail)
   for (int k = 0; k < rows.size(); ++k) {
     const ConstraintRow& row = rows[k];
     const Vector3 &ua = v_u[row.link - 1], &ub = v_u[row.link];
     const Vector3 &wa = v_w[row.link - 1], &wb = v_w[row.link];
     const double a = row.linear(ua, ub), b = row.f - row.linear(wa, wb);
     if (!row.has_cone()) {
-      lp1.add(a, b, k);
-      own_line[static_cast<size_t>(k)] = EvaluatedRow{a, b, k, row.link, row.obstacle};
+      if (can_bind(a, b)) {
+        lp1.add(a, b, k);
+        own_line[static_cast<size_t>(kept++)] = EvaluatedRow{a, b, k, row.link, row.obstacle};
+      }
       continue;
     }
     linear = false;
@@ -555,7 +558,7 @@ bool NativeSolver::Impl::solve_line(const Problem& pb, double lo, double hi, Sol
       lp1.add(ap, bp, k);
     }
   }
-  if (linear) line = EvaluatedRows{own_line.data(), rows.size()};
+  if (linear) line = EvaluatedRows{own_line.data(), kept};
   return take_line_solution(lp1.solve(), lp_rows + rows.size(), n, out);
 }
 
