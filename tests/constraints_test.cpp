@@ -429,7 +429,7 @@ TEST(Constraints, RowsNeededBoundsEveryAssemblyAndOverflowIsReported) {
 // from the stored rows, row by row.
 TEST(Constraints, EvaluatedPairsAreTheLargestOfTheirRows) {
   const int count = test::test_count(200);
-  int dropped = 0;
+  int dropped = 0, dropped_corners = 0;
   for (int c = 0; c < count; ++c) {
     test::Randomizer rnd("Constraints.EvaluatedPairsAreTheLargestOfTheirRows", c);
     const test::RandomState st = test::random_state(rnd, mixed_options(c % 2 == 0));
@@ -441,13 +441,16 @@ TEST(Constraints, EvaluatedPairsAreTheLargestOfTheirRows) {
     for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
       ConstraintSet rows(rows_needed(st.kin.link_count(), m, rule));
       std::vector<EvaluatedRow> stored(static_cast<size_t>(pairs)), evaluated(static_cast<size_t>(pairs));
-      assemble_rows(st.kin, tb, ObstacleView(st.obstacles.data(), m), rule, rows, RowValues{&v, stored.data(), pairs});
+      const RowEvaluation s = assemble_rows(st.kin, tb, ObstacleView(st.obstacles.data(), m), rule, rows,
+                                            RowValues{&v, stored.data(), pairs});
       const RowEvaluation e =
           evaluate_rows(st.kin, tb, ObstacleView(st.obstacles.data(), m), rule, v, evaluated.data(), pairs);
       EXPECT_FALSE(e.overflowed);
+      EXPECT_FALSE(s.overflowed);
       EXPECT_EQ(e.clearance.min_clearance, rows.clearance.min_clearance);
       EXPECT_EQ(e.clearance.link, rows.clearance.link);
       EXPECT_EQ(e.clearance.obstacle, rows.clearance.obstacle);
+      ASSERT_EQ(s.count, e.count) << "stored and evaluated rows keep the same pairs";
       int k = 0, kept = 0;
       for (int p = 0; p < pairs; ++p) {
         const int link = p / m + 1, obstacle = p % m;
@@ -461,19 +464,17 @@ TEST(Constraints, EvaluatedPairsAreTheLargestOfTheirRows) {
           if (lhs > largest || at < 0) largest = lhs, at = k;
         }
         ASSERT_GT(k, first) << "pair " << p << " has rows";
-        // evaluate_rows may leave out a pair of paper rows that holds at δ = 0 and at δ = 1 (so on
-        // all of [0, 1]); assemble_rows' values keep every pair.
-        const bool paper = rows[first].kind != RowKind::Corner;
-        if (paper && !nan && 0.0 <= rows[first].f && largest <= rows[first].f &&
+        // A pair that holds at δ = 0 and at δ = 1 (so on all of [0, 1], its rows being
+        // homogeneous in δ) may be left out; every other pair must be there.
+        if (!nan && 0.0 <= rows[first].f && largest <= rows[first].f &&
             (kept == e.count || evaluated[static_cast<size_t>(kept)].link != link ||
              evaluated[static_cast<size_t>(kept)].obstacle != obstacle)) {
           ++dropped;
-          const EvaluatedRow& r = stored[static_cast<size_t>(p)];
-          EXPECT_EQ(r.a, largest) << "pair " << p;
+          dropped_corners += rows[first].kind == RowKind::Corner ? 1 : 0;
           continue;
         }
         ASSERT_LT(kept, e.count) << "pair " << p << " can bind and is missing\n" << st.describe(rnd);
-        for (const EvaluatedRow* r_at : {&stored[static_cast<size_t>(p)], &evaluated[static_cast<size_t>(kept++)]}) {
+        for (const EvaluatedRow* r_at : {&stored[static_cast<size_t>(kept)], &evaluated[static_cast<size_t>(kept)]}) {
           const EvaluatedRow& r = *r_at;
           EXPECT_EQ(r.link, link);
           EXPECT_EQ(r.obstacle, obstacle);
@@ -487,17 +488,18 @@ TEST(Constraints, EvaluatedPairsAreTheLargestOfTheirRows) {
           ASSERT_LT(r.row, k);
           EXPECT_EQ(rows[r.row].lhs(v), largest);
         }
+        ++kept;
       }
       EXPECT_EQ(k, rows.size());
       EXPECT_EQ(kept, e.count);
-      // δ of the pairs is δ of the rows, and of every pair.
+      // δ of the pairs is δ of the rows.
       if (nan_link == 0) {
         const OneVariableLp::Result from_rows = solve_eq14(rows, v),
                                     from_pairs = solve_line(EvaluatedRows{evaluated.data(), e.count}),
-                                    from_all = solve_line(EvaluatedRows{stored.data(), pairs});
+                                    from_stored = solve_line(EvaluatedRows{stored.data(), s.count});
         EXPECT_EQ(from_pairs.status, from_rows.status) << st.describe(rnd);
         EXPECT_EQ(from_pairs.delta, from_rows.delta) << st.describe(rnd);
-        EXPECT_EQ(from_pairs.binding, from_all.binding) << st.describe(rnd);
+        EXPECT_EQ(from_pairs.binding, from_stored.binding) << st.describe(rnd);
       }
       // Fewer entries than it needs: overflowed, never out of bounds.
       if (e.count > 0) {
@@ -505,10 +507,15 @@ TEST(Constraints, EvaluatedPairsAreTheLargestOfTheirRows) {
             evaluate_rows(st.kin, tb, ObstacleView(st.obstacles.data(), m), rule, v, evaluated.data(), e.count - 1);
         EXPECT_TRUE(small.overflowed);
         EXPECT_EQ(small.count, e.count - 1);
+        const RowEvaluation small_stored = assemble_rows(st.kin, tb, ObstacleView(st.obstacles.data(), m), rule,
+                                                         rows, RowValues{&v, stored.data(), e.count - 1});
+        EXPECT_TRUE(small_stored.overflowed);
+        EXPECT_EQ(small_stored.count, e.count - 1);
       }
     }
   }
   EXPECT_GT(dropped, 0) << "pairs that hold on all of [0, 1] are left out";
+  EXPECT_GT(dropped_corners, 0) << "so are pairs of `sound` corner rows";
 }
 
 // evaluate_rows_on_line gives each linear row on the line δ u + w: re-derived here row by row.

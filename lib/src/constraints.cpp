@@ -145,7 +145,7 @@ PaperValues paper_values(double t_b, const Vector3& g, double end_term, const Ve
 }
 
 // Folds the rows, as they are emitted, into one EvaluatedRow per pair on the line δ q̇_nom
-// (b = f, shared by the pair; a = the largest row); a pair of paper rows only if it can_bind.
+// (b = f, shared by the pair; a = the largest row); a pair only if it can_bind.
 class PairEvaluator {
  public:
   PairEvaluator(const PointVelocities* v, EvaluatedRow* out, int capacity) noexcept
@@ -154,13 +154,19 @@ class PairEvaluator {
     const int index = row_++;
     const double a = row.lhs(*v_);
     if (first_of_pair) {
-      if (count_ == capacity_) overflowed_ = true;
-      else out_[count_++] = EvaluatedRow{a, row.f, index, row.link, row.obstacle};
+      close();
+      if (count_ == capacity_) {
+        overflowed_ = true;
+        return;
+      }
+      out_[count_] = EvaluatedRow{a, row.f, index, row.link, row.obstacle};
+      open_ = true;
       return;
     }
-    if (!overflowed_) fold(out_[count_ - 1], a, index);
+    if (open_) fold(out_[count_], a, index);
   }
   void add_paper(int link, int obstacle, double t_b, const Vector3& g, const Vector3& back, double f) noexcept {
+    close();
     const int index = row_;
     row_ += 2;
     if (count_ == capacity_) {
@@ -173,25 +179,32 @@ class PairEvaluator {
       end_v_ = back.dot(v_a);
     }
     const PaperValues at = paper_values(t_b, g, end_v_, v_a, v_b);
-    const bool end_binds = at.end > at.start || at.end != at.end;  // as fold(): the larger, a NaN stays
-    const double a = end_binds ? at.end : at.start;
-    out_[count_] = EvaluatedRow{a, f, index + (end_binds ? 1 : 0), link, obstacle};
-    count_ += can_bind(a, f) ? 1 : 0;  // written either way: no branch on the data
+    const bool end_binds = replaces(at.end, at.start);
+    out_[count_] = EvaluatedRow{end_binds ? at.end : at.start, f, index + (end_binds ? 1 : 0), link, obstacle};
+    open_ = true;
+    close();
   }
-  int count() const noexcept { return count_; }
+  /// The entries written, once every row has been added.
+  int finish() noexcept {
+    close();
+    return count_;
+  }
   bool overflowed() const noexcept { return overflowed_; }
 
  private:
-  // The pair keeps the larger row, selected without a branch (which one is data-dependent);
-  // a NaN stays.
+  // Whether row value a replaces the pair's `held`: the larger, and a NaN once seen stays.
+  static bool replaces(double a, double held) noexcept { return a > held || a != a; }
+  // The pair keeps the larger row, selected without a branch (which one is data-dependent).
   static void fold(EvaluatedRow& pair, double a, int index) noexcept {
-    const bool larger = a > pair.a;
+    const bool larger = replaces(a, pair.a);
     pair.a = larger ? a : pair.a;
     pair.row = larger ? index : pair.row;
-    if (a != a) {
-      pair.a = a;
-      pair.row = index;
-    }
+  }
+  // The open pair (at out_[count_]) is kept only if it can bind: written either way, so that
+  // there is no branch on the data.
+  void close() noexcept {
+    if (open_) count_ += can_bind(out_[count_].a, out_[count_].b) ? 1 : 0;
+    open_ = false;
   }
 
   const PointVelocities* v_;
@@ -200,6 +213,7 @@ class PairEvaluator {
   int count_ = 0;
   int row_ = 0;
   bool overflowed_ = false;
+  bool open_ = false;  // out_[count_] holds a pair still taking rows
   int link_ = 0;  // the link whose End-row term end_v_ holds
   double end_v_ = 0.0;
 };
@@ -235,7 +249,7 @@ class LineEvaluator {
     out_[count_] = EvaluatedRow{u.end, f - w.end, index + 1, link, obstacle};
     count_ += can_bind(u.end, f - w.end) ? 1 : 0;
   }
-  int count() const noexcept { return count_; }
+  int finish() const noexcept { return count_; }
   bool overflowed() const noexcept { return overflowed_; }
 
  private:
@@ -290,20 +304,29 @@ Clearance min_clearance(const Kinematics& kin, ObstacleView obstacles, LinkObsta
   Clearance out{std::numeric_limits<double>::infinity(), 0, -1};
   for (int i = 1; i <= kin.link_count(); ++i)
     for (int o = 0; o < obstacles.count(); ++o) {
-      LinkObstacleGeometry local;  // in place, as in for_each_row
-      LinkObstacleGeometry& g = each != nullptr ? each[pair_index(i, o, obstacles.count())] : local;
-      new (&g) LinkObstacleGeometry(link_obstacle_geometry(kin.point[i - 1], kin.point[i], obstacles(i, o)));
-      if (g.clearance < out.min_clearance) out = Clearance{g.clearance, i, o};
+      const Vector3 &r_a = kin.point[i - 1], &r_b = kin.point[i];
+      // Kept pairs are constructed in place, as in for_each_row; the others stay a value.
+      const double clearance =
+          each != nullptr
+              ? (new (&each[pair_index(i, o, obstacles.count())])
+                     LinkObstacleGeometry(link_obstacle_geometry(r_a, r_b, obstacles(i, o))))->clearance
+              : link_obstacle_geometry(r_a, r_b, obstacles(i, o)).clearance;
+      if (clearance < out.min_clearance) out = Clearance{clearance, i, o};
     }
   return out;
 }
 
-void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
-                   ConstraintSet& rows, const RowValues& at) noexcept {
+RowEvaluation assemble_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
+                            ConstraintSet& rows, const RowValues& at) noexcept {
   rows.clear();
   PairEvaluator values(at.v, at.values, at.capacity);
   StoringEmitter store{rows, at.v != nullptr ? &values : nullptr};
   rows.clearance = for_each_row(kin, tb, obstacles, rule, store);
+  RowEvaluation out;
+  out.clearance = rows.clearance;
+  out.count = values.finish();
+  out.overflowed = rows.overflowed() || values.overflowed();
+  return out;
 }
 
 namespace {
@@ -315,7 +338,7 @@ RowEvaluation evaluate_with(const Kinematics& kin, const BrakingTimes& tb, Obsta
   EvaluatingEmitter<Evaluator> evaluate{values};
   RowEvaluation out;
   out.clearance = for_each_row(kin, tb, obstacles, rule, evaluate);
-  out.count = values.count();
+  out.count = values.finish();
   out.overflowed = values.overflowed();
   return out;
 }

@@ -312,10 +312,10 @@ bool SafetyCycle::build_rows(const CycleInput& in, ObstacleView seen) noexcept {
   }
   const bool eq14 = options_.formulation == Formulation::Eq14;
   if (stores_rows_ || !(eq14 || line_regular_)) {
-    assemble_rows(kin_, braking_times_, seen, options_.capsule_rule, rows_,
-                  eq14 ? RowValues{&v_nom_, line_rows_.data(), capacity} : RowValues{});
-    if (eq14) line_count_ = std::min(capacity, kin_.link_count() * seen.count());  // one per pair
-    return rows_.overflowed();
+    const RowEvaluation e = assemble_rows(kin_, braking_times_, seen, options_.capsule_rule, rows_,
+                                          eq14 ? RowValues{&v_nom_, line_rows_.data(), capacity} : RowValues{});
+    line_count_ = e.count;
+    return e.overflowed;
   }
   const RowEvaluation e =
       eq14 ? evaluate_rows(kin_, braking_times_, seen, options_.capsule_rule, v_nom_, line_rows_.data(), capacity)

@@ -134,34 +134,34 @@ LinkObstacleGeometry link_obstacle_geometry(const Vector3& r_a, const Vector3& r
 /// `each`): (i − 1) · count + o.
 constexpr int pair_index(int link, int obstacle, int count) noexcept { return (link - 1) * count + obstacle; }
 
-/// Optionally, every pair's rows evaluated at the chain's point velocities v while they are
-/// assembled, as evaluate_rows does: `values` holds `capacity` pairs.
+/// Optionally, the pairs' rows evaluated at the chain's point velocities v while they are
+/// assembled, as evaluate_rows does: `values` holds `capacity` entries.
 struct RowValues {
   const PointVelocities* v = nullptr;
   EvaluatedRow* values = nullptr;
   int capacity = 0;
 };
 
-/// Assembles every row for every link against every obstacle (eqs. 8–9, conventions.md rules).
-/// Obstacles are passed as a view so that callers keep their own storage.
-void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
-                   ConstraintSet& rows, const RowValues& at = RowValues{}) noexcept;
+struct RowEvaluation {
+  Clearance clearance;      ///< as ConstraintSet::clearance
+  int count = 0;            ///< entries written (those that can_bind)
+  bool overflowed = false;  ///< more rows or entries than there is storage for
+};
+
+/// Assembles every row for every link against every obstacle (eqs. 8–9, conventions.md rules),
+/// and with `at.v` also evaluates them as evaluate_rows does. Obstacles are passed as a view so
+/// that callers keep their own storage.
+RowEvaluation assemble_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
+                            ConstraintSet& rows, const RowValues& at = RowValues{}) noexcept;
 inline void assemble_rows(const Kinematics& kin, const BrakingTimes& tb, const Obstacle* obstacles,
                           int obstacle_count, CapsuleRule rule, ConstraintSet& rows) noexcept {
   assemble_rows(kin, tb, ObstacleView(obstacles, obstacle_count), rule, rows);
 }
 
-struct RowEvaluation {
-  Clearance clearance;      ///< as ConstraintSet::clearance
-  int count = 0;            ///< entries written (those that can_bind)
-  bool overflowed = false;  ///< more rows than `capacity`
-};
-
 /// The rows of assemble_rows, in its order, on the line q̇(δ) = δ q̇_nom (eq14) without being
 /// stored: v = J_P q̇_nom. A pair's rows share b = f, so at δ ≥ 0 they hold together exactly
-/// when the largest does: one entry per pair, a = max_k row_k(q̇_nom) (NaN if any is). A pair of
-/// paper rows that cannot bind on [0, 1] (can_bind) is left out: no solve or re-check reads
-/// anything there.
+/// when the largest does: one entry per pair, a = max_k row_k(q̇_nom) (NaN if any is). A pair
+/// that cannot bind on [0, 1] (can_bind) is left out: no solve or re-check reads anything there.
 RowEvaluation evaluate_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
                             const PointVelocities& v, EvaluatedRow* values, int capacity) noexcept;
 
