@@ -28,6 +28,8 @@ using native::LpStatus;
 constexpr double kEqualityCheck = 0.5 * kCycleEqualityTolerance;
 // Speed-limit violation accepted by the self-check [rad/s] per (1 + q̇_max).
 constexpr double kSpeedCheck = 1e-9;
+// The self-check's verdict on a safety row beyond kRowCheckTolerance (the cycle's own re-check
+// bound), one message for the line and the rows-at-q̇ checks.
 constexpr const char* kRowDefect = "native: answer violates a safety row beyond 1e-9 m^2 (ill-conditioned)";
 // Violation [row units] per (1 + |h|) of a zero row (d ≥ 2) that still counts as satisfied.
 constexpr double kZeroRowSlack = 1e-12;
