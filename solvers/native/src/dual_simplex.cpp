@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <utility>
 
 namespace pathsafe::native {
 
@@ -38,6 +39,29 @@ double shift_for(int id) noexcept {
   x *= 0x45d9f3bu;
   x ^= x >> 16;
   return kCostShift * (1.0 + static_cast<double>(x) / 4294967296.0);
+}
+
+// out_i = G_i x for the first m rows, in a loop of the LP's fixed width D (a general matrix–vector
+// product costs several times more at these sizes).
+template <int D>
+void row_products_of(const RowMatrix& G, int m, const double* x, double* out) noexcept {
+  const double* row = G.data();
+  const Eigen::Index stride = G.cols();
+  for (int i = 0; i < m; ++i, row += stride) {
+    double sum = row[0] * x[0];
+    for (int j = 1; j < D; ++j) sum += row[j] * x[j];
+    out[i] = sum;
+  }
+}
+
+template <int... D>
+void row_products_dispatch(std::integer_sequence<int, D...>, int d, const RowMatrix& G, int m, const double* x,
+                           double* out) noexcept {
+  ((d == D + 1 ? row_products_of<D + 1>(G, m, x, out) : void()), ...);
+}
+
+void row_products(const RowMatrix& G, int m, int d, const SmallVector& x, Eigen::VectorXd& out) noexcept {
+  row_products_dispatch(std::make_integer_sequence<int, kMaxDim>{}, d, G, m, x.data(), out.data());
 }
 
 }  // namespace
@@ -204,7 +228,7 @@ void DualSimplex::price(const InequalityLp& lp, bool bland, int& enter, double& 
   // best < 0 on return flags a non-finite row.
   const int d = lp.d, m = lp.m, pv_rows = 3 * lp.points;
   const double ynorm = y_.head(d).lpNorm<Eigen::Infinity>();
-  Gy_.head(m).noalias() = lp.G.topLeftCorner(m, d) * y_.head(d);
+  row_products(lp.G, m, d, y_, Gy_);
   if (lp.has_cones) {
     pv_.head(pv_rows).noalias() = lp.V.topLeftCorner(pv_rows, d) * y_.head(d);
     pv_.head(pv_rows) += lp.V.col(d).head(pv_rows);
@@ -382,8 +406,8 @@ int DualSimplex::primal_leaving(int d, bool bland, std::uint64_t settled) const 
 // Every row's value G y and rate G dir along the direction dir_ (and the norm terms' points).
 void DualSimplex::along_direction(const InequalityLp& lp) noexcept {
   const int d = lp.d, m = lp.m, pv_rows = 3 * lp.points;
-  Gy_.head(m).noalias() = lp.G.topLeftCorner(m, d) * y_.head(d);
-  Gd_.head(m).noalias() = lp.G.topLeftCorner(m, d) * dir_.head(d);
+  row_products(lp.G, m, d, y_, Gy_);
+  row_products(lp.G, m, d, dir_, Gd_);
   if (lp.has_cones) {
     pv_.head(pv_rows).noalias() = lp.V.topLeftCorner(pv_rows, d) * y_.head(d);
     pv_.head(pv_rows) += lp.V.col(d).head(pv_rows);
@@ -540,20 +564,25 @@ LpResult DualSimplex::run(const InequalityLp& lp) noexcept {
       result.status = status;
       return result;
     }
+    const int dual_pivots = result.iterations;
     status = primal_phase(lp, result);
     if (status != LpStatus::Optimal) {
       result.status = status;
       return result;
     }
     // Both phases agree on a fresh factorisation: primal feasible, and dual feasible for e_δ.
-    if (!refactor(d)) {
-      result.reason = "native: singular basis";
-      return result;
-    }
-    update_point(d);
+    // Without a primal pivot the dual phase has just priced this very factorisation (it
+    // leaves only on a fresh one), so factorising and pricing again would find the same.
     int enter = -1;
     double score = 0.0;
-    price(lp, false, enter, score);
+    if (result.iterations != dual_pivots) {
+      if (!refactor(d)) {
+        result.reason = "native: singular basis";
+        return result;
+      }
+      update_point(d);
+      price(lp, false, enter, score);
+    }
     if (enter < 0 && score >= 0.0) {
       if (!dual_feasible(d, kFinalDualTolerance, settled_)) {
         result.reason = "native: optimum not dual feasible (numerical)";
