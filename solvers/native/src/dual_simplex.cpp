@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <utility>
 
 namespace pathsafe::native {
 
@@ -41,27 +40,20 @@ double shift_for(int id) noexcept {
   return kCostShift * (1.0 + static_cast<double>(x) / 4294967296.0);
 }
 
-// out_i = G_i x for the first m rows, in a loop of the LP's fixed width D (a general matrix–vector
-// product costs several times more at these sizes).
-template <int D>
-void row_products_of(const RowMatrix& G, int m, const double* x, double* out) noexcept {
-  const double* row = G.data();
-  const Eigen::Index stride = G.cols();
-  for (int i = 0; i < m; ++i, row += stride) {
-    double sum = row[0] * x[0];
-    for (int j = 1; j < D; ++j) sum += row[j] * x[j];
-    out[i] = sum;
-  }
-}
-
-template <int... D>
-void row_products_dispatch(std::integer_sequence<int, D...>, int d, const RowMatrix& G, int m, const double* x,
-                           double* out) noexcept {
-  ((d == D + 1 ? row_products_of<D + 1>(G, m, x, out) : void()), ...);
-}
-
+// out_i = G_i x for the first m rows, in a loop of the LP's width (a general matrix–vector product
+// costs several times more at these sizes).
 void row_products(const RowMatrix& G, int m, int d, const SmallVector& x, Eigen::VectorXd& out) noexcept {
-  row_products_dispatch(std::make_integer_sequence<int, kMaxDim>{}, d, G, m, x.data(), out.data());
+  with_width(d, [&](auto fixed) {
+    constexpr int W = decltype(fixed)::value;
+    const int width = W > 0 ? W : d;
+    const double* row = G.data();
+    const Eigen::Index stride = G.cols();
+    for (int i = 0; i < m; ++i, row += stride) {
+      double sum = 0.0;
+      for (int j = 0; j < width; ++j) sum += row[j] * x[j];
+      out[i] = sum;
+    }
+  });
 }
 
 }  // namespace

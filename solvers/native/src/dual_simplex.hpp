@@ -15,6 +15,7 @@
 
 #include <array>
 #include <cstdint>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -31,9 +32,28 @@ using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDim, 1>;
 inline constexpr int kMaxLinkPoints = 128;
 inline constexpr int kMaxLpPoints = kMaxPoints + kMaxLinkPoints;
 /// Sized once in reserve() (too large for fixed-size storage); only blocks are written per cycle.
-using PointMatrix = Eigen::MatrixXd;
+/// Row-major: a point coordinate's d + 1 column values are contiguous, as a row of G is.
+using PointMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using PointVector = Eigen::VectorXd;
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// f(std::integral_constant<int, W>{}) with W = `width` for 1 ≤ width ≤ 9, else with W = 0 (the
+/// width only at run time): the LP's short row loops, unrolled for the common sizes (d ≤ 8).
+template <class F>
+auto with_width(int width, F&& f) {
+  switch (width) {
+    case 1: return f(std::integral_constant<int, 1>{});
+    case 2: return f(std::integral_constant<int, 2>{});
+    case 3: return f(std::integral_constant<int, 3>{});
+    case 4: return f(std::integral_constant<int, 4>{});
+    case 5: return f(std::integral_constant<int, 5>{});
+    case 6: return f(std::integral_constant<int, 6>{});
+    case 7: return f(std::integral_constant<int, 7>{});
+    case 8: return f(std::integral_constant<int, 8>{});
+    case 9: return f(std::integral_constant<int, 9>{});
+    default: return f(std::integral_constant<int, 0>{});
+  }
+}
 
 /// The LP's data; the caller fills it every cycle within the reserved sizes.
 struct InequalityLp {

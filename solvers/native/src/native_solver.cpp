@@ -22,6 +22,8 @@ using native::InequalityLp;
 using native::kMaxDim;
 using native::kMaxLpPoints;
 using native::LpStatus;
+using native::PointMatrix;
+using native::with_width;
 
 // Relative tolerance of the task equality after a solve: half the cycle's, so that an answer
 // this solver returns always passes the cycle's own check.
@@ -340,51 +342,95 @@ void NativeSolver::Impl::column_velocities(const Kinematics& kin, int cols) noex
   lp.link_points = 0;
 }
 
+namespace {
+
+// Σ_k g_k V(3 p + k, c) for the `cols` columns c of point p (V row-major with `stride`), into
+// out; W = cols when known at compile time (with_width), else 0.
+template <int W>
+void point_terms(const double* V, Eigen::Index stride, int p, const Vector3& g, int cols, double* out) noexcept {
+  const int width = W > 0 ? W : cols;
+  const double* x = V + 3 * p * stride;
+  const double *y = x + stride, *z = y + stride;
+  for (int c = 0; c < width; ++c) out[c] = g.x() * x[c] + g.y() * y[c] + g.z() * z[c];
+}
+
+bool nonzero(const Vector3& g) noexcept { return (g.x() != 0.0) | (g.y() != 0.0) | (g.z() != 0.0); }
+
+// The End rows of a link share g_a = r_a − r_b: its terms on every column, for the link and g.
+struct BackTerms {
+  int link = 0;
+  Vector3 g = Vector3::Zero();
+  std::array<double, kMaxDim + 1> terms{};
+};
+
+// t_b (g_aᵀ V_a + g_bᵀ V_b) for each of the cols = d + 1 columns of V: the first d into g_row,
+// the last (at v0) into `value`; returns the norm of the first d. A zero g (the s = 0 row's
+// g_b, a corner row's other end) is skipped.
+template <int W>
+double linear_row(const ConstraintRow& row, const PointMatrix& V, int cols, double* g_row, BackTerms& back,
+                  double& value) noexcept {
+  const int width = W > 0 ? W : cols;
+  const int a = row.link - 1, b = row.link;
+  std::array<double, kMaxDim + 1> terms;
+  if (row.kind == RowKind::End) {
+    if (back.link != row.link || back.g != row.g_a) {
+      point_terms<W>(V.data(), V.cols(), a, row.g_a, cols, back.terms.data());
+      back.link = row.link;
+      back.g = row.g_a;
+    }
+    for (int c = 0; c < width; ++c) terms[static_cast<size_t>(c)] = back.terms[static_cast<size_t>(c)];
+  } else if (nonzero(row.g_a)) {
+    point_terms<W>(V.data(), V.cols(), a, row.g_a, cols, terms.data());
+  } else {
+    for (int c = 0; c < width; ++c) terms[static_cast<size_t>(c)] = 0.0;
+  }
+  if (nonzero(row.g_b)) {
+    std::array<double, kMaxDim + 1> more;
+    point_terms<W>(V.data(), V.cols(), b, row.g_b, cols, more.data());
+    for (int c = 0; c < width; ++c) terms[static_cast<size_t>(c)] += more[static_cast<size_t>(c)];
+  }
+  double scale2 = 0.0;
+  for (int c = 0; c + 1 < width; ++c) {
+    g_row[c] = row.braking_time * terms[static_cast<size_t>(c)];
+    scale2 += g_row[c] * g_row[c];
+  }
+  value = row.braking_time * terms[static_cast<size_t>(width - 1)];
+  return std::sqrt(scale2);
+}
+
+}  // namespace
+
 // The safety rows after the first m LP rows; returns the new row count (−1: more norm-term
 // link points than the LP holds).
 int NativeSolver::Impl::add_safety_rows(const ConstraintSet& rows, int d, int m) noexcept {
-  auto& G = lp.G;
-  auto& V = lp.V;
   const int cols = d + 1;
+  auto& V = lp.V;
   lp.has_cones = false;
-  const Eigen::Index stride = V.rows();
-  for (int k = 0; k < rows.size(); ++k) {
-    const ConstraintRow& row = rows[k];
-    const int a = row.link - 1, b = row.link;
-    // t_b (g_aᵀ V_a + g_bᵀ V_b) for each column of V (column-major: a point's 3 entries are
-    // contiguous); a zero g (the s = 0 row's g_b, a corner row's other end) is skipped.
-    const bool with_a = (row.g_a.array() != 0.0).any(), with_b = (row.g_b.array() != 0.0).any();
-    const double* column = V.data();
-    double* g_row = &G(m, 0);
-    double value = 0.0, scale2 = 0.0;
-    for (int c = 0; c <= d; ++c, column += stride) {
-      const double* va = column + 3 * a;
-      const double* vb = column + 3 * b;
-      double sum = with_a ? row.g_a.x() * va[0] + row.g_a.y() * va[1] + row.g_a.z() * va[2] : 0.0;
-      if (with_b) sum += row.g_b.x() * vb[0] + row.g_b.y() * vb[1] + row.g_b.z() * vb[2];
-      value = row.braking_time * sum;
-      if (c == d) break;
-      g_row[c] = value;
-      scale2 += value * value;
+  return with_width(cols, [&](auto fixed) {
+    constexpr int W = decltype(fixed)::value;
+    BackTerms back;
+    for (int k = 0; k < rows.size(); ++k) {
+      const ConstraintRow& row = rows[k];
+      double value = 0.0;
+      double scale = linear_row<W>(row, V, cols, &lp.G(m, 0), back, value);
+      lp.h[m] = row.f - value;
+      if (row.has_cone()) {
+        int e = row.cone_s == 0.0 ? row.link - 1 : row.link;
+        if (row.cone_s != 0.0 && row.cone_s != 1.0) e = link_point(row.link, row.cone_s, cols);
+        if (e < 0) return -1;
+        lp.cone_w[m] = row.cone_weight;
+        lp.cone_pt[m] = e;
+        scale += row.cone_weight * V.block(3 * e, 0, 3, d).norm();
+        lp.has_cones = true;
+      } else {
+        lp.cone_w[m] = 0.0;
+      }
+      lp.scale[m] = scale;
+      source[m] = k;
+      ++m;
     }
-    lp.h[m] = row.f - value;
-    double scale = std::sqrt(scale2);
-    if (row.has_cone()) {
-      int e = row.cone_s == 0.0 ? a : b;
-      if (row.cone_s != 0.0 && row.cone_s != 1.0) e = link_point(row.link, row.cone_s, cols);
-      if (e < 0) return -1;
-      lp.cone_w[m] = row.cone_weight;
-      lp.cone_pt[m] = e;
-      scale += row.cone_weight * V.block(3 * e, 0, 3, d).norm();
-      lp.has_cones = true;
-    } else {
-      lp.cone_w[m] = 0.0;
-    }
-    lp.scale[m] = scale;
-    source[m] = k;
-    ++m;
-  }
-  return m;
+    return m;
+  });
 }
 
 void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
