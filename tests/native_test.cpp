@@ -102,11 +102,13 @@ void randomize(Scene& s, test::Randomizer& r, int obstacles, double min_gap, dou
   for (int i = 0; i < 6; ++i) s.feedback6[i] = feedback * r.uniform(-1.0, 1.0);
 }
 
-Solution solve_native(const Scene& scene, Formulation f, bool warm = false) {
+Solution solve_native(const Scene& scene, Formulation f, bool warm = false, NativeStats* stats = nullptr) {
   NativeSolver native;
   native.prepare(scene.robot, scene.capacity());
   native.set_warm_start(warm);
-  return solve_with(native, scene, f);
+  const Solution s = solve_with(native, scene, f);
+  if (stats != nullptr) *stats = native.last_stats();
+  return s;
 }
 
 // Every answer well formed (support/answers.hpp), eq11 also within native's ℓ1 rows and the
@@ -400,6 +402,7 @@ const RobotCase kCases[] = {
 
 TEST(Native, Eq11AnswersCarryAnOptimalityCertificate) {
   int optimal = 0, infeasible = 0, scaled = 0, certified = 0;
+  int generated = 0, left_out = 0;  // `nearest` LPs of d ≥ 2, and those that held fewer safety rows
 #if PATHSAFE_HAS_GLPK
   GlpkComparison glpk;
 #endif
@@ -414,9 +417,17 @@ TEST(Native, Eq11AnswersCarryAnOptimalityCertificate) {
         if (scene.sigma_min() < 1e-3) continue;  // well away from the singular convention
         const std::string where = std::string(rc.name) + ", rule " + (rule == CapsuleRule::Sound ? "sound" : "nearest") +
                                   "\n" + rnd.context() + "\n" + scene.print();
-        const Solution s = solve_native(scene, Formulation::Eq11);
+        NativeStats stats;
+        const Solution s = solve_native(scene, Formulation::Eq11, false, &stats);
         expect_well_formed(s, scene, Formulation::Eq11, where);
         ASSERT_NE(s.status, Status::Failed) << s.reason << "\n" << where;
+        if (rule == CapsuleRule::Nearest && stats.dimension >= 2 && s.status == Status::Optimal) {
+          // Row generation: the certificate below is over every row, held by the LP or not.
+          ++generated;
+          const int bounds = 2 + 2 * scene.robot.dof() + 2 * (stats.dimension - 1);  // at most
+          left_out += stats.lp_rows < scene.rows.size() + 2 ? 1 : 0;
+          EXPECT_LE(stats.lp_rows, scene.rows.size() + bounds) << where;
+        }
         if (s.status == Status::Infeasible) {
           ++infeasible;
         } else {
@@ -439,7 +450,10 @@ TEST(Native, Eq11AnswersCarryAnOptimalityCertificate) {
   EXPECT_GT(scaled, 30);
   EXPECT_GT(infeasible, 0);
   EXPECT_EQ(certified, optimal);
-  std::printf("[ info ] eq11: %d optimal (%d with 0 < delta < 1), %d infeasible\n", optimal, scaled, infeasible);
+  EXPECT_GT(left_out, generated / 2) << "row generation leaves most rows out";
+  std::printf("[ info ] eq11: %d optimal (%d with 0 < delta < 1), %d infeasible; %d of %d nearest LPs (d >= 2) held "
+              "fewer rows than there are safety rows\n",
+              optimal, scaled, infeasible, left_out, generated);
 #if PATHSAFE_HAS_GLPK
   std::printf("[ info ] glpk-simplex (nearest): %d compared, %d agree to 1e-8, %d GLPK misses\n", glpk.compared,
               glpk.agreed, glpk.glpk_missed);

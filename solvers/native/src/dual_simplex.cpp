@@ -25,10 +25,6 @@ constexpr double kCostShift = 1e-9;
 constexpr int kRefactorInterval = 16;            // rank-one updates between refactorisations
 constexpr int kMaxPhaseSwitches = 8;             // dual → primal → dual … rounds
 
-constexpr int kPatternBits = 3;
-constexpr int row_of(int id) noexcept { return id >> kPatternBits; }
-constexpr int pattern_of(int id) noexcept { return id & ((1 << kPatternBits) - 1); }
-constexpr int make_id(int row, int pattern) noexcept { return (row << kPatternBits) | pattern; }
 constexpr double sign_of(int pattern, int c) noexcept { return ((pattern >> c) & 1) ? -1.0 : 1.0; }
 
 // Deterministic ε per row id (warm and cold starts see the same shifts).
@@ -89,7 +85,7 @@ bool DualSimplex::materialize(const InequalityLp& lp, int id, SmallVector& g, do
     h = 0.0;
     return true;
   }
-  const int i = row_of(id), pattern = pattern_of(id);
+  const int i = basis_row(id), pattern = basis_pattern(id);
   if (i >= lp.m || lp.scale[i] == 0.0) return false;
   g = lp.G.row(i).head(d).transpose();
   h = lp.h[i];
@@ -154,7 +150,7 @@ void DualSimplex::shift_costs(int d) noexcept {
 
 void DualSimplex::cold_basis(const InequalityLp& lp) noexcept {
   const int d = lp.d;
-  ids_[0] = make_id(0, 0);
+  ids_[0] = basis_id(0, 0);
   for (int j = 1; j < d; ++j) ids_[j] = -1 - j;
   B_.topLeftCorner(d, d).setIdentity();
   Binv_.topLeftCorner(d, d).setIdentity();
@@ -192,7 +188,7 @@ bool DualSimplex::dual_feasible(int d, double tol, std::uint64_t skip) const noe
 void DualSimplex::set_marks(const InequalityLp& lp) noexcept {
   mark_.head(lp.m).setZero();
   for (int p = 0; p < lp.d; ++p)
-    if (ids_[p] >= 0) mark_[row_of(ids_[p])] |= 1 << pattern_of(ids_[p]);
+    if (ids_[p] >= 0) mark_[basis_row(ids_[p])] |= 1 << basis_pattern(ids_[p]);
 }
 
 bool DualSimplex::pivot(int d, int leave, int enter, double hq) noexcept {
@@ -205,8 +201,8 @@ bool DualSimplex::pivot(int d, int leave, int enter, double hq) noexcept {
     const double coef = (wv_[j] - (j == leave ? 1.0 : 0.0)) / pivot;
     if (coef != 0.0) Binv_.col(j).head(d) -= coef * u_.head(d);
   }
-  if (ids_[leave] >= 0) mark_[row_of(ids_[leave])] &= ~(1 << pattern_of(ids_[leave]));
-  mark_[row_of(enter)] |= 1 << pattern_of(enter);
+  if (ids_[leave] >= 0) mark_[basis_row(ids_[leave])] &= ~(1 << basis_pattern(ids_[leave]));
+  mark_[basis_row(enter)] |= 1 << basis_pattern(enter);
   ids_[leave] = enter;
   B_.row(leave).head(d) = g_.head(d).transpose();
   hW_[leave] = hq;
@@ -245,20 +241,20 @@ void DualSimplex::price(const InequalityLp& lp, bool bland, int& enter, double& 
     const double tau = kFeasibilityTolerance * (1.0 + std::abs(lp.h[i])) + kRoundingFloor * scale * (1.0 + ynorm);
     if (violation <= tau) continue;
     if (!std::isfinite(violation)) {
-      enter = make_id(i, 0);
+      enter = basis_id(i, 0);
       best = -1.0;
       return;
     }
     if (mark_[i] & (1 << pattern)) continue;  // in the basis: rounding only
     const double score = violation / scale;
     if (bland) {
-      enter = make_id(i, pattern);
+      enter = basis_id(i, pattern);
       best = score;
       return;
     }
     if (score > best) {
       best = score;
-      enter = make_id(i, pattern);
+      enter = basis_id(i, pattern);
     }
   }
 }
@@ -330,7 +326,7 @@ LpStatus DualSimplex::dual_phase(const InequalityLp& lp, LpResult& result) noexc
     }
     const double norm = g_.head(d).norm();
     if (!(norm > 0.0)) {  // 0ᵀy ≤ h with h < 0: no y satisfies it
-      result.infeasible_row = row_of(enter);
+      result.infeasible_row = basis_row(enter);
       return LpStatus::Infeasible;
     }
     g_.head(d) /= norm;
@@ -350,7 +346,7 @@ LpStatus DualSimplex::dual_phase(const InequalityLp& lp, LpResult& result) noexc
       }
       // Farkas: the entering row is a non-positive combination of the basis rows, and the
       // constant it would need is not met (its violation at this vertex).
-      result.infeasible_row = row_of(enter);
+      result.infeasible_row = basis_row(enter);
       return LpStatus::Infeasible;
     }
 
@@ -441,10 +437,10 @@ int DualSimplex::primal_ratio_pass(const InequalityLp& lp, int pass, bool bland,
       }
       const double ratio = slack / alpha;
       if (bland) {
-        if (ratio <= t_min * (1.0 + 1e-12) && enter < 0) enter = make_id(i, s);
+        if (ratio <= t_min * (1.0 + 1e-12) && enter < 0) enter = basis_id(i, s);
       } else if (ratio <= t_max && alpha / scale > abest) {
         abest = alpha / scale;
-        enter = make_id(i, s);
+        enter = basis_id(i, s);
       }
     }
   }

@@ -25,6 +25,11 @@ namespace pathsafe::native {
 
 inline constexpr int kMaxDim = kMaxJoints + 1;  ///< d = 1 + r ≤ 1 + n
 
+/// Basis ids (above): row and ℓ1 sign pattern of an id ≥ 0.
+constexpr int basis_id(int row, int pattern) noexcept { return (row << 3) | pattern; }
+constexpr int basis_row(int id) noexcept { return id >> 3; }
+constexpr int basis_pattern(int id) noexcept { return id & 7; }
+
 using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDim, kMaxDim>;
 using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDim, 1>;
 /// Points with a velocity map: the chain's, and link points between two chain points that a norm

@@ -33,6 +33,9 @@ constexpr double kSpeedCheck = 1e-9;
 // The self-check's verdict on a safety row beyond kRowCheckTolerance (the cycle's own re-check
 // bound), one message for the line and the rows-at-q̇ checks.
 constexpr const char* kRowDefect = "native: answer violates a safety row beyond 1e-9 m^2 (ill-conditioned)";
+// Violation [m²] per (1 + f) up to which row generation leaves a safety row out of the LP: the
+// dual simplex's own feasibility tolerance (1e-12), far below the cycle's re-check (1e-9 m²).
+constexpr double kGenerationSlack = 1e-12;
 // Violation [row units] per (1 + |h|) of a zero row (d ≥ 2) that still counts as satisfied.
 constexpr double kZeroRowSlack = 1e-12;
 // Null-space speed [rad/s] beyond which an eq. 11 vertex is re-checked here, and, if the check
@@ -53,9 +56,10 @@ struct Signature {
   Formulation formulation = Formulation::Eq14;
   CapsuleRule rule = CapsuleRule::Nearest;
   int d = 0, m = 0, safety = 0, rank = 0, limited = 0, boxes = 0;
+  bool generated = false;  // rows by generation: m counts the bound rows only
   bool operator==(const Signature& o) const noexcept {
     return formulation == o.formulation && rule == o.rule && d == o.d && m == o.m && safety == o.safety &&
-           rank == o.rank && limited == o.limited && boxes == o.boxes;
+           rank == o.rank && limited == o.limited && boxes == o.boxes && generated == o.generated;
   }
 };
 
@@ -99,10 +103,16 @@ struct NativeSolver::Impl {
   // which check_answer reads as δ a ≤ b; none: it checks the rows at q̇.
   EvaluatedRows line;
   std::vector<EvaluatedRow> own_line;
+  // Row generation (eq11 under `nearest`): the LP holds the bound rows, then only the safety
+  // rows that the last basis held or that a round's answer violated; held[k] marks row k.
+  std::vector<unsigned char> held;
+  std::vector<int> joining;  // the rows joining the LP in one round
+  int bound_rows = 0;        // LP rows before the safety rows
   // warm start
   bool have_basis = false;
   Signature basis_signature;
   std::array<int, kMaxDim> basis{};
+  std::array<int, kMaxDim> basis_source{};  // generated: the basis position's safety row, −1 none
 
   void solve_eq14(const Problem& pb, Solution& out) noexcept;
   void solve_eq12(const Problem& pb, Solution& out) noexcept;
@@ -114,17 +124,22 @@ struct NativeSolver::Impl {
   void eliminate_task(const TaskVector& xdot, const TaskVector& fb, int rank, int n) noexcept;
   bool solve_line(const Problem& pb, double lo, double hi, Solution& out) noexcept;
   bool take_line_solution(const OneVariableLp::Result& res, int lp_rows, int n, Solution& out) noexcept;
-  bool solve_simplex(const Problem& pb, int d, int m, int rank, int limited, Solution& out) noexcept;
+  bool solve_simplex(const Problem& pb, int d, int m, const int* warm, Solution& out) noexcept;
+  Signature signature(const Problem& pb, int d, int m, int rank, int limited, bool generated) const noexcept;
+  const int* seed_rows(const Problem& pb, const Signature& sig, int& m) noexcept;
+  int add_violated_rows(const Problem& pb, int d, int m) noexcept;
+  void keep_basis(const Signature& sig, bool generated) noexcept;
   bool solve_boxed(const Problem& pb, int d, double lo, double hi, int rank, int boxes_to, double null_box,
                    Solution& out) noexcept;
+  bool solve_rounds(const Problem& pb, int d, int& m, const int* warm, bool generated, Solution& out) noexcept;
   // The LP point of link `link` at s ∈ (0, 1), made once per build: V's rows (1 − s) V_a + s V_b.
   std::array<int, native::kMaxLinkPoints> link_point_link{};
   std::array<double, native::kMaxLinkPoints> link_point_s{};
   int link_point(int link, double s, int cols) noexcept;
-  int build_rows(const Problem& pb, int d, double lo, double hi, int rank, int boxes_to, double null_box,
-                 int& limited) noexcept;
+  int build_bounds(const Problem& pb, int d, double lo, double hi, int rank, int boxes_to, double null_box,
+                   int& limited) noexcept;
   void column_velocities(const Kinematics& kin, int cols) noexcept;
-  int add_safety_rows(const ConstraintSet& rows, int d, int m) noexcept;
+  int add_safety_rows(const ConstraintSet& rows, const int* which, int count, int d, int m) noexcept;
   const char* check_answer(const Problem& pb, int d, bool check_rows, Solution& out) noexcept;
 };
 
@@ -152,6 +167,8 @@ void NativeSolver::prepare(const Robot& robot, int max_rows) {
   s.omega.setZero(3, kMaxDim + 1);
   s.lp.reserve(cap);
   s.own_line.resize(static_cast<size_t>(s.max_rows));
+  s.held.assign(static_cast<size_t>(s.max_rows), 0);
+  s.joining.assign(static_cast<size_t>(s.max_rows), 0);
   s.simplex.reserve(cap);
   s.source.setConstant(cap, -1);
   s.y.setZero(kMaxDim);
@@ -263,11 +280,11 @@ int NativeSolver::Impl::link_point(int link, double s, int cols) noexcept {
   return e;
 }
 
-// Fills the LP rows (see the header): δ ≤ hi, −δ ≤ −lo, the speed limits, the boxes of the
-// null-space coordinates, then every safety row. Returns the row count (−1: more norm-term
-// link points than the LP holds).
-int NativeSolver::Impl::build_rows(const Problem& pb, int d, double lo, double hi, int rank, int boxes_to,
-                                   double null_box, int& limited) noexcept {
+// The LP's bound rows (see the header): δ ≤ hi, −δ ≤ −lo, the speed limits, the boxes of the
+// null-space coordinates; and the point velocities of q̇(y)'s columns, which the safety rows
+// read. Returns the row count.
+int NativeSolver::Impl::build_bounds(const Problem& pb, int d, double lo, double hi, int rank, int boxes_to,
+                                     double null_box, int& limited) noexcept {
   const Kinematics& kin = *pb.kin;
   const int n = kin.dof, cols = d + 1;
   auto& G = lp.G;
@@ -311,10 +328,9 @@ int NativeSolver::Impl::build_rows(const Problem& pb, int d, double lo, double h
   }
 
   column_velocities(kin, cols);
-  m = add_safety_rows(*pb.rows, d, m);
-  if (m < 0) return -1;
   lp.d = d;
-  lp.m = m;
+  lp.has_cones = false;
+  bound_rows = m;
   return m;
 }
 
@@ -400,16 +416,18 @@ double linear_row(const ConstraintRow& row, const PointMatrix& V, int cols, doub
 
 }  // namespace
 
-// The safety rows after the first m LP rows; returns the new row count (−1: more norm-term
-// link points than the LP holds).
-int NativeSolver::Impl::add_safety_rows(const ConstraintSet& rows, int d, int m) noexcept {
+// Safety rows `which[0 … count)` (nullptr: every row, count ignored) after the first m LP rows;
+// returns the new row count (−1: more norm-term link points than the LP holds).
+int NativeSolver::Impl::add_safety_rows(const ConstraintSet& rows, const int* which, int count, int d,
+                                        int m) noexcept {
   const int cols = d + 1;
   auto& V = lp.V;
-  lp.has_cones = false;
+  if (which == nullptr) count = rows.size();
   return with_width(cols, [&](auto fixed) {
     constexpr int W = decltype(fixed)::value;
     BackTerms back;
-    for (int k = 0; k < rows.size(); ++k) {
+    for (int t = 0; t < count; ++t) {
+      const int k = which != nullptr ? which[t] : t;
       const ConstraintRow& row = rows[k];
       double value = 0.0;
       double scale = linear_row<W>(row, V, cols, &lp.G(m, 0), back, value);
@@ -506,14 +524,92 @@ void NativeSolver::Impl::finish_eq11(const char* defect, int n, Solution& out) n
 // dual simplex; sets y. False after a stop.
 bool NativeSolver::Impl::solve_boxed(const Problem& pb, int d, double lo, double hi, int rank, int boxes_to,
                                      double null_box, Solution& out) noexcept {
+  // Under `nearest` every safety row is linear, so a row the answer satisfies can be left out
+  // of the LP: rows join it by generation (docs/solvers.md, Row generation).
+  const bool generated = pb.capsule_rule == CapsuleRule::Nearest;
   int limited = 0;
-  const int m = build_rows(pb, d, lo, hi, rank, boxes_to, null_box, limited);
-  if (m < 0) {
-    out.stop(pb.kin->dof, Status::Failed, "native: more norm-term link points than the LP holds");
+  int m = build_bounds(pb, d, lo, hi, rank, boxes_to, null_box, limited);
+  const Signature sig = signature(pb, d, m, rank, limited, generated);
+  const int* warm = nullptr;
+  if (generated) {
+    warm = seed_rows(pb, sig, m);
+  } else {
+    m = add_safety_rows(*pb.rows, nullptr, 0, d, m);
+    if (warm_enabled && have_basis && sig == basis_signature) warm = basis.data();
+  }
+  stats.iterations = 0;
+  bool solved = m >= 0 && solve_rounds(pb, d, m, warm, generated, out);
+  if (generated && warm != nullptr && !stats.warm_started) {
+    // The seeds' basis did not hold: start again without them, so that the answer is the one a
+    // cold start finds (a warm start must not change the outcome).
+    m = bound_rows;
+    std::fill_n(held.begin(), sig.safety, static_cast<unsigned char>(0));
+    solved = solve_rounds(pb, d, m, nullptr, true, out);
+  }
+  if (m < 0) out.stop(pb.kin->dof, Status::Failed, "native: more norm-term link points than the LP holds");
+  if (!solved) {
+    have_basis = false;
     return false;
   }
   stats.lp_rows = m;
-  return solve_simplex(pb, d, m, rank, limited, out);
+  keep_basis(sig, generated);
+  return true;
+}
+
+// The dual simplex on the LP's m rows from `warm`; generated, then rounds of generation until
+// the answer violates no row left out (each round warm from the last: rows were only added, so
+// its basis stays dual feasible). m: the LP's rows, updated (−1: more norm-term link points than
+// the LP holds). False after a stop.
+bool NativeSolver::Impl::solve_rounds(const Problem& pb, int d, int& m, const int* warm, bool generated,
+                                      Solution& out) noexcept {
+  std::array<int, kMaxDim> round_basis{};
+  for (int round = 0;; ++round) {
+    lp.m = m;
+    const int before = stats.iterations;
+    const bool solved = solve_simplex(pb, d, m, warm, out);
+    stats.iterations += before;
+    if (round == 0) stats.warm_started = simplex.warm_used();
+    if (!solved) return false;
+    const int grown = generated ? add_violated_rows(pb, d, m) : m;
+    if (grown == m) return true;
+    m = grown;
+    if (m < 0) return false;
+    round_basis = simplex.basis();
+    warm = round_basis.data();
+  }
+}
+
+Signature NativeSolver::Impl::signature(const Problem& pb, int d, int m, int rank, int limited,
+                                        bool generated) const noexcept {
+  Signature sig;
+  sig.formulation = pb.formulation;
+  sig.rule = pb.capsule_rule;
+  sig.d = d;
+  sig.m = generated ? m : m + pb.rows->size();
+  sig.safety = pb.rows->size();
+  sig.rank = rank;
+  sig.limited = limited;
+  sig.boxes = m - 2 - 2 * limited;
+  sig.generated = generated;
+  return sig;
+}
+
+// Generation's first rows: the safety rows of the previous basis when its LP had this
+// signature (then that basis, renumbered, is returned as the warm start), else none. m: the
+// LP's rows, updated.
+const int* NativeSolver::Impl::seed_rows(const Problem& pb, const Signature& sig, int& m) noexcept {
+  std::fill_n(held.begin(), sig.safety, static_cast<unsigned char>(0));
+  if (!(warm_enabled && have_basis && sig == basis_signature)) return nullptr;
+  int count = 0;
+  for (int p = 0; p < sig.d; ++p) {
+    const int k = basis_source[static_cast<size_t>(p)];
+    if (k < 0) continue;
+    basis[static_cast<size_t>(p)] = native::basis_id(m + count, native::basis_pattern(basis[static_cast<size_t>(p)]));
+    joining[static_cast<size_t>(count++)] = k;
+    held[static_cast<size_t>(k)] = 1;
+  }
+  m = add_safety_rows(*pb.rows, joining.data(), count, sig.d, m);
+  return basis.data();
 }
 
 // Rank-deficient J: the equality needs U_⊥ᵀ(δ x' + K ε) = 0 to kTaskConsistencyTolerance,
@@ -625,10 +721,9 @@ bool NativeSolver::Impl::take_line_solution(const OneVariableLp::Result& res, in
   return true;
 }
 
-// d ≥ 2: zero rows decided first, then the dual simplex (warm from the previous basis when the
-// row structure is the same). Sets y and the binding row; false after a stop.
-bool NativeSolver::Impl::solve_simplex(const Problem& pb, int d, int m, int rank, int limited,
-                                       Solution& out) noexcept {
+// d ≥ 2: zero rows decided first, then the dual simplex (from `warm`, or cold). Sets y and the
+// binding row; false after a stop.
+bool NativeSolver::Impl::solve_simplex(const Problem& pb, int d, int m, const int* warm, Solution& out) noexcept {
   const int n = pb.kin->dof;
   // Zero rows (all coefficients ≤ kZeroRowCoefficient): satisfied or a certificate of infeasibility.
   for (int i = 0; i < m; ++i) {
@@ -642,21 +737,9 @@ bool NativeSolver::Impl::solve_simplex(const Problem& pb, int d, int m, int rank
     }
     lp.scale[i] = 0.0;
   }
-  Signature sig;
-  sig.formulation = pb.formulation;
-  sig.rule = pb.capsule_rule;
-  sig.d = d;
-  sig.m = m;
-  sig.safety = pb.rows->size();
-  sig.rank = rank;
-  sig.limited = limited;
-  sig.boxes = m - 2 - 2 * limited - sig.safety;
-  const bool warm = warm_enabled && have_basis && sig == basis_signature;
-  const native::LpResult res = simplex.solve(lp, warm ? basis.data() : nullptr);
+  const native::LpResult res = simplex.solve(lp, warm);
   stats.iterations = res.iterations;
-  stats.warm_started = simplex.warm_used();
   if (res.status != LpStatus::Optimal) {
-    have_basis = false;
     if (res.status == LpStatus::Infeasible) {
       out.binding_row = res.infeasible_row >= 0 ? source[res.infeasible_row] : -1;
       out.stop(n, Status::Infeasible, "no delta in [0, 1] and joint velocity satisfy the rows (eq. 11)");
@@ -665,16 +748,13 @@ bool NativeSolver::Impl::solve_simplex(const Problem& pb, int d, int m, int rank
     }
     return false;
   }
-  basis = simplex.basis();
-  basis_signature = sig;
-  have_basis = warm_enabled;
   y = simplex.y().head(d);
   // The binding row: the safety row of the basis with the largest multiplier.
   double best = 0.0;
   for (int p = 0; p < d; ++p) {
     const int id = simplex.basis()[static_cast<size_t>(p)];
     if (id < 0) continue;
-    const int row = source[id >> 3];
+    const int row = source[native::basis_row(id)];
     const double lambda = simplex.multiplier(p);
     if (row >= 0 && lambda > best) {
       best = lambda;
@@ -682,6 +762,37 @@ bool NativeSolver::Impl::solve_simplex(const Problem& pb, int d, int m, int rank
     }
   }
   return true;
+}
+
+// One round of generation: every safety row not in the LP that q̇(y) violates beyond
+// kGenerationSlack joins it. Returns the new row count (m when none joins).
+int NativeSolver::Impl::add_violated_rows(const Problem& pb, int d, int m) noexcept {
+  const ConstraintSet& rows = *pb.rows;
+  column.noalias() = Mq.leftCols(d) * y.head(d);
+  column += Mq.col(d);
+  point_velocities(*pb.kin, column, v_check);
+  int count = 0;
+  for (int k = 0; k < rows.size(); ++k) {
+    if (held[static_cast<size_t>(k)] != 0) continue;
+    const ConstraintRow& row = rows[k];
+    if (row.linear(v_check[row.link - 1], v_check[row.link]) - row.f <= kGenerationSlack * (1.0 + std::abs(row.f)))
+      continue;  // a NaN joins, and the LP's pricing then fails on it
+    held[static_cast<size_t>(k)] = 1;
+    joining[static_cast<size_t>(count++)] = k;
+  }
+  return count == 0 ? m : add_safety_rows(rows, joining.data(), count, d, m);
+}
+
+// The solved basis for the next warm start; generated, with each position's safety row, so that
+// the next LP can hold those rows first and renumber the basis (seed_rows).
+void NativeSolver::Impl::keep_basis(const Signature& sig, bool generated) noexcept {
+  basis = simplex.basis();
+  basis_signature = sig;
+  have_basis = warm_enabled;
+  for (int p = 0; p < sig.d; ++p) {
+    const int id = basis[static_cast<size_t>(p)];
+    basis_source[static_cast<size_t>(p)] = generated && id >= 0 ? source[native::basis_row(id)] : -1;
+  }
 }
 
 // q̇ from y (into out.qdot), then the rows (when the caller does not re-check them, or

@@ -4,7 +4,8 @@
 //   eq14, eq12, exact: lib's solve_eq14, eq12_line + solve_eq12, CertifiedExact.
 //   eq11: J q̇ = δ x' + K ε (eq. 11c) eliminated through null(J) (null_space.hpp), leaving
 //         max δ over y = (δ, z) ∈ R^{1+r} of eqs. 8–9 and the speed limits (eq. 11d), solved
-//         by the one-variable rule (r = 0) or a dense dual simplex with warm start (r ≥ 1);
+//         by the one-variable rule (r = 0) or a dense dual simplex with warm start (r ≥ 1),
+//         whose LP takes the `nearest` rows by generation (only those an answer violates);
 //         `sound` norm terms through their ℓ1 bound (sufficient, conservative by ≤ √3).
 // Every answer is re-checked against the rows, the speed limits and the task equality before
 // it is returned: a violation beyond tolerance() (kRowCheckTolerance [m²]) is Failed, because
@@ -22,7 +23,7 @@ struct NativeStats {
   int iterations = 0;         ///< dual simplex pivots (0 for the one-variable forms)
   bool warm_started = false;  ///< the previous basis was used
   int dimension = 0;          ///< d = 1 + r for eq11 (0 for the other formulations)
-  int lp_rows = 0;            ///< LP rows (safety rows + bounds) for eq11
+  int lp_rows = 0;            ///< LP rows (bounds + the safety rows it held) for eq11
 };
 
 class NativeSolver final : public Solver {
