@@ -108,6 +108,10 @@ struct NativeSolver::Impl {
   std::vector<unsigned char> held;
   std::vector<int> joining;  // the rows joining the LP in one round
   int bound_rows = 0;        // LP rows before the safety rows
+  // Set when the answer came from generation: the largest excess of the rows left out, at the
+  // last round's q̇ (check_answer's), which that round evaluated.
+  bool generated_answer = false;
+  double left_out_excess = 0.0;
   // warm start
   bool have_basis = false;
   Signature basis_signature;
@@ -131,7 +135,8 @@ struct NativeSolver::Impl {
   void keep_basis(const Signature& sig, bool generated) noexcept;
   bool solve_boxed(const Problem& pb, int d, double lo, double hi, int rank, int boxes_to, double null_box,
                    Solution& out) noexcept;
-  bool solve_rounds(const Problem& pb, int d, int& m, const int* warm, bool generated, Solution& out) noexcept;
+  bool solve_rounds(const Problem& pb, int d, double lo, double hi, int& m, const int* warm, bool generated,
+                    Solution& out) noexcept;
   // The LP point of link `link` at s ∈ (0, 1), made once per build: V's rows (1 − s) V_a + s V_b.
   std::array<int, native::kMaxLinkPoints> link_point_link{};
   std::array<double, native::kMaxLinkPoints> link_point_s{};
@@ -454,6 +459,7 @@ int NativeSolver::Impl::add_safety_rows(const ConstraintSet& rows, const int* wh
 void NativeSolver::Impl::solve_eq11(const Problem& pb, Solution& out) noexcept {
   const int n = pb.kin->dof;
   line = EvaluatedRows{};
+  generated_answer = false;
   if (pb.J == nullptr || pb.xdot == nullptr || pb.feedback == nullptr) {
     out.stop(n, Status::Failed, "native: eq11 needs J, x' and K eps");
     return;
@@ -538,13 +544,13 @@ bool NativeSolver::Impl::solve_boxed(const Problem& pb, int d, double lo, double
     if (warm_enabled && have_basis && sig == basis_signature) warm = basis.data();
   }
   stats.iterations = 0;
-  bool solved = m >= 0 && solve_rounds(pb, d, m, warm, generated, out);
+  bool solved = m >= 0 && solve_rounds(pb, d, lo, hi, m, warm, generated, out);
   if (generated && warm != nullptr && !stats.warm_started) {
     // The seeds' basis did not hold: start again without them, so that the answer is the one a
     // cold start finds (a warm start must not change the outcome).
     m = bound_rows;
     std::fill_n(held.begin(), sig.safety, static_cast<unsigned char>(0));
-    solved = solve_rounds(pb, d, m, nullptr, true, out);
+    solved = solve_rounds(pb, d, lo, hi, m, nullptr, true, out);
   }
   if (m < 0) out.stop(pb.kin->dof, Status::Failed, "native: more norm-term link points than the LP holds");
   if (!solved) {
@@ -552,16 +558,17 @@ bool NativeSolver::Impl::solve_boxed(const Problem& pb, int d, double lo, double
     return false;
   }
   stats.lp_rows = m;
+  generated_answer = generated;
   keep_basis(sig, generated);
   return true;
 }
 
-// The dual simplex on the LP's m rows from `warm`; generated, then rounds of generation until
-// the answer violates no row left out (each round warm from the last: rows were only added, so
-// its basis stays dual feasible). m: the LP's rows, updated (−1: more norm-term link points than
-// the LP holds). False after a stop.
-bool NativeSolver::Impl::solve_rounds(const Problem& pb, int d, int& m, const int* warm, bool generated,
-                                      Solution& out) noexcept {
+// The dual simplex on the LP's m rows from `warm`, y_0 clamped to [lo, hi] (as the answer will
+// be); generated, then rounds of generation until the answer violates no row left out (each
+// round warm from the last: rows were only added, so its basis stays dual feasible). m: the
+// LP's rows, updated (−1: more norm-term link points than the LP holds). False after a stop.
+bool NativeSolver::Impl::solve_rounds(const Problem& pb, int d, double lo, double hi, int& m, const int* warm,
+                                      bool generated, Solution& out) noexcept {
   std::array<int, kMaxDim> round_basis{};
   for (int round = 0;; ++round) {
     lp.m = m;
@@ -570,6 +577,7 @@ bool NativeSolver::Impl::solve_rounds(const Problem& pb, int d, int& m, const in
     stats.iterations += before;
     if (round == 0) stats.warm_started = simplex.warm_used();
     if (!solved) return false;
+    y[0] = std::min(hi, std::max(lo, y[0]));
     const int grown = generated ? add_violated_rows(pb, d, m) : m;
     if (grown == m) return true;
     m = grown;
@@ -765,21 +773,27 @@ bool NativeSolver::Impl::solve_simplex(const Problem& pb, int d, int m, const in
 }
 
 // One round of generation: every safety row not in the LP that q̇(y) violates beyond
-// kGenerationSlack joins it. Returns the new row count (m when none joins).
+// kGenerationSlack joins it; the largest excess of the others into left_out_excess. Returns the
+// new row count (m when none joins).
 int NativeSolver::Impl::add_violated_rows(const Problem& pb, int d, int m) noexcept {
   const ConstraintSet& rows = *pb.rows;
   column.noalias() = Mq.leftCols(d) * y.head(d);
   column += Mq.col(d);
   point_velocities(*pb.kin, column, v_check);
   int count = 0;
+  double worst = 0.0;
   for (int k = 0; k < rows.size(); ++k) {
     if (held[static_cast<size_t>(k)] != 0) continue;
     const ConstraintRow& row = rows[k];
-    if (row.linear(v_check[row.link - 1], v_check[row.link]) - row.f <= kGenerationSlack * (1.0 + std::abs(row.f)))
-      continue;  // a NaN joins, and the LP's pricing then fails on it
+    const double excess = row.linear(v_check[row.link - 1], v_check[row.link]) - row.f;
+    if (excess <= kGenerationSlack * (1.0 + std::abs(row.f))) {  // a NaN joins: the LP's pricing fails on it
+      worst = std::max(worst, excess);
+      continue;
+    }
     held[static_cast<size_t>(k)] = 1;
     joining[static_cast<size_t>(count++)] = k;
   }
+  left_out_excess = worst;
   return count == 0 ? m : add_safety_rows(rows, joining.data(), count, d, m);
 }
 
@@ -810,6 +824,15 @@ const char* NativeSolver::Impl::check_answer(const Problem& pb, int d, bool chec
     if (!pb.rows_rechecked) {
       for (int k = 0; k < line.count; ++k)
         if (!(y[0] * line.data[k].a - line.data[k].b <= kRowCheckTolerance)) return kRowDefect;
+    }
+  } else if ((!pb.rows_rechecked || check_rows) && generated_answer) {
+    // The rows left out were evaluated at this q̇ by the last round of generation; the LP's own
+    // rows are checked here.
+    if (!(left_out_excess <= kRowCheckTolerance)) return kRowDefect;
+    point_velocities(kin, out.qdot, v_check);
+    for (int i = bound_rows; i < lp.m; ++i) {
+      const ConstraintRow& row = (*pb.rows)[source[i]];
+      if (!(row.lhs(v_check) - row.f <= kRowCheckTolerance)) return kRowDefect;
     }
   } else if (!pb.rows_rechecked || check_rows) {
     point_velocities(kin, out.qdot, v_check);
