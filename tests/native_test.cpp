@@ -402,7 +402,7 @@ const RobotCase kCases[] = {
 
 TEST(Native, Eq11AnswersCarryAnOptimalityCertificate) {
   int optimal = 0, infeasible = 0, scaled = 0, certified = 0;
-  int generated = 0, left_out = 0;  // `nearest` LPs of d ≥ 2, and those that held fewer safety rows
+  int generated = 0, left_out = 0;  // LPs of d ≥ 2, and those that held fewer safety rows
 #if PATHSAFE_HAS_GLPK
   GlpkComparison glpk;
 #endif
@@ -421,7 +421,7 @@ TEST(Native, Eq11AnswersCarryAnOptimalityCertificate) {
         const Solution s = solve_native(scene, Formulation::Eq11, false, &stats);
         expect_well_formed(s, scene, Formulation::Eq11, where);
         ASSERT_NE(s.status, Status::Failed) << s.reason << "\n" << where;
-        if (rule == CapsuleRule::Nearest && stats.dimension >= 2 && s.status == Status::Optimal) {
+        if (stats.dimension >= 2 && s.status == Status::Optimal) {
           // Row generation: the certificate below is over every row, held by the LP or not.
           ++generated;
           const int bounds = 2 + 2 * scene.robot.dof() + 2 * (stats.dimension - 1);  // at most
@@ -451,8 +451,8 @@ TEST(Native, Eq11AnswersCarryAnOptimalityCertificate) {
   EXPECT_GT(infeasible, 0);
   EXPECT_EQ(certified, optimal);
   EXPECT_GT(left_out, generated / 2) << "row generation leaves most rows out";
-  std::printf("[ info ] eq11: %d optimal (%d with 0 < delta < 1), %d infeasible; %d of %d nearest LPs (d >= 2) held "
-              "fewer rows than there are safety rows\n",
+  std::printf("[ info ] eq11: %d optimal (%d with 0 < delta < 1), %d infeasible; %d of %d LPs (d >= 2) held fewer "
+              "rows than there are safety rows\n",
               optimal, scaled, infeasible, left_out, generated);
 #if PATHSAFE_HAS_GLPK
   std::printf("[ info ] glpk-simplex (nearest): %d compared, %d agree to 1e-8, %d GLPK misses\n", glpk.compared,

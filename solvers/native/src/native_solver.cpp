@@ -55,11 +55,10 @@ using OmegaMatrix = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxDim + 1>;
 struct Signature {
   Formulation formulation = Formulation::Eq14;
   CapsuleRule rule = CapsuleRule::Nearest;
-  int d = 0, m = 0, safety = 0, rank = 0, limited = 0, boxes = 0;
-  bool generated = false;  // rows by generation: m counts the bound rows only
+  int d = 0, m = 0, safety = 0, rank = 0, limited = 0, boxes = 0;  // m: the bound rows
   bool operator==(const Signature& o) const noexcept {
     return formulation == o.formulation && rule == o.rule && d == o.d && m == o.m && safety == o.safety &&
-           rank == o.rank && limited == o.limited && boxes == o.boxes && generated == o.generated;
+           rank == o.rank && limited == o.limited && boxes == o.boxes;
   }
 };
 
@@ -103,7 +102,7 @@ struct NativeSolver::Impl {
   // which check_answer reads as δ a ≤ b; none: it checks the rows at q̇.
   EvaluatedRows line;
   std::vector<EvaluatedRow> own_line;
-  // Row generation (eq11 under `nearest`): the LP holds the bound rows, then only the safety
+  // Row generation (eq11 with d ≥ 2): the LP holds the bound rows, then only the safety
   // rows that the last basis held or that a round's answer violated; held[k] marks row k.
   std::vector<unsigned char> held;
   std::vector<int> joining;  // the rows joining the LP in one round
@@ -116,7 +115,7 @@ struct NativeSolver::Impl {
   bool have_basis = false;
   Signature basis_signature;
   std::array<int, kMaxDim> basis{};
-  std::array<int, kMaxDim> basis_source{};  // generated: the basis position's safety row, −1 none
+  std::array<int, kMaxDim> basis_source{};  // the basis position's safety row, −1 none
 
   void solve_eq14(const Problem& pb, Solution& out) noexcept;
   void solve_eq12(const Problem& pb, Solution& out) noexcept;
@@ -129,14 +128,13 @@ struct NativeSolver::Impl {
   bool solve_line(const Problem& pb, double lo, double hi, Solution& out) noexcept;
   bool take_line_solution(const OneVariableLp::Result& res, int lp_rows, int n, Solution& out) noexcept;
   bool solve_simplex(const Problem& pb, int d, int m, const int* warm, Solution& out) noexcept;
-  Signature signature(const Problem& pb, int d, int m, int rank, int limited, bool generated) const noexcept;
+  Signature signature(const Problem& pb, int d, int bounds, int rank, int limited) const noexcept;
   const int* seed_rows(const Problem& pb, const Signature& sig, int& m) noexcept;
   int add_violated_rows(const Problem& pb, int d, int m) noexcept;
-  void keep_basis(const Signature& sig, bool generated) noexcept;
+  void keep_basis(const Signature& sig) noexcept;
   bool solve_boxed(const Problem& pb, int d, double lo, double hi, int rank, int boxes_to, double null_box,
                    Solution& out) noexcept;
-  bool solve_rounds(const Problem& pb, int d, double lo, double hi, int& m, const int* warm, bool generated,
-                    Solution& out) noexcept;
+  bool solve_rounds(const Problem& pb, int d, double lo, double hi, int& m, const int* warm, Solution& out) noexcept;
   // The LP point of link `link` at s ∈ (0, 1), made once per build: V's rows (1 − s) V_a + s V_b.
   std::array<int, native::kMaxLinkPoints> link_point_link{};
   std::array<double, native::kMaxLinkPoints> link_point_s{};
@@ -421,18 +419,17 @@ double linear_row(const ConstraintRow& row, const PointMatrix& V, int cols, doub
 
 }  // namespace
 
-// Safety rows `which[0 … count)` (nullptr: every row, count ignored) after the first m LP rows;
-// returns the new row count (−1: more norm-term link points than the LP holds).
+// Safety rows `which[0 … count)` after the first m LP rows; returns the new row count (−1: more
+// norm-term link points than the LP holds).
 int NativeSolver::Impl::add_safety_rows(const ConstraintSet& rows, const int* which, int count, int d,
                                         int m) noexcept {
   const int cols = d + 1;
   auto& V = lp.V;
-  if (which == nullptr) count = rows.size();
   return with_width(cols, [&](auto fixed) {
     constexpr int W = decltype(fixed)::value;
     BackTerms back;
     for (int t = 0; t < count; ++t) {
-      const int k = which != nullptr ? which[t] : t;
+      const int k = which[t];
       const ConstraintRow& row = rows[k];
       double value = 0.0;
       double scale = linear_row<W>(row, V, cols, &lp.G(m, 0), back, value);
@@ -530,27 +527,18 @@ void NativeSolver::Impl::finish_eq11(const char* defect, int n, Solution& out) n
 // dual simplex; sets y. False after a stop.
 bool NativeSolver::Impl::solve_boxed(const Problem& pb, int d, double lo, double hi, int rank, int boxes_to,
                                      double null_box, Solution& out) noexcept {
-  // Under `nearest` every safety row is linear, so a row the answer satisfies can be left out
-  // of the LP: rows join it by generation (docs/solvers.md, Row generation).
-  const bool generated = pb.capsule_rule == CapsuleRule::Nearest;
   int limited = 0;
   int m = build_bounds(pb, d, lo, hi, rank, boxes_to, null_box, limited);
-  const Signature sig = signature(pb, d, m, rank, limited, generated);
-  const int* warm = nullptr;
-  if (generated) {
-    warm = seed_rows(pb, sig, m);
-  } else {
-    m = add_safety_rows(*pb.rows, nullptr, 0, d, m);
-    if (warm_enabled && have_basis && sig == basis_signature) warm = basis.data();
-  }
+  const Signature sig = signature(pb, d, m, rank, limited);
+  const int* warm = seed_rows(pb, sig, m);
   stats.iterations = 0;
-  bool solved = m >= 0 && solve_rounds(pb, d, lo, hi, m, warm, generated, out);
-  if (generated && warm != nullptr && !stats.warm_started) {
+  bool solved = m >= 0 && solve_rounds(pb, d, lo, hi, m, warm, out);
+  if (warm != nullptr && !stats.warm_started) {
     // The seeds' basis did not hold: start again without them, so that the answer is the one a
     // cold start finds (a warm start must not change the outcome).
     m = bound_rows;
     std::fill_n(held.begin(), sig.safety, static_cast<unsigned char>(0));
-    solved = solve_rounds(pb, d, lo, hi, m, nullptr, true, out);
+    solved = solve_rounds(pb, d, lo, hi, m, nullptr, out);
   }
   if (m < 0) out.stop(pb.kin->dof, Status::Failed, "native: more norm-term link points than the LP holds");
   if (!solved) {
@@ -558,17 +546,18 @@ bool NativeSolver::Impl::solve_boxed(const Problem& pb, int d, double lo, double
     return false;
   }
   stats.lp_rows = m;
-  generated_answer = generated;
-  keep_basis(sig, generated);
+  generated_answer = true;
+  keep_basis(sig);
   return true;
 }
 
-// The dual simplex on the LP's m rows from `warm`, y_0 clamped to [lo, hi] (as the answer will
-// be); generated, then rounds of generation until the answer violates no row left out (each
-// round warm from the last: rows were only added, so its basis stays dual feasible). m: the
-// LP's rows, updated (−1: more norm-term link points than the LP holds). False after a stop.
+// The LP by row generation (docs/solvers.md, Row generation): the dual simplex on its m rows from
+// `warm`, y_0 clamped to [lo, hi] (as the answer will be), then rounds that add the rows the
+// answer violates until it violates none (each round warm from the last: rows were only added, so
+// its basis stays dual feasible). m: the LP's rows, updated (−1: more norm-term link points than
+// the LP holds). False after a stop.
 bool NativeSolver::Impl::solve_rounds(const Problem& pb, int d, double lo, double hi, int& m, const int* warm,
-                                      bool generated, Solution& out) noexcept {
+                                      Solution& out) noexcept {
   std::array<int, kMaxDim> round_basis{};
   for (int round = 0;; ++round) {
     lp.m = m;
@@ -578,7 +567,7 @@ bool NativeSolver::Impl::solve_rounds(const Problem& pb, int d, double lo, doubl
     if (round == 0) stats.warm_started = simplex.warm_used();
     if (!solved) return false;
     y[0] = std::min(hi, std::max(lo, y[0]));
-    const int grown = generated ? add_violated_rows(pb, d, m) : m;
+    const int grown = add_violated_rows(pb, d, m);
     if (grown == m) return true;
     m = grown;
     if (m < 0) return false;
@@ -587,18 +576,16 @@ bool NativeSolver::Impl::solve_rounds(const Problem& pb, int d, double lo, doubl
   }
 }
 
-Signature NativeSolver::Impl::signature(const Problem& pb, int d, int m, int rank, int limited,
-                                        bool generated) const noexcept {
+Signature NativeSolver::Impl::signature(const Problem& pb, int d, int bounds, int rank, int limited) const noexcept {
   Signature sig;
   sig.formulation = pb.formulation;
   sig.rule = pb.capsule_rule;
   sig.d = d;
-  sig.m = generated ? m : m + pb.rows->size();
+  sig.m = bounds;
   sig.safety = pb.rows->size();
   sig.rank = rank;
   sig.limited = limited;
-  sig.boxes = m - 2 - 2 * limited;
-  sig.generated = generated;
+  sig.boxes = bounds - 2 - 2 * limited;
   return sig;
 }
 
@@ -785,7 +772,9 @@ int NativeSolver::Impl::add_violated_rows(const Problem& pb, int d, int m) noexc
   for (int k = 0; k < rows.size(); ++k) {
     if (held[static_cast<size_t>(k)] != 0) continue;
     const ConstraintRow& row = rows[k];
-    const double excess = row.linear(v_check[row.link - 1], v_check[row.link]) - row.f;
+    const Vector3 &v_a = v_check[row.link - 1], &v_b = v_check[row.link];
+    double excess = row.linear(v_a, v_b) - row.f;
+    if (row.has_cone()) excess += row.cone_weight * row.cone_velocity(v_a, v_b).lpNorm<1>();  // the LP's ℓ1 row
     if (excess <= kGenerationSlack * (1.0 + std::abs(row.f))) {  // a NaN joins: the LP's pricing fails on it
       worst = std::max(worst, excess);
       continue;
@@ -797,15 +786,15 @@ int NativeSolver::Impl::add_violated_rows(const Problem& pb, int d, int m) noexc
   return count == 0 ? m : add_safety_rows(rows, joining.data(), count, d, m);
 }
 
-// The solved basis for the next warm start; generated, with each position's safety row, so that
-// the next LP can hold those rows first and renumber the basis (seed_rows).
-void NativeSolver::Impl::keep_basis(const Signature& sig, bool generated) noexcept {
+// The solved basis for the next warm start, with each position's safety row, so that the next LP
+// can hold those rows first and renumber the basis (seed_rows).
+void NativeSolver::Impl::keep_basis(const Signature& sig) noexcept {
   basis = simplex.basis();
   basis_signature = sig;
   have_basis = warm_enabled;
   for (int p = 0; p < sig.d; ++p) {
     const int id = basis[static_cast<size_t>(p)];
-    basis_source[static_cast<size_t>(p)] = generated && id >= 0 ? source[native::basis_row(id)] : -1;
+    basis_source[static_cast<size_t>(p)] = id >= 0 ? source[native::basis_row(id)] : -1;
   }
 }
 

@@ -5,7 +5,7 @@
 //   eq11: J q̇ = δ x' + K ε (eq. 11c) eliminated through null(J) (null_space.hpp), leaving
 //         max δ over y = (δ, z) ∈ R^{1+r} of eqs. 8–9 and the speed limits (eq. 11d), solved
 //         by the one-variable rule (r = 0) or a dense dual simplex with warm start (r ≥ 1),
-//         whose LP takes the `nearest` rows by generation (only those an answer violates);
+//         whose LP takes the safety rows by generation (only those an answer violates);
 //         `sound` norm terms through their ℓ1 bound (sufficient, conservative by ≤ √3).
 // Every answer is re-checked against the rows, the speed limits and the task equality before
 // it is returned: a violation beyond tolerance() (kRowCheckTolerance [m²]) is Failed, because
