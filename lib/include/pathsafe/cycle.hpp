@@ -91,7 +91,8 @@ class SafetyCycle {
   const Kinematics& kinematics() const noexcept { return kin_; }
   /// This cycle's rows (eqs. 8–9); empty for `exact`, whose constraint is eq. (2) itself.
   /// When the backend reads only their values (Solver::reads_rows), they are assembled here,
-  /// on the first call after an update, from that update's state.
+  /// on the first call after an update, from that update's state: const but writing the cycle's
+  /// workspace, so call it from the thread that runs update(), as every other member.
   const ConstraintSet& rows() const noexcept;
   const PointVelocities& nominal_point_velocities() const noexcept { return v_nom_; }
 
