@@ -777,8 +777,12 @@ TEST(Native, WarmStartEqualsColdStartOverASequence) {
     const char* name;
     int kind;
     bool position;
+    CapsuleRule rule;  // `sound`: a corner row may sit in the basis with two sign patterns
   };
-  for (const Seq& seq : {Seq{"irb140 position", 0, true}, Seq{"iiwa pose", 1, false}, Seq{"chain 12 pose", 2, false}}) {
+  for (const Seq& seq : {Seq{"irb140 position", 0, true, CapsuleRule::Nearest}, Seq{"iiwa pose", 1, false, CapsuleRule::Nearest},
+                         Seq{"chain 12 pose", 2, false, CapsuleRule::Nearest},
+                         Seq{"irb140 position sound", 0, true, CapsuleRule::Sound},
+                         Seq{"iiwa pose sound", 1, false, CapsuleRule::Sound}}) {
     test::Randomizer rnd(std::string("Native.WarmStart.") + seq.name, 0);
     Scene scene(seq.kind == 0 ? irb140(true) : seq.kind == 1 ? iiwa(true) : chain(rnd, 12, true), 8);
     randomize(scene, rnd, 0, 0.0, 0.0, 0.0);
@@ -808,7 +812,7 @@ TEST(Native, WarmStartEqualsColdStartOverASequence) {
         scene.obstacles.push_back(ob);
       }
       scene.feedback6.setConstant(0.01 * std::sin(0.02 * step));
-      scene.update(CapsuleRule::Nearest, seq.position);
+      scene.update(seq.rule, seq.position);
       const std::string where = std::string(seq.name) + ", step " + std::to_string(step) + "\n" + scene.print();
       const Solution a = solve_with(warm, scene, Formulation::Eq11);
       const int warm_iterations = warm.last_stats().iterations;

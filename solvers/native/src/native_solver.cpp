@@ -599,9 +599,14 @@ const int* NativeSolver::Impl::seed_rows(const Problem& pb, const Signature& sig
   for (int p = 0; p < sig.d; ++p) {
     const int k = basis_source[static_cast<size_t>(p)];
     if (k < 0) continue;
-    basis[static_cast<size_t>(p)] = native::basis_id(m + count, native::basis_pattern(basis[static_cast<size_t>(p)]));
-    joining[static_cast<size_t>(count++)] = k;
-    held[static_cast<size_t>(k)] = 1;
+    // A `sound` row can be in the basis with two sign patterns: one LP row for both.
+    int t = 0;
+    while (t < count && joining[static_cast<size_t>(t)] != k) ++t;
+    if (t == count) {
+      joining[static_cast<size_t>(count++)] = k;
+      held[static_cast<size_t>(k)] = 1;
+    }
+    basis[static_cast<size_t>(p)] = native::basis_id(m + t, native::basis_pattern(basis[static_cast<size_t>(p)]));
   }
   m = add_safety_rows(*pb.rows, joining.data(), count, sig.d, m);
   return basis.data();
