@@ -375,30 +375,15 @@ void point_terms(const double* V, Eigen::Index stride, int p, const Vector3& g, 
 
 bool nonzero(const Vector3& g) noexcept { return (g.x() != 0.0) | (g.y() != 0.0) | (g.z() != 0.0); }
 
-// The End rows of a link share g_a = r_a − r_b: its terms on every column, for the link and g.
-struct BackTerms {
-  int link = 0;
-  Vector3 g = Vector3::Zero();
-  std::array<double, kMaxDim + 1> terms{};
-};
-
 // t_b (g_aᵀ V_a + g_bᵀ V_b) for each of the cols = d + 1 columns of V: the first d into g_row,
 // the last (at v0) into `value`; returns the norm of the first d. A zero g (the s = 0 row's
 // g_b, a corner row's other end) is skipped.
 template <int W>
-double linear_row(const ConstraintRow& row, const PointMatrix& V, int cols, double* g_row, BackTerms& back,
-                  double& value) noexcept {
+double linear_row(const ConstraintRow& row, const PointMatrix& V, int cols, double* g_row, double& value) noexcept {
   const int width = W > 0 ? W : cols;
   const int a = row.link - 1, b = row.link;
   std::array<double, kMaxDim + 1> terms;
-  if (row.kind == RowKind::End) {
-    if (back.link != row.link || back.g != row.g_a) {
-      point_terms<W>(V.data(), V.cols(), a, row.g_a, cols, back.terms.data());
-      back.link = row.link;
-      back.g = row.g_a;
-    }
-    for (int c = 0; c < width; ++c) terms[static_cast<size_t>(c)] = back.terms[static_cast<size_t>(c)];
-  } else if (nonzero(row.g_a)) {
+  if (nonzero(row.g_a)) {
     point_terms<W>(V.data(), V.cols(), a, row.g_a, cols, terms.data());
   } else {
     for (int c = 0; c < width; ++c) terms[static_cast<size_t>(c)] = 0.0;
@@ -427,12 +412,11 @@ int NativeSolver::Impl::add_safety_rows(const ConstraintSet& rows, const int* wh
   auto& V = lp.V;
   return with_width(cols, [&](auto fixed) {
     constexpr int W = decltype(fixed)::value;
-    BackTerms back;
     for (int t = 0; t < count; ++t) {
       const int k = which[t];
       const ConstraintRow& row = rows[k];
       double value = 0.0;
-      double scale = linear_row<W>(row, V, cols, &lp.G(m, 0), back, value);
+      double scale = linear_row<W>(row, V, cols, &lp.G(m, 0), value);
       lp.h[m] = row.f - value;
       if (row.has_cone()) {
         int e = row.cone_s == 0.0 ? row.link - 1 : row.link;
