@@ -373,7 +373,7 @@ void point_terms(const double* V, Eigen::Index stride, int p, const Vector3& g, 
   for (int c = 0; c < width; ++c) out[c] = g.x() * x[c] + g.y() * y[c] + g.z() * z[c];
 }
 
-bool nonzero(const Vector3& g) noexcept { return (g.x() != 0.0) | (g.y() != 0.0) | (g.z() != 0.0); }
+bool nonzero(const Vector3& g) noexcept { return g.x() != 0.0 || g.y() != 0.0 || g.z() != 0.0; }
 
 // t_b (g_aᵀ V_a + g_bᵀ V_b) for each of the cols = d + 1 columns of V: the first d into g_row,
 // the last (at v0) into `value`; returns the norm of the first d. A zero g (the s = 0 row's
