@@ -382,12 +382,8 @@ template <int W>
 double linear_row(const ConstraintRow& row, const PointMatrix& V, int cols, double* g_row, double& value) noexcept {
   const int width = W > 0 ? W : cols;
   const int a = row.link - 1, b = row.link;
-  std::array<double, kMaxDim + 1> terms;
-  if (nonzero(row.g_a)) {
-    point_terms<W>(V.data(), V.cols(), a, row.g_a, cols, terms.data());
-  } else {
-    for (int c = 0; c < width; ++c) terms[static_cast<size_t>(c)] = 0.0;
-  }
+  std::array<double, kMaxDim + 1> terms{};
+  if (nonzero(row.g_a)) point_terms<W>(V.data(), V.cols(), a, row.g_a, cols, terms.data());
   if (nonzero(row.g_b)) {
     std::array<double, kMaxDim + 1> more;
     point_terms<W>(V.data(), V.cols(), b, row.g_b, cols, more.data());
