@@ -31,20 +31,22 @@ CycleInput input_of(const State& s, int capsules, TaskKind task) {
   return in;
 }
 
-// Runs `body(state_index)` over the warm-up states, then times it over the following ones.
-// `timed(k, µs)` receives each timed cycle.
-template <class Body, class Timed>
-int run(const StateSequence& seq, const Budget& budget, Body&& body, Timed&& timed) {
+// Runs `body(state_index)` over the warm-up states, then times it over the following ones, each
+// after an untimed `setup(state_index)`. `timed(k, µs)` receives each timed cycle.
+template <class Setup, class Body, class Timed>
+int run(const StateSequence& seq, const Budget& budget, Setup&& setup, Body&& body, Timed&& timed) {
   const int n = static_cast<int>(seq.states.size());
   const auto warm_start = Clock::now();
   int k = 0;
   while (k < std::min(budget.warmup, n - 1)) {
+    setup(k);
     body(k++);
     if (micros(warm_start, Clock::now()) > 0.25e6 * budget.time_cap_s) break;
   }
   const int first = k;
   const auto start = Clock::now();
   for (int taken = 0; k < n && taken < budget.max_samples; ++k, ++taken) {
+    setup(k);
     const auto t0 = Clock::now();
     body(k);
     const auto t1 = Clock::now();
@@ -114,7 +116,7 @@ bool measure_cycle(const StateSequence& seq, int capsules, const CaseSpec& spec,
       r.first_stop = output.status;
     }
   };
-  r.first_state = run(seq, budget, body, timed);
+  r.first_state = run(seq, budget, [](int) {}, body, timed);
   r.state_times.reserve(seq.states.size());
   for (const State& s : seq.states) r.state_times.push_back(s.t);
   r.allocations_per_cycle = times.empty() ? 0.0 : static_cast<double>(allocations) / static_cast<double>(times.size());
@@ -128,8 +130,8 @@ bool measure_solve(const StateSequence& seq, int capsules, const CaseSpec& spec,
                    SolveResult& out) {
   const std::unique_ptr<Solver> solver = make_solver(spec.solver);
   if (!solver || !solver->supports(spec.formulation, spec.capsule_rule) || seq.states.empty()) return false;
-  const std::unique_ptr<PreparedSet> set = prepare_problems(
-      seq, capsules, spec.formulation, spec.task == TaskKind::Position ? TaskSpace::Position : TaskSpace::Pose);
+  const TaskSpace space = spec.task == TaskKind::Position ? TaskSpace::Position : TaskSpace::Pose;
+  const std::unique_ptr<PreparedSet> set = prepare_problems(seq, capsules, spec.formulation, space);
   solver->prepare(set->robot, set->max_rows);
   SolveResult r;
   r.robot = seq.robot_label;
@@ -161,7 +163,12 @@ bool measure_solve(const StateSequence& seq, int capsules, const CaseSpec& spec,
       warm += *w ? 1 : 0;
     }
   };
-  run(seq, budget, body, timed);
+  // Each problem's kinematics and rows are written again just before its solve, as the cycle's
+  // assembly writes them: the solve finds them in cache, whatever the number of states.
+  const auto setup = [&](int k) {
+    refresh_problem(*set, seq.states[static_cast<size_t>(k)], capsules, space, *set->items[static_cast<size_t>(k)]);
+  };
+  run(seq, budget, setup, body, timed);
   r.allocations_per_cycle = times.empty() ? 0.0 : static_cast<double>(allocations) / static_cast<double>(times.size());
   if (reports_warm && !times.empty()) r.warm_share = static_cast<double>(warm) / static_cast<double>(times.size());
   r.time = summarize(times);
@@ -189,7 +196,7 @@ Summary measure_kernel_floor(const StateSequence& seq, int capsules, const Budge
     }
     sink = acc;
   };
-  run(seq, budget, body, [&](int, double us) { times.push_back(us); });
+  run(seq, budget, [](int) {}, body, [&](int, double us) { times.push_back(us); });
   (void)sink;
   return summarize(times);
 }

@@ -17,16 +17,8 @@ std::unique_ptr<PreparedSet> prepare_problems(const StateSequence& seq, int caps
   set.items.reserve(seq.states.size());
   for (const State& s : seq.states) {
     auto p = std::make_unique<PreparedProblem>();
-    const int m = std::min<int>(capsules, static_cast<int>(s.obstacles.size()));
     p->rows.reserve(set.max_rows);
-    forward_kinematics(set.robot, s.q, p->kin);
-    assemble_rows(p->kin, set.braking_times, s.obstacles.data(), m, CapsuleRule::Nearest, p->rows);
-    p->qdot_nom = s.qdot_nom;
-    point_velocities(p->kin, p->qdot_nom, p->v_nom);
-    const Task& task = space == TaskSpace::Pose ? s.pose_task : s.position_task;
-    task_jacobian(p->kin, task.position_only(), p->J);
-    p->xdot = task.xdot;
-    p->feedback = task.K.cwiseProduct(task_error(task, p->kin));
+    refresh_problem(set, s, capsules, space, *p);
     Problem& pr = p->problem;
     pr.formulation = f;
     pr.capsule_rule = CapsuleRule::Nearest;
@@ -34,7 +26,7 @@ std::unique_ptr<PreparedSet> prepare_problems(const StateSequence& seq, int caps
     pr.kin = &p->kin;
     pr.braking_times = &set.braking_times;
     pr.rows = &p->rows;
-    pr.obstacles = ObstacleView(s.obstacles.data(), m);
+    pr.obstacles = ObstacleView(s.obstacles.data(), std::min<int>(capsules, static_cast<int>(s.obstacles.size())));
     if (needs_task(f)) {
       pr.J = &p->J;
       pr.xdot = &p->xdot;
@@ -46,6 +38,18 @@ std::unique_ptr<PreparedSet> prepare_problems(const StateSequence& seq, int caps
     set.items.push_back(std::move(p));
   }
   return owner;
+}
+
+void refresh_problem(const PreparedSet& set, const State& s, int capsules, TaskSpace space, PreparedProblem& p) {
+  const int m = std::min<int>(capsules, static_cast<int>(s.obstacles.size()));
+  forward_kinematics(set.robot, s.q, p.kin);
+  assemble_rows(p.kin, set.braking_times, s.obstacles.data(), m, CapsuleRule::Nearest, p.rows);
+  p.qdot_nom = s.qdot_nom;
+  point_velocities(p.kin, p.qdot_nom, p.v_nom);
+  const Task& task = space == TaskSpace::Pose ? s.pose_task : s.position_task;
+  task_jacobian(p.kin, task.position_only(), p.J);
+  p.xdot = task.xdot;
+  p.feedback = task.K.cwiseProduct(task_error(task, p.kin));
 }
 
 }  // namespace pathsafe::bench

@@ -33,4 +33,9 @@ struct PreparedSet {
 /// pointer: the problems point into the set.
 std::unique_ptr<PreparedSet> prepare_problems(const StateSequence& seq, int capsules, Formulation f, TaskSpace space);
 
+/// Prepares `p` again from state `s` (as prepare_problems did), writing its kinematics and rows
+/// as the cycle's assembly writes them just before its solve, so that a timed solve finds its
+/// inputs in cache as it does inside the cycle. `p` must belong to `set`.
+void refresh_problem(const PreparedSet& set, const State& s, int capsules, TaskSpace space, PreparedProblem& p);
+
 }  // namespace pathsafe::bench
