@@ -752,21 +752,27 @@ int NativeSolver::Impl::add_violated_rows(const Problem& pb, int d, int m) noexc
   column.noalias() = Mq.leftCols(d) * y.head(d);
   column += Mq.col(d);
   point_velocities(*pb.kin, column, v_check);
+  // Pointers, and held marked after the loop: a char store may alias anything, so inside the loop
+  // it would make the compiler reload every pointer on each row.
+  const ConstraintRow* row = rows.begin();
+  const unsigned char* in_lp = held.data();
+  int* joins = joining.data();
+  const int total = rows.size();
   int count = 0;
   double worst = 0.0;
-  for (int k = 0; k < rows.size(); ++k) {
-    if (held[static_cast<size_t>(k)] != 0) continue;
-    const ConstraintRow& row = rows[k];
-    const Vector3 &v_a = v_check[row.link - 1], &v_b = v_check[row.link];
-    double excess = row.linear(v_a, v_b) - row.f;
-    if (row.has_cone()) excess += row.cone_weight * row.cone_velocity(v_a, v_b).lpNorm<1>();  // the LP's ℓ1 row
-    if (excess <= kGenerationSlack * (1.0 + std::abs(row.f))) {  // a NaN joins: the LP's pricing fails on it
+  for (int k = 0; k < total; ++k, ++row) {
+    if (in_lp[k] != 0) continue;
+    const Vector3 &v_a = v_check[row->link - 1], &v_b = v_check[row->link];
+    // linear(), both dot products in one reduction (rounded differently, far inside the slack)
+    double excess = row->braking_time * (row->g_a.cwiseProduct(v_a) + row->g_b.cwiseProduct(v_b)).sum() - row->f;
+    if (row->has_cone()) excess += row->cone_weight * row->cone_velocity(v_a, v_b).lpNorm<1>();  // the LP's ℓ1 row
+    if (excess <= kGenerationSlack * (1.0 + std::abs(row->f))) {  // a NaN joins: the LP's pricing fails on it
       worst = std::max(worst, excess);
       continue;
     }
-    held[static_cast<size_t>(k)] = 1;
-    joining[static_cast<size_t>(count++)] = k;
+    joins[count++] = k;
   }
+  for (int t = 0; t < count; ++t) held[static_cast<size_t>(joins[t])] = 1;
   left_out_excess = worst;
   return count == 0 ? m : add_safety_rows(rows, joining.data(), count, d, m);
 }
