@@ -774,7 +774,7 @@ int NativeSolver::Impl::add_violated_rows(const Problem& pb, int d, int m) noexc
   }
   for (int t = 0; t < count; ++t) held[static_cast<size_t>(joins[t])] = 1;
   left_out_excess = worst;
-  return count == 0 ? m : add_safety_rows(rows, joining.data(), count, d, m);
+  return count == 0 ? m : add_safety_rows(rows, joins, count, d, m);
 }
 
 // The solved basis for the next warm start, with each position's safety row, so that the next LP
