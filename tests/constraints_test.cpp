@@ -578,5 +578,63 @@ TEST(Constraints, RowsOnALineAreTheRowsAtItsTwoVelocities) {
   EXPECT_GT(dropped, 0) << "rows that hold on all of [0, 1] are left out";
 }
 
+// The pairs are the stored `nearest` rows, pair p as rows 2p and 2p + 1, and their excess at any
+// velocity field is each stored row's lhs − f, bit for bit.
+TEST(Constraints, PairsAreThePaperRowsAndTheirExcessIsTheRowsExcess) {
+  const int count = test::test_count(200);
+  int positive = 0;
+  for (int c = 0; c < count; ++c) {
+    test::Randomizer rnd("Constraints.PairsAreThePaperRowsAndTheirExcessIsTheRowsExcess", c);
+    const test::RandomState st = test::random_state(rnd, mixed_options(c % 2 == 0));
+    const int m = static_cast<int>(st.obstacles.size());
+    const BrakingTimes tb = braking_times(st.robot, 0.01, 0.02);
+    const ObstacleView view(st.obstacles.data(), m);
+    ConstraintSet rows(rows_needed(st.kin.link_count(), m, CapsuleRule::Nearest));
+    assemble_rows(st.kin, tb, view, CapsuleRule::Nearest, rows);
+    std::vector<PaperPair> storage(static_cast<size_t>(st.kin.link_count() * m));
+    const RowEvaluation e = assemble_pairs(st.kin, tb, view, CapsuleRule::Nearest, storage.data(), st.kin.link_count() * m);
+    ASSERT_FALSE(e.overflowed);
+    EXPECT_EQ(e.clearance.min_clearance, rows.clearance.min_clearance);
+    EXPECT_EQ(e.clearance.link, rows.clearance.link);
+    EXPECT_EQ(e.clearance.obstacle, rows.clearance.obstacle);
+    const PaperPairs pairs{storage.data(), e.count, m};
+    ASSERT_EQ(pairs.rows(), rows.size()) << st.describe(rnd);
+    JointVector qdot(st.robot.dof());
+    for (int j = 0; j < st.robot.dof(); ++j) qdot[j] = rnd.uniform(-3.0, 3.0);
+    PointVelocities v{};
+    point_velocities(st.kin, qdot, v);
+    std::vector<double> excess(static_cast<size_t>(rows.size()), -1.0);
+    const double largest = paper_excess(st.kin, tb, pairs, v, excess.data());
+    double expected = 0.0;
+    for (int k = 0; k < rows.size(); ++k) {
+      const ConstraintRow &row = rows[k], built = paper_row(st.kin, tb, pairs, k);
+      EXPECT_EQ(built.link, row.link) << "row " << k;
+      EXPECT_EQ(built.obstacle, row.obstacle) << "row " << k;
+      EXPECT_EQ(built.kind, row.kind) << "row " << k;
+      EXPECT_EQ(built.braking_time, row.braking_time) << "row " << k;
+      EXPECT_EQ(built.g_a, row.g_a) << "row " << k;
+      EXPECT_EQ(built.g_b, row.g_b) << "row " << k;
+      EXPECT_EQ(built.cone_weight, 0.0) << "row " << k;
+      EXPECT_EQ(built.f, row.f) << "row " << k;
+      EXPECT_EQ(excess[static_cast<size_t>(k)], row.lhs(v) - row.f) << "row " << k << "\n" << st.describe(rnd);
+      expected = std::max(expected, row.lhs(v) - row.f);
+    }
+    EXPECT_EQ(largest, expected) << st.describe(rnd);
+    EXPECT_EQ(paper_excess(st.kin, tb, pairs, v), largest);
+    positive += largest > 0.0 ? 1 : 0;
+    // A NaN anywhere is a NaN; `sound` rows are no pairs; too little room is reported.
+    if (m > 0) {
+      PointVelocities bad = v;
+      bad[static_cast<size_t>(st.kin.link_count())].x() = std::numeric_limits<double>::quiet_NaN();
+      EXPECT_TRUE(std::isnan(paper_excess(st.kin, tb, pairs, bad)));
+      EXPECT_TRUE(assemble_pairs(st.kin, tb, view, CapsuleRule::Sound, storage.data(), e.count).overflowed);
+      const RowEvaluation small = assemble_pairs(st.kin, tb, view, CapsuleRule::Nearest, storage.data(), e.count - 1);
+      EXPECT_TRUE(small.overflowed);
+      EXPECT_EQ(small.count, e.count - 1);
+    }
+  }
+  EXPECT_GT(positive, 0) << "some velocity fields violate a row";
+}
+
 }  // namespace
 }  // namespace pathsafe

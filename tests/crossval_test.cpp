@@ -932,6 +932,23 @@ struct SoakCounts {
 // disagreements and the unsafe answers — any answer the independent check rejects
 // (answer_defect: rows recomputed here violated, i.e. δ above the safe value, or a stop with
 // δ ≠ 0) — and keeps each in the ledger.
+// eq11 of the instance's `nearest` rows given as pairs, without stored rows.
+Solution solve_from_pairs(Solver& solver, const Instance& in) {
+  const int m = static_cast<int>(in.obstacles.size());
+  std::vector<PaperPair> pairs(static_cast<size_t>(std::max(1, in.links() * m)));
+  const RowEvaluation e = assemble_pairs(in.kin, in.tb, ObstacleView(in.obstacles.data(), m), CapsuleRule::Nearest,
+                                         pairs.data(), static_cast<int>(pairs.size()));
+  EXPECT_FALSE(e.overflowed) << in.context;
+  const ConstraintSet none;
+  Problem pb = in.problem(Formulation::Eq11);
+  pb.rows = &none;
+  pb.paper_pairs = PaperPairs{pairs.data(), e.count, m};
+  Solution out;
+  out.qdot.setZero(in.robot.dof());
+  solver.solve(pb, out);
+  return out;
+}
+
 void soak_state(Instance& in, const Backend& b, const Backend& glpk, Formulation f, Ledger& ledger, SoakCounts& n) {
   std::unique_ptr<Solver> solver = prepared(b, in), reference = prepared(glpk, in);
   for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
@@ -941,6 +958,16 @@ void soak_state(Instance& in, const Backend& b, const Backend& glpk, Formulation
     const Solution s = solve_with(*solver, in, f);
     const Solution g = solve_with(*reference, in, f);
     ++n.programs;
+    if (f == Formulation::Eq11 && rule == CapsuleRule::Nearest && b.name == "native") {
+      // The cycle gives native these rows as pairs (Problem::paper_pairs): the same answer.
+      const Solution p = solve_from_pairs(*solver, in);
+      if (p.status != s.status || !(std::abs(p.delta - s.delta) <= 1e-12)) {
+        ++n.disagreements;
+        ledger.fail(in, "native eq11 from pairs: " + std::string(to_string(p.status)) + " δ = " +
+                            std::to_string(p.delta) + ", from stored rows " + std::string(to_string(s.status)) +
+                            " δ = " + std::to_string(s.delta));
+      }
+    }
     ledger.status(program, s.status);
     const std::string defect = answer_defect(in, f, s, solver->tolerance());
     if (!defect.empty()) {

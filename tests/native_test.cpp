@@ -568,6 +568,49 @@ TEST(Native, Eq11EqualsEq12ForASquareJ) {
   EXPECT_GT(limited, count / 4);
 }
 
+// The rows given as pairs (Problem::paper_pairs, no stored rows) are the same LP as the stored
+// rows: the same answer, with a null space (IRB 140 position, the iiwa) and without (IRB 140
+// pose: the line of u and w, here without its rows given), speed limits or none.
+TEST(Native, Eq11FromPairsEqualsEq11FromStoredRows) {
+  const int count = test::test_count(60);
+  int compared = 0, scaled = 0;
+  for (int c = 0; c < count; ++c) {
+    test::Randomizer rnd("Native.Eq11FromPairsEqualsEq11FromStoredRows", static_cast<std::uint64_t>(c));
+    const int kind = c % 3;  // IRB 140 position, IRB 140 pose, iiwa pose
+    const bool limits = rnd.chance(0.5);
+    Scene scene(kind == 2 ? iiwa(limits) : irb140(limits), 6);
+    randomize(scene, rnd, rnd.integer(0, 6), 0.0, 0.4, rnd.chance(0.5) ? 0.05 : 0.0);
+    scene.update(CapsuleRule::Nearest, kind == 0);
+    const int m = static_cast<int>(scene.obstacles.size());
+    std::vector<PaperPair> storage(static_cast<size_t>(std::max(1, scene.kin.link_count() * m)));
+    const RowEvaluation e = assemble_pairs(scene.kin, scene.tb, ObstacleView(scene.obstacles.data(), m),
+                                           CapsuleRule::Nearest, storage.data(), static_cast<int>(storage.size()));
+    ASSERT_FALSE(e.overflowed);
+    const ConstraintSet none(scene.capacity());
+    Problem from_pairs = scene.problem(Formulation::Eq11);
+    from_pairs.rows = &none;
+    from_pairs.paper_pairs = PaperPairs{storage.data(), e.count, m};
+    NativeSolver a, b;
+    a.prepare(scene.robot, scene.capacity());
+    b.prepare(scene.robot, scene.capacity());
+    Solution x, y;
+    a.solve(from_pairs, x);
+    b.solve(scene.problem(Formulation::Eq11), y);
+    const std::string where = rnd.context() + (limits ? " (limits)" : "") + "\n" + scene.print();
+    ASSERT_EQ(x.status, y.status) << where << x.reason << " / " << y.reason;
+    EXPECT_EQ(a.last_stats().dimension, b.last_stats().dimension) << where;
+    if (x.status != Status::Optimal) continue;
+    EXPECT_NEAR(x.delta, y.delta, kSameDelta) << where;
+    EXPECT_LE((x.qdot - y.qdot).norm(), 1e-9 * (1.0 + y.qdot.norm())) << where;
+    EXPECT_EQ(x.binding_row, y.binding_row) << where;
+    expect_well_formed(x, scene, Formulation::Eq11, where);
+    ++compared;
+    scaled += x.delta < 1.0;
+  }
+  EXPECT_GT(compared, count / 2);
+  EXPECT_GT(scaled, count / 6) << "some answers are limited by a row";
+}
+
 // A redundant arm: q̇ = J⁺(δ x' + K ε) (z = 0) is one choice of eq11's, so eq11 is at least the
 // one-variable LP along it (rows and speed limits).
 TEST(Native, RedundantEq11IsAtLeastThePseudoInverseLine) {

@@ -139,9 +139,12 @@ Clearance for_each_row(const Kinematics& kin, const BrakingTimes& tb, ObstacleVi
 struct PaperValues {
   double start, end;
 };
+// gᵀv in Eigen's order for a 3-vector, (g_x v_x + g_y v_y) + g_z v_z, in scalar code: fewer
+// instructions than its packet form at this size.
+double dot3(const Vector3& g, const Vector3& v) noexcept { return g.x() * v.x() + g.y() * v.y() + g.z() * v.z(); }
 PaperValues paper_values(double t_b, const Vector3& g, double end_term, const Vector3& v_a,
                          const Vector3& v_b) noexcept {
-  return {t_b * g.dot(v_a), t_b * (end_term + g.dot(v_b))};
+  return {t_b * dot3(g, v_a), t_b * (end_term + dot3(g, v_b))};
 }
 
 // Folds the rows, as they are emitted, into one EvaluatedRow per pair on the line δ q̇_nom
@@ -264,6 +267,28 @@ class LineEvaluator {
   double end_u_ = 0.0, end_w_ = 0.0;
 };
 
+// The paper rows, as they are emitted, as PaperPairs (assemble_pairs asks for `nearest` only).
+class PairCollector {
+ public:
+  PairCollector(PaperPair* out, int capacity) noexcept : out_(out), capacity_(capacity) {}
+  void add(const ConstraintRow&, bool) noexcept { overflowed_ = true; }  // a norm row is no pair
+  void add_paper(int link, int obstacle, double, const Vector3& g, const Vector3&, double f) noexcept {
+    if (count_ == capacity_) {
+      overflowed_ = true;
+      return;
+    }
+    out_[count_++] = PaperPair{g, f, link, obstacle};
+  }
+  int finish() const noexcept { return count_; }
+  bool overflowed() const noexcept { return overflowed_; }
+
+ private:
+  PaperPair* out_;
+  int capacity_;
+  int count_ = 0;
+  bool overflowed_ = false;
+};
+
 // Emitters (see above): into a ConstraintSet, optionally evaluating; or evaluating only.
 struct StoringEmitter {
   static constexpr int kChunk = 1;
@@ -361,6 +386,68 @@ RowEvaluation evaluate_rows_on_line(const Kinematics& kin, const BrakingTimes& t
   }
   LineEvaluator line(v_u, v_w, values, capacity);
   return evaluate_with(kin, tb, obstacles, rule, line);
+}
+
+RowEvaluation assemble_pairs(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
+                             PaperPair* pairs, int capacity) noexcept {
+  if (rule != CapsuleRule::Nearest) {
+    RowEvaluation out;
+    out.overflowed = true;
+    return out;
+  }
+  PairCollector collect(pairs, capacity);
+  return evaluate_with(kin, tb, obstacles, rule, collect);
+}
+
+ConstraintRow paper_row(const Kinematics& kin, const BrakingTimes& tb, PaperPairs pairs, int k) noexcept {
+  const PaperPair& pair = pairs.data[k / 2];
+  const int i = pair.link;
+  const Vector3 back = kin.point[static_cast<size_t>(i - 1)] - kin.point[static_cast<size_t>(i)];
+  ConstraintRow row;
+  if (k % 2 == 0) {
+    set_row(row, i, pair.obstacle, RowKind::Start, tb.link[static_cast<size_t>(i)], pair.w, Vector3::Zero(), pair.f);
+  } else {
+    set_row(row, i, pair.obstacle, RowKind::End, tb.link[static_cast<size_t>(i)], back, pair.w, pair.f);
+  }
+  return row;
+}
+
+namespace {
+
+// paper_excess, with or without writing each row's excess (two loops, no branch per pair). A
+// pair's Start and End rows are one packet: start = t_b (0 + wᵀv_a) and end = t_b (end_v + wᵀv_b),
+// paper_values' roundings (0 + x = x), with no shuffle between them.
+template <bool kEach>
+double pair_excess(const Kinematics& kin, const BrakingTimes& tb, PaperPairs pairs, const PointVelocities& v,
+                   double* excess) noexcept {
+  using Rows = Eigen::Array2d;  // (Start, End)
+  Rows worst = Rows::Zero();
+  Rows sum = Rows::Zero();  // NaN exactly when some excess is NaN (or +inf and −inf meet: fail-safe too)
+  const PaperPair* pair = pairs.data;
+  for (int first = 0; first < pairs.count; first += pairs.per_link) {
+    const size_t b = static_cast<size_t>(pair->link), a = b - 1;  // the link's, once for its pairs
+    const Vector3 v_a = v[a], v_b = v[b];
+    const Rows t_b = Rows::Constant(tb.link[b]);
+    const Rows end_v(0.0, Vector3(kin.point[a] - kin.point[b]).dot(v_a));
+    const int last = std::min(first + pairs.per_link, pairs.count);
+    for (int p = first; p < last; ++p, ++pair) {
+      const Rows e = t_b * (end_v + Rows(dot3(pair->w, v_a), dot3(pair->w, v_b))) - pair->f;
+      if (kEach) Eigen::Map<Rows>(excess + 2 * p) = e;
+      sum += e;
+      worst = worst.max(e);
+    }
+  }
+  const double total = sum[0] + sum[1];
+  return total != total ? std::numeric_limits<double>::quiet_NaN() : std::max(worst[0], worst[1]);
+}
+
+}  // namespace
+
+double paper_excess(const Kinematics& kin, const BrakingTimes& tb, PaperPairs pairs, const PointVelocities& v,
+                    double* excess) noexcept {
+  if (pairs.per_link < 1) return pairs.count == 0 ? 0.0 : std::numeric_limits<double>::quiet_NaN();
+  return excess != nullptr ? pair_excess<true>(kin, tb, pairs, v, excess)
+                           : pair_excess<false>(kin, tb, pairs, v, nullptr);
 }
 
 }  // namespace pathsafe

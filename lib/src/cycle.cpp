@@ -196,6 +196,9 @@ SafetyCycle::SafetyCycle(Robot robot, CycleOptions options, Solver& solver)
     line_rows_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));  // one per pair
   }
   if (needs_task(options_.formulation) && !stores_rows_) line_rows_.resize(static_cast<size_t>(capacity));
+  if (options_.formulation == Formulation::Eq11 && !stores_rows_) {
+    pairs_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));
+  }
   if (options_.formulation == Formulation::Exact) {
     geometry_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));
   }
@@ -228,6 +231,7 @@ double SafetyCycle::check_answer(const Problem& problem, const Solution& sol, do
   }
   // Rows at the answer's own q̇ (for every formulation but `exact`, whose constraint is eq. 2).
   point_velocities(kin_, sol.qdot, v_check_);
+  if (problem.paper_pairs.data != nullptr) return paper_excess(kin_, braking_times_, problem.paper_pairs, v_check_);
   if (problem.formulation == Formulation::Exact) {
     const ExactMargin m = exact_criterion_check(kin_, v_check_, braking_times_, problem.obstacles, kCycleExactSamples,
                                                 problem.pair_geometry);
@@ -296,14 +300,15 @@ void SafetyCycle::set_task_line() noexcept {
   point_velocities(kin_, w_, v_w_);
 }
 
-// This cycle's rows against `seen`: stored (rows_) when the backend reads them or has no line
-// this cycle (eq12, eq11 at a singular or non-square J), eq14's also evaluated at q̇_nom
-// (line_rows_) for the solve and the re-check; else only evaluated on the formulation's line
-// (eq14: δ q̇_nom; eq12, eq11: δ u + w from set_task_line), rows() then assembling them on
-// request. Returns whether the workspace overflowed.
+// This cycle's rows against `seen`: stored (rows_) when the backend reads them or eq12 has no
+// line this cycle (J singular or not square), eq14's also evaluated at q̇_nom (line_rows_) for
+// the solve and the re-check; else only evaluated on the formulation's line (eq14: δ q̇_nom;
+// eq12, eq11: δ u + w from set_task_line), or, eq11 without its line, kept as pairs (pairs_);
+// rows() then assembling them on request. Returns whether the workspace overflowed.
 bool SafetyCycle::build_rows(const CycleInput& in, ObstacleView seen) noexcept {
   rows_pending_ = false;
   line_count_ = 0;
+  pair_count_ = -1;
   const int capacity = static_cast<int>(line_rows_.size());
   if (options_.formulation == Formulation::Exact) {  // eq. (2) itself: no rows to assemble
     rows_.clear();
@@ -311,19 +316,26 @@ bool SafetyCycle::build_rows(const CycleInput& in, ObstacleView seen) noexcept {
     return false;
   }
   const bool eq14 = options_.formulation == Formulation::Eq14;
-  if (stores_rows_ || !(eq14 || line_regular_)) {
+  const bool as_pairs = !stores_rows_ && !eq14 && !line_regular_ && !pairs_.empty();
+  if (stores_rows_ || !(eq14 || line_regular_ || as_pairs)) {
     const RowEvaluation e = assemble_rows(kin_, braking_times_, seen, options_.capsule_rule, rows_,
                                           eq14 ? RowValues{&v_nom_, line_rows_.data(), capacity} : RowValues{});
     line_count_ = e.count;
     return e.overflowed;
   }
-  const RowEvaluation e =
-      eq14 ? evaluate_rows(kin_, braking_times_, seen, options_.capsule_rule, v_nom_, line_rows_.data(), capacity)
-           : evaluate_rows_on_line(kin_, braking_times_, seen, options_.capsule_rule, v_u_, v_w_, line_rows_.data(),
-                                   capacity);
+  RowEvaluation e;
+  if (as_pairs) {
+    e = assemble_pairs(kin_, braking_times_, seen, options_.capsule_rule, pairs_.data(),
+                       static_cast<int>(pairs_.size()));
+    pair_count_ = e.count;
+  } else {
+    e = eq14 ? evaluate_rows(kin_, braking_times_, seen, options_.capsule_rule, v_nom_, line_rows_.data(), capacity)
+             : evaluate_rows_on_line(kin_, braking_times_, seen, options_.capsule_rule, v_u_, v_w_,
+                                     line_rows_.data(), capacity);
+    line_count_ = e.count;
+  }
   rows_.clear();
   rows_.clearance = e.clearance;
-  line_count_ = e.count;
   if (seen.per_link()) {
     rows_obstacles_ = seen;  // seen_, kept until the next update
   } else {
@@ -398,6 +410,7 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
       problem.line_u = &u_;
       problem.line_w = &w_;
     }
+    if (pair_count_ >= 0) problem.paper_pairs = PaperPairs{pairs_.data(), pair_count_, seen.count()};
   } else {
     problem.qdot_nom = &in.qdot_nom;
     problem.v_nom = &v_nom_;
@@ -422,6 +435,12 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
     if (out.binding_row >= 0 && entry != last && entry->row == out.binding_row) {
       out.binding_link = entry->link;
       out.binding_obstacle = entry->obstacle;
+    }
+  } else if (problem.paper_pairs.data != nullptr) {
+    if (out.binding_row >= 0 && out.binding_row < problem.paper_pairs.rows()) {
+      const PaperPair& pair = problem.paper_pairs.data[out.binding_row / 2];
+      out.binding_link = pair.link;
+      out.binding_obstacle = pair.obstacle;
     }
   } else if (out.binding_row >= 0 && out.binding_row < rows().size()) {
     out.binding_link = rows_[out.binding_row].link;

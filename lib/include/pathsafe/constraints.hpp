@@ -172,6 +172,40 @@ RowEvaluation evaluate_rows_on_line(const Kinematics& kin, const BrakingTimes& t
                                     CapsuleRule rule, const PointVelocities& v_u, const PointVelocities& v_w,
                                     EvaluatedRow* values, int capacity) noexcept;
 
+/// One link–obstacle pair's two `nearest` rows of eq. (9), compact: Start t_b wᵀ v_a ≤ f and
+/// End t_b ((r_a − r_b)ᵀ v_a + wᵀ v_b) ≤ f, w = r_obst − r_a; r_a, r_b and t_b are the link's.
+/// Pair p is assemble_rows's rows 2p (Start) and 2p + 1 (End): a fifth of their storage, and
+/// the End row's (r_a − r_b)ᵀ v_a is evaluated once per link.
+struct PaperPair {
+  Vector3 w = Vector3::Zero();  ///< r_obst − r_a [m]
+  double f = 0.0;               ///< d², d = max(clearance, 0) [m²]
+  int link = 0;                 ///< as ConstraintRow::link
+  int obstacle = 0;             ///< as ConstraintRow::obstacle
+};
+
+/// A read-only list of pairs, link-major as assembled: `per_link` of them (the obstacle count)
+/// for each link in turn. `data == nullptr` means none was given.
+struct PaperPairs {
+  const PaperPair* data = nullptr;
+  int count = 0;
+  int per_link = 0;
+  int rows() const noexcept { return 2 * count; }
+};
+
+/// The pairs of assemble_rows under `nearest`, in its order, without storing its rows: `pairs`
+/// holds `capacity`. Under `sound` nothing is written and the result is marked overflowed.
+RowEvaluation assemble_pairs(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
+                             PaperPair* pairs, int capacity) noexcept;
+
+/// Row k of the pairs (pair k / 2) as assemble_rows stores it.
+ConstraintRow paper_row(const Kinematics& kin, const BrakingTimes& tb, PaperPairs pairs, int k) noexcept;
+
+/// row(q̇) − f of every row of the pairs at the chain's point velocities v, bit for bit
+/// ConstraintRow::lhs − f of the stored rows; with `excess`, each into excess[0 … pairs.rows()).
+/// Returns the largest, or 0 if none is positive (NaN if any is, or if per_link < 1 with pairs).
+double paper_excess(const Kinematics& kin, const BrakingTimes& tb, PaperPairs pairs, const PointVelocities& v,
+                    double* excess = nullptr) noexcept;
+
 /// The smallest link–obstacle clearance and where it is (+inf with no obstacles). With `each`,
 /// also every pair's geometry, link-major (at pair_index), so that an
 /// `exact` solve and its re-check need not compute the distances again.

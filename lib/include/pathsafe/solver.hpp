@@ -50,6 +50,10 @@ struct Problem {
   EvaluatedRows line_rows;
   const JointVector* line_u = nullptr;
   const JointVector* line_w = nullptr;
+  /// eq11 under `nearest` without its line (J singular or not square): the rows as pairs when
+  /// the caller did not store them (the cycle, for a backend that does not read_rows); no data:
+  /// `rows`.
+  PaperPairs paper_pairs;
   // eq11 / eq12
   const TaskJacobian* J = nullptr;            ///< task Jacobian (6×n or 3×n)
   const TaskVector* xdot = nullptr;           ///< x'
@@ -100,9 +104,9 @@ class Solver {
     return false;
   }
   /// Whether solve() of formulation f under `rule` always reads Problem::rows. When it does not,
-  /// it solves from line_rows whenever the problem has them, and the cycle then evaluates the
-  /// rows without storing them; a problem without its line (eq12, eq11 at a singular or
-  /// non-square J) still has its rows.
+  /// it solves from line_rows whenever the problem has them, and from paper_pairs (eq11), and the
+  /// cycle then evaluates the rows without storing them; eq12 without its line (J singular or
+  /// not square) still has its rows.
   virtual bool reads_rows(Formulation f, CapsuleRule rule) const noexcept {
     (void)f;
     (void)rule;

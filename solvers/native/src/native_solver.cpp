@@ -76,6 +76,17 @@ bool take_line_result(const OneVariableLp::Result& r, int n, Solution& out) noex
   return true;
 }
 
+// The safety rows: the caller's pairs' (row k of pair k / 2), else its stored rows.
+int safety_rows(const Problem& pb) noexcept {
+  return pb.paper_pairs.data != nullptr ? pb.paper_pairs.rows() : pb.rows->size();
+}
+// Safety row k: stored, or built from its pair into `local`.
+const ConstraintRow& safety_row(const Problem& pb, int k, ConstraintRow& local) noexcept {
+  if (pb.paper_pairs.data == nullptr) return (*pb.rows)[k];
+  local = paper_row(*pb.kin, *pb.braking_times, pb.paper_pairs, k);
+  return local;
+}
+
 }  // namespace
 
 struct NativeSolver::Impl {
@@ -95,7 +106,7 @@ struct NativeSolver::Impl {
   OmegaMatrix omega;
   InequalityLp lp;
   native::DualSimplex simplex;
-  Eigen::VectorXi source;  // LP row → ConstraintSet index (−1: a bound row)
+  Eigen::VectorXi source;  // LP row → safety row (safety_row's k; −1: a bound row)
   native::SmallVector y;
   TaskVector target;
   // d = 1: the rows on the line δ u + w (the caller's, or own_line when no row has a norm term),
@@ -106,8 +117,9 @@ struct NativeSolver::Impl {
   // rows that the last basis held or that a round's answer violated; held[k] marks row k.
   std::vector<unsigned char> held;
   std::vector<int> joining;  // the rows joining the LP in one round
+  std::vector<double> excess;  // every row's excess at a round's q̇, from Problem::paper_pairs
   int bound_rows = 0;        // LP rows before the safety rows
-  // Set when the answer came from generation: the largest excess of the rows left out, at the
+  // Set when the answer came from generation: at least the largest excess of the rows left out, at the
   // last round's q̇ (check_answer's), which that round evaluated.
   bool generated_answer = false;
   double left_out_excess = 0.0;
@@ -131,6 +143,7 @@ struct NativeSolver::Impl {
   Signature signature(const Problem& pb, int d, int bounds, int rank, int limited) const noexcept;
   const int* seed_rows(const Problem& pb, const Signature& sig, int& m) noexcept;
   int add_violated_rows(const Problem& pb, int d, int m) noexcept;
+  int join_rows(const Problem& pb, int count, double worst, int d, int m) noexcept;
   void keep_basis(const Signature& sig) noexcept;
   bool solve_boxed(const Problem& pb, int d, double lo, double hi, int rank, int boxes_to, double null_box,
                    Solution& out) noexcept;
@@ -142,7 +155,7 @@ struct NativeSolver::Impl {
   int build_bounds(const Problem& pb, int d, double lo, double hi, int rank, int boxes_to, double null_box,
                    int& limited) noexcept;
   void column_velocities(const Kinematics& kin, int cols) noexcept;
-  int add_safety_rows(const ConstraintSet& rows, const int* which, int count, int d, int m) noexcept;
+  int add_safety_rows(const Problem& pb, const int* which, int count, int d, int m) noexcept;
   const char* check_answer(const Problem& pb, int d, bool check_rows, Solution& out) noexcept;
 };
 
@@ -172,6 +185,7 @@ void NativeSolver::prepare(const Robot& robot, int max_rows) {
   s.own_line.resize(static_cast<size_t>(s.max_rows));
   s.held.assign(static_cast<size_t>(s.max_rows), 0);
   s.joining.assign(static_cast<size_t>(s.max_rows), 0);
+  s.excess.assign(static_cast<size_t>(s.max_rows), 0.0);
   s.simplex.reserve(cap);
   s.source.setConstant(cap, -1);
   s.y.setZero(kMaxDim);
@@ -198,11 +212,12 @@ void NativeSolver::solve(const Problem& pb, Solution& out) noexcept {
   out.binding_row = -1;
   out.reason = "";
   try {
-    if (pb.robot == nullptr || pb.kin == nullptr || pb.rows == nullptr || pb.kin->dof != n) {
+    if (pb.robot == nullptr || pb.kin == nullptr || pb.rows == nullptr || pb.kin->dof != n ||
+        (pb.paper_pairs.data != nullptr && pb.braking_times == nullptr)) {
       out.stop(n, Status::Failed, "native: incomplete problem");
       return;
     }
-    if (s.dof != n || pb.rows->size() > s.max_rows) {
+    if (s.dof != n || safety_rows(pb) > s.max_rows) {
       out.stop(n, Status::Failed, "native: not prepared for this robot or row count");
       return;
     }
@@ -402,15 +417,15 @@ double linear_row(const ConstraintRow& row, const PointMatrix& V, int cols, doub
 
 // Safety rows `which[0 … count)` after the first m LP rows; returns the new row count (−1: more
 // norm-term link points than the LP holds).
-int NativeSolver::Impl::add_safety_rows(const ConstraintSet& rows, const int* which, int count, int d,
-                                        int m) noexcept {
+int NativeSolver::Impl::add_safety_rows(const Problem& pb, const int* which, int count, int d, int m) noexcept {
   const int cols = d + 1;
   auto& V = lp.V;
   return with_width(cols, [&](auto fixed) {
     constexpr int W = decltype(fixed)::value;
+    ConstraintRow local;
     for (int t = 0; t < count; ++t) {
       const int k = which[t];
-      const ConstraintRow& row = rows[k];
+      const ConstraintRow& row = safety_row(pb, k, local);
       double value = 0.0;
       double scale = linear_row<W>(row, V, cols, &lp.G(m, 0), value);
       lp.h[m] = row.f - value;
@@ -562,7 +577,7 @@ Signature NativeSolver::Impl::signature(const Problem& pb, int d, int bounds, in
   sig.rule = pb.capsule_rule;
   sig.d = d;
   sig.m = bounds;
-  sig.safety = pb.rows->size();
+  sig.safety = safety_rows(pb);
   sig.rank = rank;
   sig.limited = limited;
   sig.boxes = bounds - 2 - 2 * limited;
@@ -588,7 +603,7 @@ const int* NativeSolver::Impl::seed_rows(const Problem& pb, const Signature& sig
     }
     basis[static_cast<size_t>(p)] = native::basis_id(m + t, native::basis_pattern(basis[static_cast<size_t>(p)]));
   }
-  m = add_safety_rows(*pb.rows, joining.data(), count, sig.d, m);
+  m = add_safety_rows(pb, joining.data(), count, sig.d, m);
   return basis.data();
 }
 
@@ -655,11 +670,12 @@ bool NativeSolver::Impl::solve_line(const Problem& pb, double lo, double hi, Sol
   }
   point_velocities(kin, Mq.col(0), v_u);
   point_velocities(kin, Mq.col(1), v_w);
-  const ConstraintSet& rows = *pb.rows;
   bool linear = true;
   int kept = 0;  // own_line's entries: the rows that can_bind (no other can bind or fail)
-  for (int k = 0; k < rows.size(); ++k) {
-    const ConstraintRow& row = rows[k];
+  const int total = safety_rows(pb);
+  ConstraintRow local;
+  for (int k = 0; k < total; ++k) {
+    const ConstraintRow& row = safety_row(pb, k, local);
     const Vector3 &ua = v_u[row.link - 1], &ub = v_u[row.link];
     const Vector3 &wa = v_w[row.link - 1], &wb = v_w[row.link];
     const double a = row.linear(ua, ub), b = row.f - row.linear(wa, wb);
@@ -683,7 +699,7 @@ bool NativeSolver::Impl::solve_line(const Problem& pb, double lo, double hi, Sol
     }
   }
   if (linear) line = EvaluatedRows{own_line.data(), kept};
-  return take_line_solution(lp1.solve(), lp_rows + rows.size(), n, out);
+  return take_line_solution(lp1.solve(), lp_rows + total, n, out);
 }
 
 // solve_line's result: y = δ, or a stop (false).
@@ -748,18 +764,33 @@ bool NativeSolver::Impl::solve_simplex(const Problem& pb, int d, int m, const in
 // kGenerationSlack joins it; the largest excess of the others into left_out_excess. Returns the
 // new row count (m when none joins).
 int NativeSolver::Impl::add_violated_rows(const Problem& pb, int d, int m) noexcept {
-  const ConstraintSet& rows = *pb.rows;
   column.noalias() = Mq.leftCols(d) * y.head(d);
   column += Mq.col(d);
   point_velocities(*pb.kin, column, v_check);
   // Pointers, and held marked after the loop: a char store may alias anything, so inside the loop
   // it would make the compiler reload every pointer on each row.
-  const ConstraintRow* row = rows.begin();
   const unsigned char* in_lp = held.data();
   int* joins = joining.data();
-  const int total = rows.size();
   int count = 0;
   double worst = 0.0;
+  if (pb.paper_pairs.data != nullptr) {
+    const PaperPairs pairs = pb.paper_pairs;
+    const double largest = paper_excess(*pb.kin, *pb.braking_times, pairs, v_check, excess.data());
+    if (largest <= kGenerationSlack) return join_rows(pb, 0, largest, d, m);  // none joins (slack ≥ this)
+    const double* e = excess.data();
+    for (int k = 0; k < pairs.rows(); ++k) {
+      if (in_lp[k] != 0) continue;
+      if (e[k] <= kGenerationSlack * (1.0 + std::abs(pairs.data[k / 2].f))) {  // a NaN joins, as below
+        worst = std::max(worst, e[k]);
+        continue;
+      }
+      joins[count++] = k;
+    }
+    return join_rows(pb, count, worst, d, m);
+  }
+  const ConstraintSet& rows = *pb.rows;
+  const ConstraintRow* row = rows.begin();
+  const int total = rows.size();
   for (int k = 0; k < total; ++k, ++row) {
     if (in_lp[k] != 0) continue;
     const Vector3 &v_a = v_check[row->link - 1], &v_b = v_check[row->link];
@@ -772,9 +803,15 @@ int NativeSolver::Impl::add_violated_rows(const Problem& pb, int d, int m) noexc
     }
     joins[count++] = k;
   }
-  for (int t = 0; t < count; ++t) held[static_cast<size_t>(joins[t])] = 1;
+  return join_rows(pb, count, worst, d, m);
+}
+
+// The `count` rows of joining[] into the LP after its m rows, worst: the largest excess of the
+// others; returns the new row count (m when none joins).
+int NativeSolver::Impl::join_rows(const Problem& pb, int count, double worst, int d, int m) noexcept {
+  for (int t = 0; t < count; ++t) held[static_cast<size_t>(joining[static_cast<size_t>(t)])] = 1;
   left_out_excess = worst;
-  return count == 0 ? m : add_safety_rows(rows, joins, count, d, m);
+  return count == 0 ? m : add_safety_rows(pb, joining.data(), count, d, m);
 }
 
 // The solved basis for the next warm start, with each position's safety row, so that the next LP
@@ -810,14 +847,19 @@ const char* NativeSolver::Impl::check_answer(const Problem& pb, int d, bool chec
     // rows are checked here.
     if (!(left_out_excess <= kRowCheckTolerance)) return kRowDefect;
     point_velocities(kin, out.qdot, v_check);
+    ConstraintRow local;
     for (int i = bound_rows; i < lp.m; ++i) {
-      const ConstraintRow& row = (*pb.rows)[source[i]];
+      const ConstraintRow& row = safety_row(pb, source[i], local);
       if (!(row.lhs(v_check) - row.f <= kRowCheckTolerance)) return kRowDefect;
     }
   } else if (!pb.rows_rechecked || check_rows) {
     point_velocities(kin, out.qdot, v_check);
-    for (const ConstraintRow& row : *pb.rows)
-      if (!(row.lhs(v_check) - row.f <= kRowCheckTolerance)) return kRowDefect;
+    if (pb.paper_pairs.data != nullptr) {
+      if (!(paper_excess(kin, *pb.braking_times, pb.paper_pairs, v_check) <= kRowCheckTolerance)) return kRowDefect;
+    } else {
+      for (const ConstraintRow& row : *pb.rows)
+        if (!(row.lhs(v_check) - row.f <= kRowCheckTolerance)) return kRowDefect;
+    }
   }
   for (int j = 0; j < n; ++j) {
     const auto& limit = pb.robot->joints[static_cast<size_t>(j)].qdot_max;
