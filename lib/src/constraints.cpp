@@ -144,7 +144,7 @@ struct PaperValues {
 double dot3(const Vector3& g, const Vector3& v) noexcept { return g.x() * v.x() + g.y() * v.y() + g.z() * v.z(); }
 PaperValues paper_values(double t_b, const Vector3& g, double end_term, const Vector3& v_a,
                          const Vector3& v_b) noexcept {
-  return {t_b * dot3(g, v_a), t_b * (end_term + dot3(g, v_b))};
+  return {t_b * g.dot(v_a), t_b * (end_term + g.dot(v_b))};
 }
 
 // Folds the rows, as they are emitted, into one EvaluatedRow per pair on the line δ q̇_nom

@@ -103,7 +103,15 @@ bool DualSimplex::materialize(const InequalityLp& lp, int id, SmallVector& g, do
 }
 
 bool DualSimplex::refactor(int d) noexcept {
-  // Gauss–Jordan with partial pivoting: B⁻¹ from the stored (unit-norm) basis rows.
+  return with_width(d, [&](auto fixed) { return refactor_width<decltype(fixed)::value>(d); });
+}
+
+template <int W>
+bool DualSimplex::refactor_width(int d) noexcept {
+  // Gauss–Jordan with partial pivoting: B⁻¹ from the stored (unit-norm) basis rows. Row
+  // operations only, so a fixed width changes no rounding.
+  constexpr int N = W > 0 ? W : Eigen::Dynamic;
+  const auto row = [d](SmallMatrix& M, int r) { return M.row(r).template head<N>(d); };
   since_refactor_ = 0;
   work_.topLeftCorner(d, d) = B_.topLeftCorner(d, d);
   Binv_.topLeftCorner(d, d).setIdentity();
@@ -113,18 +121,18 @@ bool DualSimplex::refactor(int d) noexcept {
       if (std::abs(work_(r, c)) > std::abs(work_(pivot, c))) pivot = r;
     if (!(std::abs(work_(pivot, c)) > kSingularPivot)) return false;
     if (pivot != c) {
-      work_.row(pivot).head(d).swap(work_.row(c).head(d));
-      Binv_.row(pivot).head(d).swap(Binv_.row(c).head(d));
+      row(work_, pivot).swap(row(work_, c));
+      row(Binv_, pivot).swap(row(Binv_, c));
     }
     const double inv = 1.0 / work_(c, c);
-    work_.row(c).head(d) *= inv;
-    Binv_.row(c).head(d) *= inv;
+    row(work_, c) *= inv;
+    row(Binv_, c) *= inv;
     for (int r = 0; r < d; ++r) {
       if (r == c) continue;
       const double f = work_(r, c);
       if (f == 0.0) continue;
-      work_.row(r).head(d) -= f * work_.row(c).head(d);
-      Binv_.row(r).head(d) -= f * Binv_.row(c).head(d);
+      row(work_, r) -= f * row(work_, c);
+      row(Binv_, r) -= f * row(Binv_, c);
     }
   }
   return true;

@@ -108,6 +108,8 @@ class DualSimplex {
   bool load_basis(const InequalityLp& lp, const int* ids) noexcept;
   void cold_basis(const InequalityLp& lp) noexcept;
   bool refactor(int d) noexcept;
+  template <int W>
+  bool refactor_width(int d) noexcept;  ///< refactor() with d = W known at compile time (0: not)
   void update_point(int d) noexcept;  ///< y = B⁻¹ h_W
   void set_marks(const InequalityLp& lp) noexcept;
   /// Every multiplier ≥ −tol (artificial rows: |λ| ≤ tol), except the positions in `skip`.

@@ -323,10 +323,11 @@ int NativeSolver::Impl::build_bounds(const Problem& pb, int d, double lo, double
     const auto& limit = pb.robot->joints[static_cast<size_t>(j)].qdot_max;
     if (!limit) continue;
     ++limited;
+    const double scale = Mq.row(j).head(d).norm();  // both signs' (read from G, it would stall on the store)
     for (int sign = 1; sign >= -1; sign -= 2) {
       G.row(m).head(d) = sign * Mq.row(j).head(d);
       lp.h[m] = *limit - sign * Mq(j, d);
-      lp.scale[m] = G.row(m).head(d).norm();
+      lp.scale[m] = scale;
       lp.cone_w[m] = 0.0;
       source[m] = -1;
       ++m;
@@ -775,8 +776,10 @@ int NativeSolver::Impl::add_violated_rows(const Problem& pb, int d, int m) noexc
   double worst = 0.0;
   if (pb.paper_pairs.data != nullptr) {
     const PaperPairs pairs = pb.paper_pairs;
-    const double largest = paper_excess(*pb.kin, *pb.braking_times, pairs, v_check, excess.data());
+    // Most rounds add no row: their largest excess is known without writing each.
+    const double largest = paper_excess(*pb.kin, *pb.braking_times, pairs, v_check);
     if (largest <= kGenerationSlack) return join_rows(pb, 0, largest, d, m);  // none joins (slack ≥ this)
+    paper_excess(*pb.kin, *pb.braking_times, pairs, v_check, excess.data());
     const double* e = excess.data();
     for (int k = 0; k < pairs.rows(); ++k) {
       if (in_lp[k] != 0) continue;
