@@ -673,10 +673,7 @@ bool NativeSolver::Impl::solve_line(const Problem& pb, double lo, double hi, Sol
   point_velocities(kin, Mq.col(1), v_w);
   bool linear = true;
   int kept = 0;  // own_line's entries: the rows that can_bind (no other can bind or fail)
-  const int total = safety_rows(pb);
-  ConstraintRow local;
-  for (int k = 0; k < total; ++k) {
-    const ConstraintRow& row = safety_row(pb, k, local);
+  const auto add_row = [&](const ConstraintRow& row, int k) noexcept {
     const Vector3 &ua = v_u[row.link - 1], &ub = v_u[row.link];
     const Vector3 &wa = v_w[row.link - 1], &wb = v_w[row.link];
     const double a = row.linear(ua, ub), b = row.f - row.linear(wa, wb);
@@ -685,7 +682,7 @@ bool NativeSolver::Impl::solve_line(const Problem& pb, double lo, double hi, Sol
         lp1.add(a, b, k);
         own_line[static_cast<size_t>(kept++)] = EvaluatedRow{a, b, k, row.link, row.obstacle};
       }
-      continue;
+      return;
     }
     linear = false;
     const Vector3 cu = row.cone_velocity(ua, ub), cw = row.cone_velocity(wa, wb);
@@ -698,6 +695,12 @@ bool NativeSolver::Impl::solve_line(const Problem& pb, double lo, double hi, Sol
       }
       lp1.add(ap, bp, k);
     }
+  };
+  const int total = safety_rows(pb);
+  if (pb.paper_pairs.data != nullptr) {
+    for (int k = 0; k < total; ++k) add_row(paper_row(kin, *pb.braking_times, pb.paper_pairs, k), k);
+  } else {
+    for (int k = 0; k < total; ++k) add_row((*pb.rows)[k], k);
   }
   if (linear) line = EvaluatedRows{own_line.data(), kept};
   return take_line_solution(lp1.solve(), lp_rows + total, n, out);
