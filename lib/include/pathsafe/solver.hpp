@@ -51,7 +51,7 @@ struct Problem {
   const JointVector* line_u = nullptr;
   const JointVector* line_w = nullptr;
   /// eq11 under `nearest` without its line (J singular or not square): the rows as pairs when
-  /// the caller did not store them (the cycle, for a backend that does not read_rows); no data:
+  /// the caller did not store them (the cycle, when the backend's reads_rows is false); no data:
   /// `rows`.
   PaperPairs paper_pairs;
   // eq11 / eq12
