@@ -50,7 +50,6 @@ constexpr int extra_rows(int dof) noexcept { return 2 + 4 * dof; }
 
 /// n × (d + 1): q̇(y) = Mq.leftCols(d) y + Mq.col(d).
 using ColumnMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, kMaxDim + 1>;
-using OmegaMatrix = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxDim + 1>;
 
 struct Signature {
   Formulation formulation = Formulation::Eq14;
@@ -87,6 +86,51 @@ const ConstraintRow& safety_row(const Problem& pb, int k, ConstraintRow& local) 
   return local;
 }
 
+// The recursion of point_velocities() for the cols = d + 1 columns of Mq at once, into V's first
+// 3 · point_count() rows: V_k = V_{k−1} + Ω_k × (P_k − P_{k−1}) [+ z_{k−1} Mq_{k−1,:} if
+// prismatic], Ω_k = Σ_{revolute j ≤ k} z_{j−1} Mq_{j−1,:}. W = cols when known at compile time
+// (with_width), else 0; each row is kept in registers as it is carried to the next point.
+template <int W>
+void chain_columns(const Kinematics& kin, const ColumnMatrix& Mq, int cols, PointMatrix& V) noexcept {
+  constexpr int C = W > 0 ? W : Eigen::Dynamic;
+  using Row = Eigen::Matrix<double, 1, C, Eigen::RowMajor, 1, (W > 0 ? W : kMaxDim + 1)>;
+  Row wx = Row::Zero(cols), wy = Row::Zero(cols), wz = Row::Zero(cols);  // Ω's rows
+  Row vx = Row::Zero(cols), vy = Row::Zero(cols), vz = Row::Zero(cols);  // V at the last point
+  const auto store = [&](int k) {
+    V.template block<1, C>(3 * k, 0, 1, cols) = vx;
+    V.template block<1, C>(3 * k + 1, 0, 1, cols) = vy;
+    V.template block<1, C>(3 * k + 2, 0, 1, cols) = vz;
+  };
+  const auto advance = [&](const Vector3& dp) {
+    vx = vx + dp.z() * wy - dp.y() * wz;
+    vy = vy + dp.x() * wz - dp.z() * wx;
+    vz = vz + dp.y() * wx - dp.x() * wy;
+  };
+  store(0);
+  const int n = kin.dof;
+  for (int k = 1; k <= n; ++k) {
+    const Vector3& z = kin.z[static_cast<size_t>(k - 1)];
+    const Row m = Mq.template block<1, C>(k - 1, 0, 1, cols);
+    const bool prismatic = kin.is_prismatic(k - 1);
+    if (!prismatic) {
+      wx += z.x() * m;
+      wy += z.y() * m;
+      wz += z.z() * m;
+    }
+    advance(kin.point[static_cast<size_t>(k)] - kin.point[static_cast<size_t>(k - 1)]);
+    if (prismatic) {
+      vx += z.x() * m;
+      vy += z.y() * m;
+      vz += z.z() * m;
+    }
+    store(k);
+  }
+  if (kin.has_tool) {
+    advance(kin.point[static_cast<size_t>(n + 1)] - kin.point[static_cast<size_t>(n)]);
+    store(n + 1);
+  }
+}
+
 }  // namespace
 
 struct NativeSolver::Impl {
@@ -103,7 +147,6 @@ struct NativeSolver::Impl {
   TaskNullSpace svd;
   ColumnMatrix Mq;
   JointVector column;
-  OmegaMatrix omega;
   InequalityLp lp;
   native::DualSimplex simplex;
   Eigen::VectorXi source;  // LP row → safety row (safety_row's k; −1: a bound row)
@@ -180,7 +223,6 @@ void NativeSolver::prepare(const Robot& robot, int max_rows) {
   s.column.setZero(n);
   s.w.setZero(n);
   s.Mq.setZero(n, kMaxDim + 1);
-  s.omega.setZero(3, kMaxDim + 1);
   s.lp.reserve(cap);
   s.own_line.resize(static_cast<size_t>(s.max_rows));
   s.held.assign(static_cast<size_t>(s.max_rows), 0);
@@ -305,46 +347,50 @@ int NativeSolver::Impl::build_bounds(const Problem& pb, int d, double lo, double
                                      double null_box, int& limited) noexcept {
   const Kinematics& kin = *pb.kin;
   const int n = kin.dof, cols = d + 1;
-  auto& G = lp.G;
   int m = 0;
-  const auto bound_row = [&](int j, double sign, double h) {
-    G.row(m).head(d).setZero();
-    G(m, j) = sign;
-    lp.h[m] = h;
-    lp.scale[m] = 1.0;
-    lp.cone_w[m] = 0.0;
-    source[m] = -1;
-    ++m;
-  };
-  bound_row(0, 1.0, hi);   // row 0: y_0 ≤ hi (the dual simplex's cold basis)
-  bound_row(0, -1.0, -lo);
   limited = 0;
-  for (int j = 0; j < n; ++j) {
-    const auto& limit = pb.robot->joints[static_cast<size_t>(j)].qdot_max;
-    if (!limit) continue;
-    ++limited;
-    const double scale = Mq.row(j).head(d).norm();  // both signs' (read from G, it would stall on the store)
-    for (int sign = 1; sign >= -1; sign -= 2) {
-      G.row(m).head(d) = sign * Mq.row(j).head(d);
-      lp.h[m] = *limit - sign * Mq(j, d);
+  with_width(d, [&](auto fixed) {  // rows of d entries, unrolled for the common d
+    constexpr int C = decltype(fixed)::value > 0 ? decltype(fixed)::value : Eigen::Dynamic;
+    const auto g_row = [&](int row) { return lp.G.template block<1, C>(row, 0, 1, d); };
+    const auto other = [&](double scale) {  // a row's entries besides G's
       lp.scale[m] = scale;
       lp.cone_w[m] = 0.0;
       source[m] = -1;
       ++m;
+    };
+    const auto bound_row = [&](int j, double sign, double h) {
+      g_row(m).setZero();
+      lp.G(m, j) = sign;
+      lp.h[m] = h;
+      other(1.0);
+    };
+    bound_row(0, 1.0, hi);  // row 0: y_0 ≤ hi (the dual simplex's cold basis)
+    bound_row(0, -1.0, -lo);
+    for (int j = 0; j < n; ++j) {
+      const auto& limit = pb.robot->joints[static_cast<size_t>(j)].qdot_max;
+      if (!limit) continue;
+      ++limited;
+      const auto q = Mq.template block<1, C>(j, 0, 1, d);
+      const double scale = q.norm();  // both signs'
+      for (int sign = 1; sign >= -1; sign -= 2) {
+        g_row(m) = sign * q;
+        lp.h[m] = *limit - sign * Mq(j, d);
+        other(scale);
+      }
     }
-  }
-  // Coordinate c = 1 + (i − rank) moves along V's column i: within kNullMotionTaskBudget / σ_i
-  // for the small singular directions i ∈ [rank, boxes_to) (exactly zero: true null-space
-  // motion), within null_box for all when it is > 0.
-  const auto& sigma = svd.singularValues();
-  for (int i = rank; i < rank + d - 1; ++i) {
-    double bound = std::numeric_limits<double>::infinity();
-    if (i < boxes_to && sigma[i] > 0.0) bound = kNullMotionTaskBudget / sigma[i];
-    if (null_box > 0.0) bound = std::min(bound, null_box);
-    if (!(bound < std::numeric_limits<double>::infinity())) continue;
-    bound_row(1 + (i - rank), 1.0, bound);
-    bound_row(1 + (i - rank), -1.0, bound);
-  }
+    // Coordinate c = 1 + (i − rank) moves along V's column i: within kNullMotionTaskBudget / σ_i
+    // for the small singular directions i ∈ [rank, boxes_to) (exactly zero: true null-space
+    // motion), within null_box for all when it is > 0.
+    const auto& sigma = svd.singularValues();
+    for (int i = rank; i < rank + d - 1; ++i) {
+      double bound = std::numeric_limits<double>::infinity();
+      if (i < boxes_to && sigma[i] > 0.0) bound = kNullMotionTaskBudget / sigma[i];
+      if (null_box > 0.0) bound = std::min(bound, null_box);
+      if (!(bound < std::numeric_limits<double>::infinity())) continue;
+      bound_row(1 + (i - rank), 1.0, bound);
+      bound_row(1 + (i - rank), -1.0, bound);
+    }
+  });
 
   column_velocities(kin, cols);
   lp.d = d;
@@ -353,26 +399,9 @@ int NativeSolver::Impl::build_bounds(const Problem& pb, int d, double lo, double
   return m;
 }
 
-// Point velocities of every column of Mq by the recursion of point_velocities(), for all
-// columns at once: V_k = V_{k−1} [+ z_{k−1} Mq_{k−1,:} if prismatic] + Ω_k × (P_k − P_{k−1}),
-// Ω_k = Σ_{revolute j ≤ k} z_{j−1} Mq_{j−1,:}.
+// Point velocities of every column of Mq, for all columns at once (chain_columns).
 void NativeSolver::Impl::column_velocities(const Kinematics& kin, int cols) noexcept {
-  const int n = kin.dof;
-  auto& V = lp.V;
-  omega.setZero(3, cols);
-  V.block(0, 0, 3, cols).setZero();
-  const auto advance = [&](int k, const Vector3& dp) {
-    V.row(3 * k).head(cols) = V.row(3 * k - 3).head(cols) + dp.z() * omega.row(1) - dp.y() * omega.row(2);
-    V.row(3 * k + 1).head(cols) = V.row(3 * k - 2).head(cols) + dp.x() * omega.row(2) - dp.z() * omega.row(0);
-    V.row(3 * k + 2).head(cols) = V.row(3 * k - 1).head(cols) + dp.y() * omega.row(0) - dp.x() * omega.row(1);
-  };
-  for (int k = 1; k <= n; ++k) {
-    const Vector3& z = kin.z[static_cast<size_t>(k - 1)];
-    if (!kin.is_prismatic(k - 1)) omega.noalias() += z * Mq.row(k - 1).head(cols);
-    advance(k, kin.point[static_cast<size_t>(k)] - kin.point[static_cast<size_t>(k - 1)]);
-    if (kin.is_prismatic(k - 1)) V.block(3 * k, 0, 3, cols).noalias() += z * Mq.row(k - 1).head(cols);
-  }
-  if (kin.has_tool) advance(n + 1, kin.point[static_cast<size_t>(n + 1)] - kin.point[static_cast<size_t>(n)]);
+  with_width(cols, [&](auto fixed) { chain_columns<decltype(fixed)::value>(kin, Mq, cols, lp.V); });
   lp.points = kin.point_count();
   lp.link_points = 0;
 }
