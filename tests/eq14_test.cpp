@@ -1020,7 +1020,12 @@ TEST(Eq14Cycle, NonFiniteInputStops) {
       cases.push_back({"capsule.a[" + std::to_string(k) + "] = " + b, [=](CycleFixture& fx) { fx.obstacles[1].c0[k] = bad; }});
     }
     cases.push_back({"capsule.radius = " + b, [=](CycleFixture& fx) { fx.obstacles[1].radius = bad; }});
+    cases.push_back({"capsule.v1[2] = " + b, [=](CycleFixture& fx) {
+                       fx.obstacles[1].has_velocity = true;
+                       fx.obstacles[1].v1[2] = bad;
+                     }});
   }
+  cases.push_back({"capsule.radius = -0.01", [=](CycleFixture& fx) { fx.obstacles[1].radius = -0.01; }});
   for (CapsuleRule rule : {CapsuleRule::Nearest, CapsuleRule::Sound}) {
     for (const Case& c : cases) {
       CycleFixture fx(rule);

@@ -30,11 +30,16 @@ constexpr int kRefinementPieces = 120;
 bool input_is_finite(const CycleInput& in, bool task_based) noexcept {
   if (!in.q.allFinite()) return false;
   if (!task_based && !in.qdot_nom.allFinite()) return false;
+  // x − x is 0 for a finite x and NaN otherwise: one sum over the obstacles, not a branch per value.
+  double zero = 0.0;
+  bool negative = false;
   for (int o = 0; o < in.obstacle_count; ++o) {
     const Obstacle& ob = in.obstacles[o];
-    if (!ob.c0.allFinite() || !ob.c1.allFinite() || !std::isfinite(ob.radius) || ob.radius < 0.0) return false;
-    if (ob.has_velocity && (!ob.v0.allFinite() || !ob.v1.allFinite())) return false;
+    zero += ((ob.c0 - ob.c0) + (ob.c1 - ob.c1)).sum() + (ob.radius - ob.radius);
+    negative |= ob.radius < 0.0;
+    if (ob.has_velocity) zero += ((ob.v0 - ob.v0) + (ob.v1 - ob.v1)).sum();
   }
+  if (!(zero == 0.0) || negative) return false;
   if (!std::isfinite(in.obstacle_age) || in.obstacle_age < 0.0) return false;
   if (!std::isfinite(in.velocity_lag) || in.velocity_lag < 0.0) return false;
   if (task_based) {
