@@ -591,13 +591,13 @@ TEST(Constraints, PairsAreThePaperRowsAndTheirExcessIsTheRowsExcess) {
     const ObstacleView view(st.obstacles.data(), m);
     ConstraintSet rows(rows_needed(st.kin.link_count(), m, CapsuleRule::Nearest));
     assemble_rows(st.kin, tb, view, CapsuleRule::Nearest, rows);
-    std::vector<PaperPair> storage(static_cast<size_t>(st.kin.link_count() * m));
-    const RowEvaluation e = assemble_pairs(st.kin, tb, view, CapsuleRule::Nearest, storage.data(), st.kin.link_count() * m);
+    PairStorage storage(st.kin.link_count() * m);
+    const RowEvaluation e = assemble_pairs(st.kin, tb, view, CapsuleRule::Nearest, storage);
     ASSERT_FALSE(e.overflowed);
     EXPECT_EQ(e.clearance.min_clearance, rows.clearance.min_clearance);
     EXPECT_EQ(e.clearance.link, rows.clearance.link);
     EXPECT_EQ(e.clearance.obstacle, rows.clearance.obstacle);
-    const PaperPairs pairs{storage.data(), e.count, m};
+    const PaperPairs pairs = storage.view(e.count, m);
     ASSERT_EQ(pairs.rows(), rows.size()) << st.describe(rnd);
     JointVector qdot(st.robot.dof());
     for (int j = 0; j < st.robot.dof(); ++j) qdot[j] = rnd.uniform(-3.0, 3.0);
@@ -627,8 +627,9 @@ TEST(Constraints, PairsAreThePaperRowsAndTheirExcessIsTheRowsExcess) {
       PointVelocities bad = v;
       bad[static_cast<size_t>(st.kin.link_count())].x() = std::numeric_limits<double>::quiet_NaN();
       EXPECT_TRUE(std::isnan(paper_excess(st.kin, tb, pairs, bad)));
-      EXPECT_TRUE(assemble_pairs(st.kin, tb, view, CapsuleRule::Sound, storage.data(), e.count).overflowed);
-      const RowEvaluation small = assemble_pairs(st.kin, tb, view, CapsuleRule::Nearest, storage.data(), e.count - 1);
+      PairStorage other(e.count), small_storage(e.count - 1);
+      EXPECT_TRUE(assemble_pairs(st.kin, tb, view, CapsuleRule::Sound, other).overflowed);
+      const RowEvaluation small = assemble_pairs(st.kin, tb, view, CapsuleRule::Nearest, small_storage);
       EXPECT_TRUE(small.overflowed);
       EXPECT_EQ(small.count, e.count - 1);
     }

@@ -935,14 +935,14 @@ struct SoakCounts {
 // eq11 of the instance's `nearest` rows given as pairs, without stored rows.
 Solution solve_from_pairs(Solver& solver, const Instance& in) {
   const int m = static_cast<int>(in.obstacles.size());
-  std::vector<PaperPair> pairs(static_cast<size_t>(std::max(1, in.links() * m)));
-  const RowEvaluation e = assemble_pairs(in.kin, in.tb, ObstacleView(in.obstacles.data(), m), CapsuleRule::Nearest,
-                                         pairs.data(), static_cast<int>(pairs.size()));
+  PairStorage pairs(in.links() * m);
+  const RowEvaluation e =
+      assemble_pairs(in.kin, in.tb, ObstacleView(in.obstacles.data(), m), CapsuleRule::Nearest, pairs);
   EXPECT_FALSE(e.overflowed) << in.context;
   const ConstraintSet none;
   Problem pb = in.problem(Formulation::Eq11);
   pb.rows = &none;
-  pb.paper_pairs = PaperPairs{pairs.data(), e.count, m};
+  pb.paper_pairs = pairs.view(e.count, m);
   Solution out;
   out.qdot.setZero(in.robot.dof());
   solver.solve(pb, out);

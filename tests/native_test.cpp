@@ -582,14 +582,14 @@ TEST(Native, Eq11FromPairsEqualsEq11FromStoredRows) {
     randomize(scene, rnd, rnd.integer(0, 6), 0.0, 0.4, rnd.chance(0.5) ? 0.05 : 0.0);
     scene.update(CapsuleRule::Nearest, kind == 0);
     const int m = static_cast<int>(scene.obstacles.size());
-    std::vector<PaperPair> storage(static_cast<size_t>(std::max(1, scene.kin.link_count() * m)));
-    const RowEvaluation e = assemble_pairs(scene.kin, scene.tb, ObstacleView(scene.obstacles.data(), m),
-                                           CapsuleRule::Nearest, storage.data(), static_cast<int>(storage.size()));
+    PairStorage storage(scene.kin.link_count() * m);
+    const RowEvaluation e =
+        assemble_pairs(scene.kin, scene.tb, ObstacleView(scene.obstacles.data(), m), CapsuleRule::Nearest, storage);
     ASSERT_FALSE(e.overflowed);
     const ConstraintSet none(scene.capacity());
     Problem from_pairs = scene.problem(Formulation::Eq11);
     from_pairs.rows = &none;
-    from_pairs.paper_pairs = PaperPairs{storage.data(), e.count, m};
+    from_pairs.paper_pairs = storage.view(e.count, m);
     NativeSolver a, b;
     a.prepare(scene.robot, scene.capacity());
     b.prepare(scene.robot, scene.capacity());

@@ -139,9 +139,6 @@ Clearance for_each_row(const Kinematics& kin, const BrakingTimes& tb, ObstacleVi
 struct PaperValues {
   double start, end;
 };
-// gᵀv in Eigen's order for a 3-vector, (g_x v_x + g_y v_y) + g_z v_z, in scalar code: fewer
-// instructions than its packet form at this size.
-double dot3(const Vector3& g, const Vector3& v) noexcept { return g.x() * v.x() + g.y() * v.y() + g.z() * v.z(); }
 PaperValues paper_values(double t_b, const Vector3& g, double end_term, const Vector3& v_a,
                          const Vector3& v_b) noexcept {
   return {t_b * g.dot(v_a), t_b * (end_term + g.dot(v_b))};
@@ -267,23 +264,28 @@ class LineEvaluator {
   double end_u_ = 0.0, end_w_ = 0.0;
 };
 
-// The paper rows, as they are emitted, as PaperPairs (assemble_pairs asks for `nearest` only).
+// The paper rows, as they are emitted, as pair columns (assemble_pairs asks for `nearest`
+// only); for_each_row's order is PaperPairs' link-major order, so link and obstacle are implied.
 class PairCollector {
  public:
-  PairCollector(PaperPair* out, int capacity) noexcept : out_(out), capacity_(capacity) {}
+  explicit PairCollector(PairStorage& out) noexcept
+      : x_(out.column(0)), y_(out.column(1)), z_(out.column(2)), f_(out.column(3)), capacity_(out.capacity()) {}
   void add(const ConstraintRow&, bool) noexcept { overflowed_ = true; }  // a norm row is no pair
-  void add_paper(int link, int obstacle, double, const Vector3& g, const Vector3&, double f) noexcept {
+  void add_paper(int, int, double, const Vector3& g, const Vector3&, double f) noexcept {
     if (count_ == capacity_) {
       overflowed_ = true;
       return;
     }
-    out_[count_++] = PaperPair{g, f, link, obstacle};
+    x_[count_] = g.x();
+    y_[count_] = g.y();
+    z_[count_] = g.z();
+    f_[count_++] = f;
   }
   int finish() const noexcept { return count_; }
   bool overflowed() const noexcept { return overflowed_; }
 
  private:
-  PaperPair* out_;
+  double *x_, *y_, *z_, *f_;
   int capacity_;
   int count_ = 0;
   bool overflowed_ = false;
@@ -389,52 +391,75 @@ RowEvaluation evaluate_rows_on_line(const Kinematics& kin, const BrakingTimes& t
 }
 
 RowEvaluation assemble_pairs(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
-                             PaperPair* pairs, int capacity) noexcept {
+                             PairStorage& pairs) noexcept {
   if (rule != CapsuleRule::Nearest) {
     RowEvaluation out;
     out.overflowed = true;
     return out;
   }
-  PairCollector collect(pairs, capacity);
+  PairCollector collect(pairs);
   return evaluate_with(kin, tb, obstacles, rule, collect);
 }
 
 ConstraintRow paper_row(const Kinematics& kin, const BrakingTimes& tb, PaperPairs pairs, int k) noexcept {
-  const PaperPair& pair = pairs.data[k / 2];
-  const int i = pair.link;
+  const int p = k / 2, i = pairs.link(p);
   const Vector3 back = kin.point[static_cast<size_t>(i - 1)] - kin.point[static_cast<size_t>(i)];
+  const double t_b = tb.link[static_cast<size_t>(i)];
   ConstraintRow row;
   if (k % 2 == 0) {
-    set_row(row, i, pair.obstacle, RowKind::Start, tb.link[static_cast<size_t>(i)], pair.w, Vector3::Zero(), pair.f);
+    set_row(row, i, pairs.obstacle(p), RowKind::Start, t_b, pairs.w(p), Vector3::Zero(), pairs.f[p]);
   } else {
-    set_row(row, i, pair.obstacle, RowKind::End, tb.link[static_cast<size_t>(i)], back, pair.w, pair.f);
+    set_row(row, i, pairs.obstacle(p), RowKind::End, t_b, back, pairs.w(p), pairs.f[p]);
   }
   return row;
 }
 
 namespace {
 
-// paper_excess, with or without writing each row's excess (two loops, no branch per pair). A
-// pair's Start and End rows are one packet: start = t_b (0 + wᵀv_a) and end = t_b (end_v + wᵀv_b),
-// paper_values' roundings (0 + x = x), with no shuffle between them.
+// paper_excess, with or without writing each row's excess (two loops, no branch per pair). Two
+// pairs of a link are one packet: start = t_b wᵀv_a and end = t_b (end_v + wᵀv_b), with wᵀv in
+// Eigen's order for a 3-vector, (w_x v_x + w_y v_y) + w_z v_z (ConstraintRow::linear's roundings;
+// its Start row adds a zero g_b term, which changes no value). An odd count's last packet takes
+// the pair before it again (the largest, the NaN test and each excess are unchanged by that); a
+// link with one pair is one pair in both lanes.
 template <bool kEach>
 double pair_excess(const Kinematics& kin, const BrakingTimes& tb, PaperPairs pairs, const PointVelocities& v,
                    double* excess) noexcept {
-  using Rows = Eigen::Array2d;  // (Start, End)
-  Rows worst = Rows::Zero();
-  Rows sum = Rows::Zero();  // NaN exactly when some excess is NaN (or +inf and −inf meet: fail-safe too)
-  const PaperPair* pair = pairs.data;
-  for (int first = 0; first < pairs.count; first += pairs.per_link) {
-    const size_t b = static_cast<size_t>(pair->link), a = b - 1;  // the link's, once for its pairs
+  using Lanes = Eigen::Array2d;  // two pairs
+  using Column = Eigen::Map<const Lanes>;
+  struct Rows {
+    Lanes start, end;
+  };
+  Lanes worst = Lanes::Zero();
+  Lanes sum = Lanes::Zero();  // NaN exactly when some excess is NaN (or +inf and −inf meet: fail-safe too)
+  const int step = pairs.per_link;
+  for (int first = 0, link = 1; first < pairs.count; first += step, ++link) {
+    const size_t b = static_cast<size_t>(link), a = b - 1;  // the link's, once for its pairs
     const Vector3 v_a = v[a], v_b = v[b];
-    const Rows t_b = Rows::Constant(tb.link[b]);
-    const Rows end_v(0.0, Vector3(kin.point[a] - kin.point[b]).dot(v_a));
-    const int last = std::min(first + pairs.per_link, pairs.count);
-    for (int p = first; p < last; ++p, ++pair) {
-      const Rows e = t_b * (end_v + Rows(dot3(pair->w, v_a), dot3(pair->w, v_b))) - pair->f;
-      if (kEach) Eigen::Map<Rows>(excess + 2 * p) = e;
-      sum += e;
-      worst = worst.max(e);
+    const double t_b = tb.link[b];
+    const double end_v = Vector3(kin.point[a] - kin.point[b]).dot(v_a);
+    const auto rows = [&](const Lanes& x, const Lanes& y, const Lanes& z, const Lanes& f) noexcept {
+      return Rows{t_b * ((x * v_a.x() + y * v_a.y()) + z * v_a.z()) - f,
+                  t_b * (end_v + ((x * v_b.x() + y * v_b.y()) + z * v_b.z())) - f};
+    };
+    const int last = std::min(first + step, pairs.count);
+    if (last - first == 1) {
+      const Rows r = rows(Lanes::Constant(pairs.w_x[first]), Lanes::Constant(pairs.w_y[first]),
+                          Lanes::Constant(pairs.w_z[first]), Lanes::Constant(pairs.f[first]));
+      if (kEach) Eigen::Map<Lanes>(excess + 2 * first) = Lanes(r.start[0], r.end[0]);
+      sum += r.start + r.end;
+      worst = worst.max(r.start).max(r.end);
+      continue;
+    }
+    for (int next = first; next < last; next += 2) {
+      const int p = std::min(next, last - 2);
+      const Rows r = rows(Column(pairs.w_x + p), Column(pairs.w_y + p), Column(pairs.w_z + p), Column(pairs.f + p));
+      if (kEach) {
+        Eigen::Map<Lanes>(excess + 2 * p) = Lanes(r.start[0], r.end[0]);
+        Eigen::Map<Lanes>(excess + 2 * p + 2) = Lanes(r.start[1], r.end[1]);
+      }
+      sum += r.start + r.end;
+      worst = worst.max(r.start).max(r.end);
     }
   }
   const double total = sum[0] + sum[1];

@@ -202,7 +202,7 @@ SafetyCycle::SafetyCycle(Robot robot, CycleOptions options, Solver& solver)
   }
   if (needs_task(options_.formulation) && !stores_rows_) line_rows_.resize(static_cast<size_t>(capacity));
   if (options_.formulation == Formulation::Eq11 && !stores_rows_) {
-    pairs_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));
+    pairs_ = PairStorage(robot_.link_count() * options_.max_obstacles);
   }
   if (options_.formulation == Formulation::Exact) {
     geometry_.resize(static_cast<size_t>(robot_.link_count() * options_.max_obstacles));
@@ -236,7 +236,7 @@ double SafetyCycle::check_answer(const Problem& problem, const Solution& sol, do
   }
   // Rows at the answer's own q̇ (for every formulation but `exact`, whose constraint is eq. 2).
   point_velocities(kin_, sol.qdot, v_check_);
-  if (problem.paper_pairs.data != nullptr) return paper_excess(kin_, braking_times_, problem.paper_pairs, v_check_);
+  if (problem.paper_pairs.given()) return paper_excess(kin_, braking_times_, problem.paper_pairs, v_check_);
   if (problem.formulation == Formulation::Exact) {
     const ExactMargin m = exact_criterion_check(kin_, v_check_, braking_times_, problem.obstacles, kCycleExactSamples,
                                                 problem.pair_geometry);
@@ -321,7 +321,7 @@ bool SafetyCycle::build_rows(const CycleInput& in, ObstacleView seen) noexcept {
     return false;
   }
   const bool eq14 = options_.formulation == Formulation::Eq14;
-  const bool as_pairs = !stores_rows_ && !eq14 && !line_regular_ && !pairs_.empty();
+  const bool as_pairs = !stores_rows_ && !eq14 && !line_regular_ && pairs_.capacity() > 0;
   if (stores_rows_ || !(eq14 || line_regular_ || as_pairs)) {
     const RowEvaluation e = assemble_rows(kin_, braking_times_, seen, options_.capsule_rule, rows_,
                                           eq14 ? RowValues{&v_nom_, line_rows_.data(), capacity} : RowValues{});
@@ -330,8 +330,7 @@ bool SafetyCycle::build_rows(const CycleInput& in, ObstacleView seen) noexcept {
   }
   RowEvaluation e;
   if (as_pairs) {
-    e = assemble_pairs(kin_, braking_times_, seen, options_.capsule_rule, pairs_.data(),
-                       static_cast<int>(pairs_.size()));
+    e = assemble_pairs(kin_, braking_times_, seen, options_.capsule_rule, pairs_);
     pair_count_ = e.count;
   } else {
     e = eq14 ? evaluate_rows(kin_, braking_times_, seen, options_.capsule_rule, v_nom_, line_rows_.data(), capacity)
@@ -415,7 +414,7 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
       problem.line_u = &u_;
       problem.line_w = &w_;
     }
-    if (pair_count_ >= 0) problem.paper_pairs = PaperPairs{pairs_.data(), pair_count_, seen.count()};
+    if (pair_count_ >= 0) problem.paper_pairs = pairs_.view(pair_count_, seen.count());
   } else {
     problem.qdot_nom = &in.qdot_nom;
     problem.v_nom = &v_nom_;
@@ -441,11 +440,10 @@ void SafetyCycle::update(const CycleInput& in, CycleOutput& out) noexcept {
       out.binding_link = entry->link;
       out.binding_obstacle = entry->obstacle;
     }
-  } else if (problem.paper_pairs.data != nullptr) {
+  } else if (problem.paper_pairs.given()) {
     if (out.binding_row >= 0 && out.binding_row < problem.paper_pairs.rows()) {
-      const PaperPair& pair = problem.paper_pairs.data[out.binding_row / 2];
-      out.binding_link = pair.link;
-      out.binding_obstacle = pair.obstacle;
+      out.binding_link = problem.paper_pairs.link(out.binding_row / 2);
+      out.binding_obstacle = problem.paper_pairs.obstacle(out.binding_row / 2);
     }
   } else if (out.binding_row >= 0 && out.binding_row < rows().size()) {
     out.binding_link = rows_[out.binding_row].link;

@@ -172,30 +172,50 @@ RowEvaluation evaluate_rows_on_line(const Kinematics& kin, const BrakingTimes& t
                                     CapsuleRule rule, const PointVelocities& v_u, const PointVelocities& v_w,
                                     EvaluatedRow* values, int capacity) noexcept;
 
-/// One link–obstacle pair's two `nearest` rows of eq. (9), compact: Start t_b wᵀ v_a ≤ f and
-/// End t_b ((r_a − r_b)ᵀ v_a + wᵀ v_b) ≤ f, w = r_obst − r_a; r_a, r_b and t_b are the link's.
-/// Pair p is assemble_rows's rows 2p (Start) and 2p + 1 (End): a fifth of their storage, and
-/// the End row's (r_a − r_b)ᵀ v_a is evaluated once per link.
-struct PaperPair {
-  Vector3 w = Vector3::Zero();  ///< r_obst − r_a [m]
-  double f = 0.0;               ///< d², d = max(clearance, 0) [m²]
-  int link = 0;                 ///< as ConstraintRow::link
-  int obstacle = 0;             ///< as ConstraintRow::obstacle
-};
-
-/// A read-only list of pairs, link-major as assembled: `per_link` of them (the obstacle count)
-/// for each link in turn. `data == nullptr` means none was given.
+/// Link–obstacle pairs' two `nearest` rows of eq. (9), compact: Start t_b wᵀ v_a ≤ f and End
+/// t_b ((r_a − r_b)ᵀ v_a + wᵀ v_b) ≤ f, w = r_obst − r_a; r_a, r_b and t_b are the link's. Pair p
+/// is assemble_rows's rows 2p (Start) and 2p + 1 (End), link-major: link 1 + p / per_link,
+/// obstacle p % per_link. Held as columns (w_x, w_y, w_z, f), a sixth of the rows' storage, so
+/// that two pairs are one packet, and the End row's (r_a − r_b)ᵀ v_a is evaluated once per link.
+/// A read-only view; `f == nullptr` means none was given.
 struct PaperPairs {
-  const PaperPair* data = nullptr;
+  const double* w_x = nullptr;  ///< w = r_obst − r_a per pair [m], its x (then y, z)
+  const double* w_y = nullptr;
+  const double* w_z = nullptr;
+  const double* f = nullptr;    ///< d² per pair, d = max(clearance, 0) [m²]
   int count = 0;
-  int per_link = 0;
+  int per_link = 0;             ///< the obstacle count
+  bool given() const noexcept { return f != nullptr; }
   int rows() const noexcept { return 2 * count; }
+  Vector3 w(int p) const noexcept { return Vector3(w_x[p], w_y[p], w_z[p]); }
+  int link(int p) const noexcept { return 1 + p / per_link; }
+  int obstacle(int p) const noexcept { return p % per_link; }
 };
 
-/// The pairs of assemble_rows under `nearest`, in its order, without storing its rows: `pairs`
-/// holds `capacity`. Under `sound` nothing is written and the result is marked overflowed.
+/// Storage for the columns of up to `capacity` pairs, sized once.
+class PairStorage {
+ public:
+  explicit PairStorage(int capacity = 0) : columns_(4 * static_cast<size_t>(capacity)), capacity_(capacity) {}
+  int capacity() const noexcept { return capacity_; }
+  /// Column c: 0, 1, 2 for w's x, y, z; 3 for f.
+  double* column(int c) noexcept { return columns_.data() + static_cast<size_t>(c) * static_cast<size_t>(capacity_); }
+  /// The first `count` pairs, `per_link` for each link.
+  PaperPairs view(int count, int per_link) const noexcept {
+    const double* x = columns_.data();
+    const size_t n = static_cast<size_t>(capacity_);
+    return PaperPairs{x, x + n, x + 2 * n, x + 3 * n, count, per_link};
+  }
+
+ private:
+  std::vector<double> columns_;
+  int capacity_ = 0;
+};
+
+/// The pairs of assemble_rows under `nearest`, in its order, without storing its rows, into
+/// `pairs` (count: the pairs written). Under `sound` nothing is written and the result is
+/// marked overflowed.
 RowEvaluation assemble_pairs(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
-                             PaperPair* pairs, int capacity) noexcept;
+                             PairStorage& pairs) noexcept;
 
 /// Row k of the pairs (pair k / 2) as assemble_rows stores it.
 ConstraintRow paper_row(const Kinematics& kin, const BrakingTimes& tb, PaperPairs pairs, int k) noexcept;

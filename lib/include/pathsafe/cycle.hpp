@@ -128,7 +128,7 @@ class SafetyCycle {
   JointVector u_, w_;                            ///< eq12's line (eq11's too), when its rows are only evaluated
   PointVelocities v_u_{}, v_w_{};
   bool line_regular_ = false;                    ///< eq12, eq11: J was square and regular this cycle
-  std::vector<PaperPair> pairs_;                 ///< eq11 without its line: the rows as pairs, when only evaluated
+  PairStorage pairs_;                            ///< eq11 without its line: the rows as pairs, when only evaluated
   int pair_count_ = -1;                          ///< pairs_ written this cycle (−1: none)
   std::vector<LinkObstacleGeometry> geometry_;   ///< exact: each pair's, shared by the solve and the re-check
 };

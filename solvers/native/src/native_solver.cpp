@@ -77,11 +77,11 @@ bool take_line_result(const OneVariableLp::Result& r, int n, Solution& out) noex
 
 // The safety rows: the caller's pairs' (row k of pair k / 2), else its stored rows.
 int safety_rows(const Problem& pb) noexcept {
-  return pb.paper_pairs.data != nullptr ? pb.paper_pairs.rows() : pb.rows->size();
+  return pb.paper_pairs.given() ? pb.paper_pairs.rows() : pb.rows->size();
 }
 // Safety row k: stored, or built from its pair into `local`.
 const ConstraintRow& safety_row(const Problem& pb, int k, ConstraintRow& local) noexcept {
-  if (pb.paper_pairs.data == nullptr) return (*pb.rows)[k];
+  if (!pb.paper_pairs.given()) return (*pb.rows)[k];
   local = paper_row(*pb.kin, *pb.braking_times, pb.paper_pairs, k);
   return local;
 }
@@ -255,7 +255,7 @@ void NativeSolver::solve(const Problem& pb, Solution& out) noexcept {
   out.reason = "";
   try {
     if (pb.robot == nullptr || pb.kin == nullptr || pb.rows == nullptr || pb.kin->dof != n ||
-        (pb.paper_pairs.data != nullptr && pb.braking_times == nullptr)) {
+        (pb.paper_pairs.given() && pb.braking_times == nullptr)) {
       out.stop(n, Status::Failed, "native: incomplete problem");
       return;
     }
@@ -726,7 +726,7 @@ bool NativeSolver::Impl::solve_line(const Problem& pb, double lo, double hi, Sol
     }
   };
   const int total = safety_rows(pb);
-  if (pb.paper_pairs.data != nullptr) {
+  if (pb.paper_pairs.given()) {
     for (int k = 0; k < total; ++k) add_row(paper_row(kin, *pb.braking_times, pb.paper_pairs, k), k);
   } else {
     for (int k = 0; k < total; ++k) add_row((*pb.rows)[k], k);
@@ -806,7 +806,7 @@ int NativeSolver::Impl::add_violated_rows(const Problem& pb, int d, int m) noexc
   int* joins = joining.data();
   int count = 0;
   double worst = 0.0;
-  if (pb.paper_pairs.data != nullptr) {
+  if (pb.paper_pairs.given()) {
     const PaperPairs pairs = pb.paper_pairs;
     // Most rounds add no row: their largest excess is known without writing each.
     const double largest = paper_excess(*pb.kin, *pb.braking_times, pairs, v_check);
@@ -815,7 +815,7 @@ int NativeSolver::Impl::add_violated_rows(const Problem& pb, int d, int m) noexc
     const double* e = excess.data();
     for (int k = 0; k < pairs.rows(); ++k) {
       if (in_lp[k] != 0) continue;
-      if (e[k] <= kGenerationSlack * (1.0 + std::abs(pairs.data[k / 2].f))) {  // a NaN joins, as below
+      if (e[k] <= kGenerationSlack * (1.0 + std::abs(pairs.f[k / 2]))) {  // a NaN joins, as below
         worst = std::max(worst, e[k]);
         continue;
       }
@@ -889,7 +889,7 @@ const char* NativeSolver::Impl::check_answer(const Problem& pb, int d, bool chec
     }
   } else if (!pb.rows_rechecked || check_rows) {
     point_velocities(kin, out.qdot, v_check);
-    if (pb.paper_pairs.data != nullptr) {
+    if (pb.paper_pairs.given()) {
       if (!(paper_excess(kin, *pb.braking_times, pb.paper_pairs, v_check) <= kRowCheckTolerance)) return kRowDefect;
     } else {
       for (const ConstraintRow& row : *pb.rows)
