@@ -93,12 +93,22 @@ void sound_rows(int link, int obstacle_index, double t_b, const Vector3& r_a, co
   }
 }
 
-// Every row for every link against every obstacle (eqs. 8–9), in one fixed order, to emit(row);
-// returns the smallest clearance. The one place that says which rows a pair has, so that the
-// stored rows and the evaluated ones (evaluate_rows) are the same rows.
+// for_each_row's result: the smallest clearance, and the emitter as it ended.
 template <class Emit>
-Clearance for_each_row(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
-                       Emit& emit) noexcept {
+struct Emitted {
+  Clearance clearance;
+  Emit emit;
+};
+
+// Every row for every link against every obstacle (eqs. 8–9), in one fixed order, to emit(row).
+// The one place that says which rows a pair has, so that the stored rows and the evaluated ones
+// (evaluate_rows) are the same rows. The emitter runs as a copy of `start`: a local, whose state
+// the compiler keeps in registers, as no store through the rows it writes can reach it. Kept out
+// of line: inlined into its caller, its loop ran about 10 % slower (register pressure).
+template <class Emit>
+[[gnu::noinline]] Emitted<Emit> for_each_row(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles,
+                                             CapsuleRule rule, const Emit& start) noexcept {
+  Emit emit = start;
   // An evaluating emitter takes the distances of a few pairs first, then their rows: that row
   // loop makes no call, so the link's points and velocities stay in registers.
   constexpr int kChunk = Emit::kChunk;
@@ -110,16 +120,18 @@ Clearance for_each_row(const Kinematics& kin, const BrakingTimes& tb, ObstacleVi
     const Vector3 back = r_a - r_b;  // the End row's g_a, one per link
     for (int first = 0; first < obstacles.count(); first += kChunk) {
       const int n = std::min(kChunk, obstacles.count() - first);
-      // Each pair's geometry is constructed in its slot (a returned value is then written there
-      // directly): assigning it would copy a temporary in loads wider than the stores that
-      // wrote it, a store-forwarding stall on every pair.
-      LinkObstacleGeometry chunk[kChunk];
+      // Each pair's geometry is constructed in its slot of raw storage (a returned value is then
+      // written there directly): assigning it would copy a temporary in loads wider than the
+      // stores that wrote it, a store-forwarding stall on every pair, and an array of values
+      // would be zeroed first.
+      alignas(LinkObstacleGeometry) unsigned char storage[kChunk * sizeof(LinkObstacleGeometry)];
+      LinkObstacleGeometry* chunk = reinterpret_cast<LinkObstacleGeometry*>(storage);
       for (int j = 0; j < n; ++j)
-        new (&chunk[j]) LinkObstacleGeometry(link_obstacle_geometry(r_a, r_b, obstacles(i, first + j)));
+        new (chunk + j) LinkObstacleGeometry(link_obstacle_geometry(r_a, r_b, obstacles(i, first + j)));
       for (int j = 0; j < n; ++j) {
         const int o = first + j;
         const Obstacle& obstacle = obstacles(i, o);
-        const LinkObstacleGeometry& g = chunk[j];
+        const LinkObstacleGeometry& g = *std::launder(chunk + j);
         if (g.clearance < clearance.min_clearance) clearance = Clearance{g.clearance, i, o};
         const double d = g.clearance > 0.0 ? g.clearance : 0.0;
         if (rule == CapsuleRule::Sound && !obstacle.is_point()) {
@@ -131,7 +143,7 @@ Clearance for_each_row(const Kinematics& kin, const BrakingTimes& tb, ObstacleVi
       }
     }
   }
-  return clearance;
+  return {clearance, emit};
 }
 
 // The paper rows of paper_rows() at one velocity field, as ConstraintRow::linear evaluates them
@@ -180,9 +192,9 @@ class PairEvaluator {
     }
     const PaperValues at = paper_values(t_b, g, end_v_, v_a, v_b);
     const bool end_binds = replaces(at.end, at.start);
-    out_[count_] = EvaluatedRow{end_binds ? at.end : at.start, f, index + (end_binds ? 1 : 0), link, obstacle};
-    open_ = true;
-    close();
+    const double a = end_binds ? at.end : at.start;
+    out_[count_] = EvaluatedRow{a, f, index + (end_binds ? 1 : 0), link, obstacle};
+    count_ += can_bind(a, f) ? 1 : 0;  // written either way, so that there is no branch on the data
   }
   /// The entries written, once every row has been added.
   int finish() noexcept {
@@ -224,7 +236,7 @@ class PairEvaluator {
 class LineEvaluator {
  public:
   LineEvaluator(const PointVelocities& v_u, const PointVelocities& v_w, EvaluatedRow* out, int capacity) noexcept
-      : v_u_(v_u), v_w_(v_w), out_(out), capacity_(capacity) {}
+      : v_u_(&v_u), v_w_(&v_w), out_(out), capacity_(capacity) {}
   void add(const ConstraintRow&, bool) noexcept {  // a norm row is not linear in δ
     ++row_;
     overflowed_ = true;
@@ -239,11 +251,11 @@ class LineEvaluator {
     const size_t a = static_cast<size_t>(link - 1), b = static_cast<size_t>(link);
     if (link != link_) {  // the End row's (r_a − r_b)ᵀ v_a at u and at w, once per link
       link_ = link;
-      end_u_ = back.dot(v_u_[a]);
-      end_w_ = back.dot(v_w_[a]);
+      end_u_ = back.dot((*v_u_)[a]);
+      end_w_ = back.dot((*v_w_)[a]);
     }
-    const PaperValues u = paper_values(t_b, g, end_u_, v_u_[a], v_u_[b]);
-    const PaperValues w = paper_values(t_b, g, end_w_, v_w_[a], v_w_[b]);
+    const PaperValues u = paper_values(t_b, g, end_u_, (*v_u_)[a], (*v_u_)[b]);
+    const PaperValues w = paper_values(t_b, g, end_w_, (*v_w_)[a], (*v_w_)[b]);
     out_[count_] = EvaluatedRow{u.start, f - w.start, index, link, obstacle};
     count_ += can_bind(u.start, f - w.start) ? 1 : 0;
     out_[count_] = EvaluatedRow{u.end, f - w.end, index + 1, link, obstacle};
@@ -253,8 +265,8 @@ class LineEvaluator {
   bool overflowed() const noexcept { return overflowed_; }
 
  private:
-  const PointVelocities& v_u_;
-  const PointVelocities& v_w_;
+  const PointVelocities* v_u_;
+  const PointVelocities* v_w_;
   EvaluatedRow* out_;
   int capacity_;
   int count_ = 0;
@@ -294,14 +306,15 @@ class PairCollector {
 // Emitters (see above): into a ConstraintSet, optionally evaluating; or evaluating only.
 struct StoringEmitter {
   static constexpr int kChunk = 1;
-  ConstraintSet& rows;
-  PairEvaluator* values;  // or nullptr
+  ConstraintSet* rows;
+  PairEvaluator values;  // when `evaluate`
+  bool evaluate;
   ConstraintRow& slot(ConstraintRow& local) noexcept {
-    ConstraintRow* next = rows.append();
+    ConstraintRow* next = rows->append();
     return next != nullptr ? *next : local;
   }
   void done(const ConstraintRow& row, bool first) noexcept {
-    if (values != nullptr) values->add(row, first);
+    if (evaluate) values.add(row, first);
   }
   void paper(int link, int obstacle, double t_b, const Vector3& g, const Vector3& back, double f) noexcept {
     ConstraintRow local;
@@ -317,7 +330,7 @@ struct StoringEmitter {
 template <class Evaluator>
 struct EvaluatingEmitter {
   static constexpr int kChunk = 8;
-  Evaluator& values;
+  Evaluator values;
   ConstraintRow& slot(ConstraintRow& local) noexcept { return local; }
   void done(const ConstraintRow& row, bool first) noexcept { values.add(row, first); }
   void paper(int link, int obstacle, double t_b, const Vector3& g, const Vector3& back, double f) noexcept {
@@ -346,13 +359,13 @@ Clearance min_clearance(const Kinematics& kin, ObstacleView obstacles, LinkObsta
 RowEvaluation assemble_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
                             ConstraintSet& rows, const RowValues& at) noexcept {
   rows.clear();
-  PairEvaluator values(at.v, at.values, at.capacity);
-  StoringEmitter store{rows, at.v != nullptr ? &values : nullptr};
-  rows.clearance = for_each_row(kin, tb, obstacles, rule, store);
+  Emitted<StoringEmitter> done = for_each_row(
+      kin, tb, obstacles, rule, StoringEmitter{&rows, PairEvaluator(at.v, at.values, at.capacity), at.v != nullptr});
+  rows.clearance = done.clearance;
   RowEvaluation out;
   out.clearance = rows.clearance;
-  out.count = values.finish();
-  out.overflowed = rows.overflowed() || values.overflowed();
+  out.count = done.emit.values.finish();
+  out.overflowed = rows.overflowed() || done.emit.values.overflowed();
   return out;
 }
 
@@ -361,12 +374,13 @@ namespace {
 // Rows from for_each_row into `values`, with the assembly's clearance.
 template <class Evaluator>
 RowEvaluation evaluate_with(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
-                            Evaluator& values) noexcept {
-  EvaluatingEmitter<Evaluator> evaluate{values};
+                            const Evaluator& values) noexcept {
+  Emitted<EvaluatingEmitter<Evaluator>> done =
+      for_each_row(kin, tb, obstacles, rule, EvaluatingEmitter<Evaluator>{values});
   RowEvaluation out;
-  out.clearance = for_each_row(kin, tb, obstacles, rule, evaluate);
-  out.count = values.finish();
-  out.overflowed = values.overflowed();
+  out.clearance = done.clearance;
+  out.count = done.emit.values.finish();
+  out.overflowed = done.emit.values.overflowed();
   return out;
 }
 
@@ -374,8 +388,7 @@ RowEvaluation evaluate_with(const Kinematics& kin, const BrakingTimes& tb, Obsta
 
 RowEvaluation evaluate_rows(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
                             const PointVelocities& v, EvaluatedRow* values, int capacity) noexcept {
-  PairEvaluator pairs(&v, values, capacity);
-  return evaluate_with(kin, tb, obstacles, rule, pairs);
+  return evaluate_with(kin, tb, obstacles, rule, PairEvaluator(&v, values, capacity));
 }
 
 RowEvaluation evaluate_rows_on_line(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles,
@@ -386,8 +399,7 @@ RowEvaluation evaluate_rows_on_line(const Kinematics& kin, const BrakingTimes& t
     out.overflowed = true;
     return out;
   }
-  LineEvaluator line(v_u, v_w, values, capacity);
-  return evaluate_with(kin, tb, obstacles, rule, line);
+  return evaluate_with(kin, tb, obstacles, rule, LineEvaluator(v_u, v_w, values, capacity));
 }
 
 RowEvaluation assemble_pairs(const Kinematics& kin, const BrakingTimes& tb, ObstacleView obstacles, CapsuleRule rule,
@@ -397,8 +409,7 @@ RowEvaluation assemble_pairs(const Kinematics& kin, const BrakingTimes& tb, Obst
     out.overflowed = true;
     return out;
   }
-  PairCollector collect(pairs);
-  return evaluate_with(kin, tb, obstacles, rule, collect);
+  return evaluate_with(kin, tb, obstacles, rule, PairCollector(pairs));
 }
 
 ConstraintRow paper_row(const Kinematics& kin, const BrakingTimes& tb, PaperPairs pairs, int k) noexcept {
