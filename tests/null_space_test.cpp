@@ -43,7 +43,9 @@ const std::vector<double> kSigmaMin = {0.0,    1e-9,   5e-7,  0.999e-6, 1.001e-6
 struct Shape {
   int m, n;
 };
-const std::vector<Shape> kShapes = {{6, 6}, {6, 7}, {3, 6}, {6, 12}, {6, 3}, {1, 4}, {5, 48}};
+// m ≤ 6: every size null_space.cpp factors at compile-time sizes (3 × 6, 6 × 3, 3 × 7, 6 × 7,
+// 6 × 8), and sizes it factors at run time.
+const std::vector<Shape> kShapes = {{6, 6}, {6, 7}, {3, 6}, {3, 7}, {6, 8}, {6, 12}, {6, 3}, {1, 4}, {5, 48}};
 
 }  // namespace
 

@@ -25,6 +25,82 @@ int authority_rank(const double* sigma, int count) noexcept {
 
 namespace {
 
+// Σ_{i=from}^{to−1} a_i b_i, and b_i −= s a_i over the same range: the Householder steps on
+// contiguous columns. Plain loops: the ≤ 7-entry columns are too short for Eigen's vectorised
+// blocks, whose set-up costs more than the arithmetic here.
+double dot(const double* a, const double* b, int from, int to) noexcept {
+  double s = 0.0;
+  for (int i = from; i < to; ++i) s += a[i] * b[i];
+  return s;
+}
+void subtract(double s, const double* a, double* b, int from, int to) noexcept {
+  for (int i = from; i < to; ++i) b[i] -= s * a[i];
+}
+
+// The QR's loops at compile-time sizes: f(P, Q) with P = p, Q = q (std::integral_constant) for the
+// tall factor of the common tasks (Jᵀ of a 3- or 6-row task on 6 or 7 joints, A_eqᵀ on 6 or 7
+// joints), else with P = Q = 0 (sizes at run time). The same operations in the same order either way.
+template <class F>
+void with_sizes(int p, int q, F&& f) {
+  using std::integral_constant;
+  if (p == 6 && q == 3) return f(integral_constant<int, 6>{}, integral_constant<int, 3>{});
+  if (p == 7 && q == 3) return f(integral_constant<int, 7>{}, integral_constant<int, 3>{});
+  if (p == 7 && q == 6) return f(integral_constant<int, 7>{}, integral_constant<int, 6>{});
+  if (p == 8 && q == 6) return f(integral_constant<int, 8>{}, integral_constant<int, 6>{});
+  return f(integral_constant<int, 0>{}, integral_constant<int, 0>{});
+}
+
+// Householder QR of the p × q column-major T (leading dimension p) in place: reflector k, a unit v
+// (entries k … p−1) mapping column k onto e_k, into column k of H (leading dimension p, zero).
+template <int P, int Q>
+void householder(double* T, double* H, int p_run, int q_run) noexcept {
+  const int p = P > 0 ? P : p_run, q = Q > 0 ? Q : q_run;
+  for (int k = 0; k < q; ++k) {
+    double* t = T + k * p;
+    const double alpha = std::sqrt(dot(t, t, k, p));
+    if (alpha == 0.0) continue;
+    // v = t + sign(t_k) α e_k, so ‖v‖² = 2α(α + |t_k|): scaled once, without a second sum.
+    double* v = H + k * p;
+    const double scale = 1.0 / std::sqrt(2.0 * alpha * (alpha + std::abs(t[k])));
+    for (int i = k; i < p; ++i) v[i] = t[i] * scale;
+    v[k] = (t[k] >= 0.0 ? t[k] + alpha : t[k] - alpha) * scale;
+    for (int j = k; j < q; ++j) {
+      double* c = T + j * p;
+      subtract(2.0 * dot(v, c, k, p), v, c, k, p);
+    }
+  }
+}
+
+// x ← Q x = H_0 ⋯ H_{q−1} x (x of size p), or x ← Qᵀ x; H as householder() left it.
+template <int P, int Q>
+void apply_reflectors(const double* H, double* x, bool transpose, int p_run, int q_run) noexcept {
+  const int p = P > 0 ? P : p_run, q = Q > 0 ? Q : q_run;
+  for (int i = 0; i < q; ++i) {
+    const int k = transpose ? i : q - 1 - i;  // Q x: the last reflector first; Qᵀ x: the first
+    const double* v = H + k * p;
+    subtract(2.0 * dot(v, x, k, p), v, x, k, p);
+  }
+}
+
+// X = R⁻¹ (q × q, column-major, zero on entry) of the upper-triangular q × q top of R (leading
+// dimension p) by back substitution; returns ‖R‖_F² (= ‖A‖_F² ≥ σ_1²).
+template <int P, int Q>
+double triangular_inverse(const double* R, double* X, int p_run, int q_run) noexcept {
+  const int ld = P > 0 ? P : p_run, q = Q > 0 ? Q : q_run;
+  double inverse_diagonal[6];  // independent divisions, off the substitution's dependency chain
+  for (int i = 0; i < q; ++i) inverse_diagonal[i] = 1.0 / R[i + i * ld];
+  for (int j = 0; j < q; ++j) {
+    for (int i = j; i >= 0; --i) {
+      double x = i == j ? 1.0 : 0.0;
+      for (int k = i + 1; k <= j; ++k) x -= R[i + k * ld] * X[k + j * q];
+      X[i + j * q] = x * inverse_diagonal[i];
+    }
+  }
+  double r_norm2 = 0.0;
+  for (int j = 0; j < q; ++j) r_norm2 += dot(R + j * ld, R + j * ld, 0, j + 1);
+  return r_norm2;
+}
+
 // Whether σ_min ≥ 1 / ‖X‖_F, X = A⁻¹ or R⁻¹ (σ(R) = σ(A)), clears both rank rules with
 // kCertifiedRankMargin to spare; a_norm2 = ‖A‖_F² ≥ σ_1².
 bool clears_rank_rules(double inverse_norm, double a_norm2) noexcept {
@@ -95,22 +171,12 @@ void SvdNullSpace<MaxCols>::set_certified(int q) noexcept {
 // (≤ σ_min) clears both rank rules with kCertifiedRankMargin to spare.
 template <int MaxCols>
 bool SvdNullSpace<MaxCols>::certified_full_rank() noexcept {
-  const int q = wide_ ? m_ : p_;
-  const int ld = static_cast<int>(T_.rows());  // R(i, k) = T_(i, k), column-major
-  const double* R = T_.data();
+  const int p = static_cast<int>(T_.rows()), q = wide_ ? m_ : p_;
   Rinv_.setZero(q, q);
-  double* X = Rinv_.data();  // q × q, column-major
-  double inverse_diagonal[6];  // independent divisions, off the substitution's dependency chain
-  for (int i = 0; i < q; ++i) inverse_diagonal[i] = 1.0 / R[i + i * ld];
-  for (int j = 0; j < q; ++j) {
-    for (int i = j; i >= 0; --i) {
-      double x = i == j ? 1.0 : 0.0;
-      for (int k = i + 1; k <= j; ++k) x -= R[i + k * ld] * X[k + j * q];
-      X[i + j * q] = x * inverse_diagonal[i];
-    }
-  }
-  double r_norm2 = 0.0;  // ‖R‖_F = ‖A‖_F ≥ σ_1
-  for (int j = 0; j < q; ++j) r_norm2 += detail::dot(R + j * ld, R + j * ld, 0, j + 1);
+  double r_norm2 = 0.0;
+  with_sizes(p, q, [&](auto P, auto Q) {
+    r_norm2 = triangular_inverse<decltype(P)::value, decltype(Q)::value>(T_.data(), Rinv_.data(), p, q);
+  });
   return clears_rank_rules(Rinv_.norm(), r_norm2);
 }
 
@@ -133,28 +199,18 @@ void SvdNullSpace<MaxCols>::compute(const Input& A, bool certify) noexcept {
   if (wide) T_ = A.transpose();
   else T_ = A;
   H_.setZero(p, q);
-  for (int k = 0; k < q; ++k) {  // reflector k: unit v (entries k..p−1) mapping column k onto e_k
-    double* t = T_.col(k).data();
-    const double alpha = std::sqrt(detail::dot(t, t, k, p));
-    if (alpha == 0.0) continue;
-    // v = t + sign(t_k) α e_k, so ‖v‖² = 2α(α + |t_k|): scaled once, without a second sum.
-    double* v = H_.col(k).data();
-    const double scale = 1.0 / std::sqrt(2.0 * alpha * (alpha + std::abs(t[k])));
-    for (int i = k; i < p; ++i) v[i] = t[i] * scale;
-    v[k] = (t[k] >= 0.0 ? t[k] + alpha : t[k] - alpha) * scale;
-    for (int j = k; j < q; ++j) {
-      double* c = T_.col(j).data();
-      detail::subtract(2.0 * detail::dot(v, c, k, p), v, c, k, p);
-    }
-  }
+  with_sizes(p, q, [&](auto P, auto Q) {
+    householder<decltype(P)::value, decltype(Q)::value>(T_.data(), H_.data(), p, q);
+  });
   // Q = H_0 ⋯ H_{q−1} (p × p): only its last p − q columns (the null space) when certified.
   const bool certified = certify && !square6 && certified_full_rank();
   Q_.setZero(p, p);
-  for (int j = certified ? q : 0; j < p; ++j) {
-    Q_(j, j) = 1.0;
-    auto column = Q_.col(j);
-    apply_q(column);
-  }
+  with_sizes(p, q, [&](auto P, auto Q) {
+    for (int j = certified ? q : 0; j < p; ++j) {
+      Q_(j, j) = 1.0;
+      apply_reflectors<decltype(P)::value, decltype(Q)::value>(H_.data(), Q_.col(j).data(), false, p, q);
+    }
+  });
   if (certified) {  // only the null columns of V (wide) and of U (tall) are set
     set_certified(q);
     if (wide) V_.rightCols(n - q) = Q_.rightCols(n - q);
@@ -181,6 +237,37 @@ void SvdNullSpace<MaxCols>::compute(const Input& A, bool certify) noexcept {
   }
   rank_ = numerical_rank(sigma_.data(), static_cast<int>(sigma_.size()));
   authority_ = authority_rank(sigma_.data(), static_cast<int>(sigma_.size()));
+}
+
+template <int MaxCols>
+void SvdNullSpace<MaxCols>::solve_into(double* b, double* x) const noexcept {
+  const Eigen::Map<const Values> rhs(b, m_);
+  if (has_svd_) {
+    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxCols, 1>> out(x, p_);
+    for (int i = 0; i < authority_; ++i) out += (U_.col(i).dot(rhs) / sigma_[i]) * V_.col(i);
+    return;
+  }
+  const int q = static_cast<int>(Rinv_.rows());
+  const double* Ri = Rinv_.data();  // column-major; upper triangular but when inverse_
+  if (inverse_) {  // A⁻¹ b, column by column
+    for (int k = 0; k < q; ++k) subtract(-b[k], Ri + k * q, x, 0, q);
+    return;
+  }
+  const int p = static_cast<int>(H_.rows());
+  with_sizes(p, q, [&](auto P, auto Q) {
+    constexpr int kP = decltype(P)::value, kQ = decltype(Q)::value;
+    if (wide_) {  // A = R1ᵀ Q1ᵀ: A⁺ b = Q1 R1⁻ᵀ b = Q [R1⁻ᵀ b; 0]
+      for (int i = 0; i < q; ++i) x[i] = dot(Ri + i * q, b, 0, i + 1);
+      apply_reflectors<kP, kQ>(H_.data(), x, false, p, q);
+    } else {  // A = Q1 R1: A⁺ b = R1⁻¹ Q1ᵀ b, Q1ᵀ b the first q entries of Qᵀ b
+      apply_reflectors<kP, kQ>(H_.data(), b, true, p, q);
+      for (int i = 0; i < q; ++i) {
+        double s = 0.0;
+        for (int k = i; k < q; ++k) s += Ri[i + k * q] * b[k];
+        x[i] = s;
+      }
+    }
+  });
 }
 
 template class SvdNullSpace<6>;

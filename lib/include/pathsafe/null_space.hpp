@@ -68,9 +68,9 @@ class SvdNullSpace {
   bool certified_full_rank() noexcept;
   bool certified_inverse(const Input& A) noexcept;
   void set_certified(int q) noexcept;
-  /// x ← Q x = H_0 ⋯ H_{q−1} x (x of size p), or x ← Qᵀ x.
-  template <class X>
-  void apply_q(X& x, bool transpose = false) const noexcept;
+  /// solve() into x (p_ entries, zero), b of m_ entries: contiguous, so that it runs in the .cpp
+  /// at the compile-time sizes of the common tasks.
+  void solve_into(double* b, double* x) const noexcept;
 
   int m_ = 0, p_ = 0, rank_ = 0, authority_ = 0;
   bool has_svd_ = false, wide_ = true, inverse_ = false;
@@ -82,56 +82,13 @@ class SvdNullSpace {
   Eigen::JacobiSVD<Square6, Eigen::NoQRPreconditioner> small_;
 };
 
-namespace detail {
-// Σ_{i=from}^{to−1} a_i b_i, and b_i −= s a_i over the same range: the Householder steps on
-// contiguous columns. Plain loops: the ≤ 6-entry columns are too short for Eigen's
-// vectorised blocks, whose set-up costs more than the arithmetic here.
-inline double dot(const double* a, const double* b, int from, int to) noexcept {
-  double s = 0.0;
-  for (int i = from; i < to; ++i) s += a[i] * b[i];
-  return s;
-}
-inline void subtract(double s, const double* a, double* b, int from, int to) noexcept {
-  for (int i = from; i < to; ++i) b[i] -= s * a[i];
-}
-}  // namespace detail
 
 template <int MaxCols>
 template <class Rhs, class Out>
 void SvdNullSpace<MaxCols>::solve(const Rhs& b, Out& x) const noexcept {
+  Values t = b;
   x.setZero(p_);
-  if (has_svd_) {
-    for (int i = 0; i < authority_; ++i) x += (U_.col(i).dot(b) / sigma_[i]) * V_.col(i);
-    return;
-  }
-  const int q = static_cast<int>(Rinv_.rows());
-  const double* Ri = Rinv_.data();  // column-major; upper triangular but when inverse_
-  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> t = b;
-  if (inverse_) {  // A⁻¹ b, column by column
-    for (int k = 0; k < q; ++k) detail::subtract(-t[k], Ri + k * q, x.data(), 0, q);
-  } else if (wide_) {  // A = R1ᵀ Q1ᵀ: A⁺ b = Q1 R1⁻ᵀ b = Q [R1⁻ᵀ b; 0]
-    for (int i = 0; i < q; ++i) x[i] = detail::dot(Ri + i * q, t.data(), 0, i + 1);
-    apply_q(x);
-  } else {      // A = Q1 R1: A⁺ b = R1⁻¹ Q1ᵀ b, Q1ᵀ b the first q entries of Qᵀ b
-    apply_q(t, true);
-    for (int i = 0; i < q; ++i) {
-      double s = 0.0;
-      for (int k = i; k < q; ++k) s += Ri[i + k * q] * t[k];
-      x[i] = s;
-    }
-  }
-}
-
-template <int MaxCols>
-template <class X>
-void SvdNullSpace<MaxCols>::apply_q(X& x, bool transpose) const noexcept {
-  const int p = static_cast<int>(H_.rows()), q = static_cast<int>(H_.cols());
-  double* xs = x.data();
-  for (int i = 0; i < q; ++i) {
-    const int k = transpose ? i : q - 1 - i;  // Q x: the last reflector first; Qᵀ x: the first
-    const double* v = H_.col(k).data();
-    detail::subtract(2.0 * detail::dot(v, xs, k, p), v, xs, k, p);
-  }
+  solve_into(t.data(), x.data());
 }
 
 /// Of J (m × n): native's eq. 11.
