@@ -30,16 +30,19 @@ constexpr int kRefinementPieces = 120;
 bool input_is_finite(const CycleInput& in, bool task_based) noexcept {
   if (!in.q.allFinite()) return false;
   if (!task_based && !in.qdot_nom.allFinite()) return false;
-  // x − x is 0 for a finite x and NaN otherwise: one sum over the obstacles, not a branch per value.
-  double zero = 0.0;
+  // x − x is 0 for a finite x and NaN otherwise: running sums over the obstacles, not a branch per
+  // value, each obstacle one addition on them (not a chain of additions through every value).
+  Vector3 zero = Vector3::Zero();
+  double radius_zero = 0.0;
   bool negative = false;
   for (int o = 0; o < in.obstacle_count; ++o) {
     const Obstacle& ob = in.obstacles[o];
-    zero += ((ob.c0 - ob.c0) + (ob.c1 - ob.c1)).sum() + (ob.radius - ob.radius);
+    zero += (ob.c0 - ob.c0) + (ob.c1 - ob.c1);
+    radius_zero += ob.radius - ob.radius;
     negative |= ob.radius < 0.0;
-    if (ob.has_velocity) zero += ((ob.v0 - ob.v0) + (ob.v1 - ob.v1)).sum();
+    if (ob.has_velocity) zero += (ob.v0 - ob.v0) + (ob.v1 - ob.v1);
   }
-  if (!(zero == 0.0) || negative) return false;
+  if (!(zero.sum() + radius_zero == 0.0) || negative) return false;
   if (!std::isfinite(in.obstacle_age) || in.obstacle_age < 0.0) return false;
   if (!std::isfinite(in.velocity_lag) || in.velocity_lag < 0.0) return false;
   if (task_based) {
