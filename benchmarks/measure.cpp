@@ -56,6 +56,34 @@ int run(const StateSequence& seq, const Budget& budget, Setup&& setup, Body&& bo
   return first;
 }
 
+// The kernel floor of state k (measure.hpp): FK, J_P q̇_nom and every link–obstacle distance.
+class FloorWork {
+ public:
+  FloorWork(const StateSequence& seq, int capsules) : seq_(seq), capsules_(capsules) {}
+  void operator()(int k) noexcept {
+    const State& s = seq_.states[static_cast<size_t>(k)];
+    const int m = std::min<int>(capsules_, static_cast<int>(s.obstacles.size()));
+    forward_kinematics(seq_.robot, s.q, kin_);
+    point_velocities(kin_, s.qdot_nom, v_);
+    double acc = 0.0;
+    for (int i = 1; i <= kin_.link_count(); ++i) {
+      for (int o = 0; o < m; ++o) {
+        const LinkObstacleGeometry g =
+            link_obstacle_geometry(kin_.point[i - 1], kin_.point[i], s.obstacles[static_cast<size_t>(o)]);
+        acc += g.clearance + g.r_obst.dot(v_[i]);
+      }
+    }
+    sink_ = acc;
+  }
+
+ private:
+  const StateSequence& seq_;
+  int capsules_;
+  Kinematics kin_;
+  PointVelocities v_{};
+  volatile double sink_ = 0.0;  // keeps the work observable
+};
+
 }  // namespace
 
 const char* to_string(TaskKind t) noexcept {
@@ -102,6 +130,7 @@ bool measure_cycle(const StateSequence& seq, int capsules, const CaseSpec& spec,
     cycle.update(inputs[static_cast<size_t>(k)], output);
     last_allocations = end_counting();
   };
+
   const auto timed = [&](int, double us) {
     times.push_back(us);
     allocations += last_allocations;
@@ -116,6 +145,10 @@ bool measure_cycle(const StateSequence& seq, int capsules, const CaseSpec& spec,
       r.first_stop = output.status;
     }
   };
+  // The kernel floor on the same states, timed just before the cycles (a millisecond apart), so
+  // that floor and cycle share the machine's moment: on a shared host its speed drifts by more
+  // than the targets' margins between cases seconds apart. Each in its own loop, as in the loop.
+  r.kernel_floor_us = measure_kernel_floor(seq, capsules, budget).median;
   r.first_state = run(seq, budget, [](int) {}, body, timed);
   r.state_times.reserve(seq.states.size());
   for (const State& s : seq.states) r.state_times.push_back(s.t);
@@ -177,27 +210,10 @@ bool measure_solve(const StateSequence& seq, int capsules, const CaseSpec& spec,
 }
 
 Summary measure_kernel_floor(const StateSequence& seq, int capsules, const Budget& budget) {
-  Kinematics kin;
-  PointVelocities v{};
-  volatile double sink = 0.0;  // keeps the work observable
+  FloorWork floor(seq, capsules);
   std::vector<double> times;
   times.reserve(static_cast<size_t>(budget.max_samples));
-  const auto body = [&](int k) {
-    const State& s = seq.states[static_cast<size_t>(k)];
-    const int m = std::min<int>(capsules, static_cast<int>(s.obstacles.size()));
-    forward_kinematics(seq.robot, s.q, kin);
-    point_velocities(kin, s.qdot_nom, v);
-    double acc = 0.0;
-    for (int i = 1; i <= kin.link_count(); ++i) {
-      for (int o = 0; o < m; ++o) {
-        const LinkObstacleGeometry g = link_obstacle_geometry(kin.point[i - 1], kin.point[i], s.obstacles[static_cast<size_t>(o)]);
-        acc += g.clearance + g.r_obst.dot(v[i]);
-      }
-    }
-    sink = acc;
-  };
-  run(seq, budget, [](int) {}, body, [&](int, double us) { times.push_back(us); });
-  (void)sink;
+  run(seq, budget, [](int) {}, [&](int k) { floor(k); }, [&](int, double us) { times.push_back(us); });
   return summarize(times);
 }
 

@@ -6,7 +6,8 @@
 //
 // The kernel floor of a robot and capsule count is the same states with nothing but the
 // distances and Jacobians the rows need: forward kinematics, the chain's point velocities
-// J_P q̇_nom, and link_obstacle_geometry for every link × obstacle.
+// J_P q̇_nom, and link_obstacle_geometry for every link × obstacle. measure_cycle times it too,
+// on the same states just before the cycles, so that a target's two medians share the moment.
 
 #include <optional>
 #include <string>
@@ -58,7 +59,7 @@ struct CaseResult {
   std::vector<double> deltas;        ///< δ of each timed cycle (0 on a stop)
   std::vector<double> state_times;   ///< t of every state of the sequence [s]
   Status first_stop = Status::Optimal;  ///< status of the first stop, if any
-  double kernel_floor_us = 0.0;      ///< median of the kernel floor for this robot and capsules
+  double kernel_floor_us = 0.0;      ///< median kernel floor on the same states, timed just before the cycles
   /// Bound evaluations per timed cycle of a certified `exact` backend (samples = 0 otherwise).
   Summary bound_evaluations;
   int budget_spent = 0;              ///< timed cycles whose certified search ended by its budget

@@ -124,7 +124,7 @@ std::vector<Formulation> all_formulations() {
 }
 
 // The main table: every formulation on both robots, eq. 11 under the exact criterion, and the
-// kernel floor each case is compared with.
+// kernel floor of each robot on its own (each case also times it beside its cycles: the targets').
 void measure_main_table(const StateSequence& irb140, const StateSequence& iiwa, const std::vector<std::string>& solvers,
                         Run& run) {
   const std::vector<Formulation> all = all_formulations();
@@ -145,9 +145,6 @@ void measure_main_table(const StateSequence& irb140, const StateSequence& iiwa, 
     run.kernel_floors.push_back(
         KernelFloor{seq->robot_label, seq->robot.dof(), kOperatorCapsules, measure_kernel_floor(*seq, kOperatorCapsules, run.main_budget)});
   }
-  for (CaseResult& r : run.results)
-    for (const KernelFloor& f : run.kernel_floors)
-      if (f.robot == r.robot && f.capsules == r.capsules) r.kernel_floor_us = f.time.median;
 }
 
 // The solves alone for the speed-up targets.
