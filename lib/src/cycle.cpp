@@ -237,7 +237,8 @@ double SafetyCycle::check_answer(const Problem& problem, const Solution& sol, do
     const EvaluatedRow* rows = problem.line_rows.data;
     return worst_excess(problem.line_rows.count, [&](int k) noexcept { return delta * rows[k].a - rows[k].b; });
   }
-  // Rows at the answer's own q̇ (for every formulation but `exact`, whose constraint is eq. 2).
+  // Rows at the answer's own q̇ (for every formulation but `exact`, whose constraint is eq. 2):
+  // from the pairs when the rows were kept as pairs (eq11 without its line), else stored.
   point_velocities(kin_, sol.qdot, v_check_);
   if (problem.paper_pairs.given()) return paper_excess(kin_, braking_times_, problem.paper_pairs, v_check_);
   if (problem.formulation == Formulation::Exact) {
