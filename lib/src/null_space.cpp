@@ -71,14 +71,19 @@ void householder(double* T, double* H, int p_run, int q_run) noexcept {
   }
 }
 
-// x ← Q x = H_0 ⋯ H_{q−1} x (x of size p), or x ← Qᵀ x; H as householder() left it.
+// x ← Q x = H_0 ⋯ H_{q−1} x for each of the `count` columns x of X (size p, contiguous), or
+// x ← Qᵀ x; H as householder() left it. Reflector by reflector, so that the columns' dot
+// products, independent, overlap; each column's operations are those of one column alone.
 template <int P, int Q>
-void apply_reflectors(const double* H, double* x, bool transpose, int p_run, int q_run) noexcept {
+void apply_reflectors(const double* H, double* X, int count, bool transpose, int p_run, int q_run) noexcept {
   const int p = P > 0 ? P : p_run, q = Q > 0 ? Q : q_run;
   for (int i = 0; i < q; ++i) {
     const int k = transpose ? i : q - 1 - i;  // Q x: the last reflector first; Qᵀ x: the first
     const double* v = H + k * p;
-    subtract(2.0 * dot(v, x, k, p), v, x, k, p);
+    for (int c = 0; c < count; ++c) {
+      double* x = X + c * p;
+      subtract(2.0 * dot(v, x, k, p), v, x, k, p);
+    }
   }
 }
 
@@ -205,11 +210,10 @@ void SvdNullSpace<MaxCols>::compute(const Input& A, bool certify) noexcept {
   // Q = H_0 ⋯ H_{q−1} (p × p): only its last p − q columns (the null space) when certified.
   const bool certified = certify && !square6 && certified_full_rank();
   Q_.setZero(p, p);
+  const int first = certified ? q : 0;
+  for (int j = first; j < p; ++j) Q_(j, j) = 1.0;
   with_sizes(p, q, [&](auto P, auto Q) {
-    for (int j = certified ? q : 0; j < p; ++j) {
-      Q_(j, j) = 1.0;
-      apply_reflectors<decltype(P)::value, decltype(Q)::value>(H_.data(), Q_.col(j).data(), false, p, q);
-    }
+    apply_reflectors<decltype(P)::value, decltype(Q)::value>(H_.data(), Q_.col(first).data(), p - first, false, p, q);
   });
   if (certified) {  // only the null columns of V (wide) and of U (tall) are set
     set_certified(q);
@@ -258,9 +262,9 @@ void SvdNullSpace<MaxCols>::solve_into(double* b, double* x) const noexcept {
     constexpr int kP = decltype(P)::value, kQ = decltype(Q)::value;
     if (wide_) {  // A = R1ᵀ Q1ᵀ: A⁺ b = Q1 R1⁻ᵀ b = Q [R1⁻ᵀ b; 0]
       for (int i = 0; i < q; ++i) x[i] = dot(Ri + i * q, b, 0, i + 1);
-      apply_reflectors<kP, kQ>(H_.data(), x, false, p, q);
+      apply_reflectors<kP, kQ>(H_.data(), x, 1, false, p, q);
     } else {  // A = Q1 R1: A⁺ b = R1⁻¹ Q1ᵀ b, Q1ᵀ b the first q entries of Qᵀ b
-      apply_reflectors<kP, kQ>(H_.data(), b, true, p, q);
+      apply_reflectors<kP, kQ>(H_.data(), b, 1, true, p, q);
       for (int i = 0; i < q; ++i) {
         double s = 0.0;
         for (int k = i; k < q; ++k) s += Ri[i + k * q] * b[k];
