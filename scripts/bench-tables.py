@@ -45,8 +45,12 @@ def by_case(bench):
     return table
 
 
-def floors(bench):
-    return {f["robot"]: f["median_us"] for f in bench["kernel_floors"]}
+def case_floor(row):
+    """The kernel floor timed just before the row's closed-form (else native) case: its target's."""
+    for s in ("closed-form", "native"):
+        if row.get(s) is not None and row[s].get("kernel_floor_us"):
+            return row[s]["kernel_floor_us"]
+    return None
 
 
 def cell(r, with_p99=True, full_samples=None):
@@ -63,8 +67,8 @@ def cell(r, with_p99=True, full_samples=None):
 
 
 def readme_cycles(bench):
-    table, floor = by_case(bench), floors(bench)
-    out = ["| case | " + " | ".join(README_SOLVERS) + " | kernel floor |",
+    table = by_case(bench)
+    out = ["| case | " + " | ".join(README_SOLVERS) + " | kernel floor (beside it) |",
            "|---|" + "---:|" * (len(README_SOLVERS) + 1)]
     for robot, f, task, crit, label in CASES:
         row = table.get((robot, f, task, crit), {})
@@ -73,7 +77,7 @@ def readme_cycles(bench):
         if f == "exact":
             label += " (native: certified)"
         cells = [cell(row.get(s), s in ("closed-form", "native", "glpk-simplex")) for s in README_SOLVERS]
-        out.append(f"| {label} | " + " | ".join(cells) + f" | {us(floor[robot])} |")
+        out.append(f"| {label} | " + " | ".join(cells) + f" | {us(case_floor(row))} |")
     return "\n".join(out)
 
 
