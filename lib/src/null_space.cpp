@@ -213,7 +213,8 @@ void SvdNullSpace<MaxCols>::compute(const Input& A, bool certify) noexcept {
   const int first = certified ? q : 0;
   for (int j = first; j < p; ++j) Q_(j, j) = 1.0;
   with_sizes(p, q, [&](auto P, auto Q) {
-    apply_reflectors<decltype(P)::value, decltype(Q)::value>(H_.data(), Q_.col(first).data(), p - first, false, p, q);
+    // Columns first … p − 1 (none when q = p), contiguous: Q_ is p × p.
+    apply_reflectors<decltype(P)::value, decltype(Q)::value>(H_.data(), Q_.data() + first * p, p - first, false, p, q);
   });
   if (certified) {  // only the null columns of V (wide) and of U (tall) are set
     set_certified(q);
